@@ -4,6 +4,8 @@ add_library(hopperflow_sweeps STATIC
   bisection.cpp
   sweep_spec.cpp
   store.cpp
+  shard.cpp
+  merge.cpp
   scheduler.cpp
   table.cpp)
 target_include_directories(hopperflow_sweeps PUBLIC ${CMAKE_SOURCE_DIR})

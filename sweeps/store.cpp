@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "common/input_error.hpp"
+#include "sweeps/statement.hpp"
 
 namespace hopperflow::sweeps {
 namespace {
@@ -57,6 +58,16 @@ CREATE TABLE IF NOT EXISTS runs (
   finished_at   TEXT NOT NULL,
   UNIQUE (cell_id, f)
 );
+CREATE TABLE IF NOT EXISTS shard (
+  id            INTEGER PRIMARY KEY CHECK (id = 1),
+  shard_index   INTEGER NOT NULL,
+  shard_count   INTEGER NOT NULL CHECK (shard_count > 1 AND shard_index >= 0 AND shard_index < shard_count)
+);
+CREATE TABLE IF NOT EXISTS merged_shards (
+  shard_index   INTEGER NOT NULL,
+  shard_count   INTEGER NOT NULL,
+  PRIMARY KEY (shard_index, shard_count)
+);
 CREATE TABLE IF NOT EXISTS curves (
   run_id        INTEGER NOT NULL REFERENCES runs (run_id),
   t             REAL NOT NULL,
@@ -72,50 +83,6 @@ std::string now_utc() {
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
   return buf;
 }
-
-// A prepared statement that finalizes itself.
-class Statement {
- public:
-  Statement(sqlite3* db, const char* sql) : db_(db) {
-    if (sqlite3_prepare_v2(db, sql, -1, &st_, nullptr) != SQLITE_OK)
-      throw std::runtime_error(std::string("sqlite: ") + sqlite3_errmsg(db));
-  }
-  ~Statement() { sqlite3_finalize(st_); }
-  Statement(const Statement&) = delete;
-  Statement& operator=(const Statement&) = delete;
-  Statement& bind(int i, double v) { return check(sqlite3_bind_double(st_, i, v)); }
-  Statement& bind(int i, int v) { return check(sqlite3_bind_int(st_, i, v)); }
-  Statement& bind(int i, long v) { return check(sqlite3_bind_int64(st_, i, v)); }
-  Statement& bind(int i, const std::string& v) {
-    return check(sqlite3_bind_text(st_, i, v.c_str(), -1, SQLITE_TRANSIENT));
-  }
-  Statement& bind(int i, const std::optional<double>& v) {
-    return v ? bind(i, *v) : check(sqlite3_bind_null(st_, i));
-  }
-  bool step() {
-    const int rc = sqlite3_step(st_);
-    if (rc == SQLITE_ROW) return true;
-    if (rc == SQLITE_DONE) return false;
-    throw std::runtime_error(std::string("sqlite: ") + sqlite3_errmsg(db_));
-  }
-  void reset() { sqlite3_reset(st_); }
-  double real(int c) const { return sqlite3_column_double(st_, c); }
-  int integer(int c) const { return sqlite3_column_int(st_, c); }
-  bool null(int c) const { return sqlite3_column_type(st_, c) == SQLITE_NULL; }
-  std::optional<double> opt(int c) const { return null(c) ? std::nullopt : std::optional<double>(real(c)); }
-  std::string text(int c) const {
-    const unsigned char* t = sqlite3_column_text(st_, c);
-    return t ? reinterpret_cast<const char*>(t) : "";
-  }
-
- private:
-  Statement& check(int rc) {
-    if (rc != SQLITE_OK) throw std::runtime_error(std::string("sqlite: ") + sqlite3_errmsg(db_));
-    return *this;
-  }
-  sqlite3* db_;
-  sqlite3_stmt* st_ = nullptr;
-};
 
 }  // namespace
 
@@ -165,14 +132,40 @@ std::string Store::hash() const {
   return st.step() ? st.text(0) : "";
 }
 
+bool Store::has_table(const std::string& name) const {
+  Statement st(db_, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?");
+  st.bind(1, name);
+  return st.step();
+}
+
+Shard Store::shard() const {
+  if (!has_table("shard")) return {};
+  Statement st(db_, "SELECT shard_index, shard_count FROM shard WHERE id = 1");
+  return st.step() ? Shard{st.integer(0), st.integer(1)} : Shard{};
+}
+
+std::vector<Shard> Store::merged_shards() const {
+  std::vector<Shard> out;
+  if (!has_table("merged_shards")) return out;
+  Statement st(db_, "SELECT shard_index, shard_count FROM merged_shards ORDER BY shard_count, shard_index");
+  while (st.step()) out.push_back({st.integer(0), st.integer(1)});
+  return out;
+}
+
 void Store::attach(const SweepSpec& spec, const std::vector<Cell>& cells,
-                   const std::string& code_version) {
+                   const std::string& code_version, const Shard& shard) {
   const std::string existing = hash();
   if (!existing.empty()) {
     if (existing != spec.hash)
       throw InputError("--db", "'" + path_ + "' holds another sweep (hash " + existing +
                                    "; this sweep's is " + spec.hash +
                                    "): use a new database file for a changed definition");
+    if (const Shard stored = this->shard(); !(stored == shard)) {
+      const std::string held = stored.whole() ? std::string("the whole sweep") : "shard " + stored.text();
+      const std::string asked = shard.whole() ? std::string("the whole sweep") : "shard " + shard.text();
+      throw InputError("--shard", "'" + path_ + "' holds " + held + ", not " + asked +
+                                      ": use one database file per shard");
+    }
     return;
   }
   exec("BEGIN IMMEDIATE");
@@ -186,6 +179,11 @@ void Store::attach(const SweepSpec& spec, const std::vector<Cell>& cells,
       c.bind(1, cell.index).bind(2, cell.params.dump());
       c.bind(3, cell.scene.B / cell.scene.d_max).bind(4, cell.scene.h / cell.scene.d_max);
       c.step();
+    }
+    if (!shard.whole()) {
+      Statement sh(db_, "INSERT INTO shard VALUES (1, ?, ?)");
+      sh.bind(1, shard.index).bind(2, shard.count);
+      sh.step();
     }
     exec("COMMIT");
   } catch (...) {

@@ -11,6 +11,7 @@
 
 #include "dem/hopper.hpp"
 #include "sweeps/bisection.hpp"
+#include "sweeps/shard.hpp"
 #include "sweeps/sweep_spec.hpp"
 
 struct sqlite3;
@@ -46,14 +47,19 @@ class Store {
   Store(const Store&) = delete;
   Store& operator=(const Store&) = delete;
 
-  // First use: records the definition, its hash and the cells. Later uses: refuses a database
-  // made by another definition (InputError naming both hashes).
-  void attach(const SweepSpec& spec, const std::vector<Cell>& cells, const std::string& code_version);
+  // First use: records the definition, its hash, the cells (those of the shard) and the shard.
+  // Later uses: refuses a database made by another definition (InputError naming both hashes)
+  // or holding another shard.
+  void attach(const SweepSpec& spec, const std::vector<Cell>& cells, const std::string& code_version,
+              const Shard& shard = {});
 
   // The stored definition (for table/status), or null if the database holds no sweep.
   nlohmann::json definition() const;
   std::string hash() const;
   std::string code_version() const;  // of the invocation that created the database
+  Shard shard() const;               // the part of the sweep this database holds (whole: 0/1)
+  std::vector<Shard> merged_shards() const;  // shards merged into this database
+  bool has_table(const std::string& name) const;
 
   std::vector<StoredCell> cells() const;
   std::vector<StoredRun> runs() const;

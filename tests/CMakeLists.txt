@@ -11,9 +11,11 @@ add_executable(hopperflow_tests
   cli/test_cli_arc.cpp
   cli/test_cli_run.cpp
   cli/test_cli_sweep.cpp
+  cli/test_cli_shard.cpp
   sweeps/test_bisection.cpp
   sweeps/test_sweep_spec.cpp
   sweeps/test_store.cpp
+  sweeps/test_shard.cpp
   dem/test_contact_law.cpp
   dem/test_neighbours.cpp
   dem/test_walls.cpp

@@ -1,4 +1,5 @@
-// hopperflow sweep | table | status: batches of DEM runs into SQLite, and the tables from it.
+// hopperflow sweep | merge | table | status: batches of DEM runs into SQLite (whole or by shard),
+// merging shard databases, and the tables from them.
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -11,7 +12,9 @@
 
 #include "command.hpp"
 #include "common/input_error.hpp"
+#include "sweeps/merge.hpp"
 #include "sweeps/scheduler.hpp"
+#include "sweeps/shard.hpp"
 #include "sweeps/store.hpp"
 #include "sweeps/sweep_spec.hpp"
 #include "sweeps/table.hpp"
@@ -30,7 +33,7 @@ extern "C" void on_interrupt(int) {
 }
 
 struct SweepOptions {
-  std::string file, db;
+  std::string file, db, shard;
   int threads = 0;
   bool quiet = false;
 };
@@ -46,7 +49,9 @@ std::string duration(double s) {
 int sweep(const SweepOptions& o) {
   // Everything is validated before the database is touched: a bad sweep writes nothing.
   const sweeps::SweepSpec spec = sweeps::load_sweep(o.file);
-  const std::vector<sweeps::Cell> cells = sweeps::expand(spec);
+  const sweeps::Shard shard = o.shard.empty() ? sweeps::Shard{} : sweeps::parse_shard(o.shard);
+  const std::vector<sweeps::Cell> all = sweeps::expand(spec);
+  const std::vector<sweeps::Cell> cells = sweeps::cells_of(all, shard);
   if (o.threads < 0) throw InputError("--threads", "must be >= 1");
   {
     const auto dir = std::filesystem::path(o.db).parent_path();
@@ -55,7 +60,10 @@ int sweep(const SweepOptions& o) {
   }
   sweeps::Store store(o.db);
   const std::string version = HOPPERFLOW_VERSION " (" HOPPERFLOW_GIT ")";
-  store.attach(spec, cells, version);
+  store.attach(spec, cells, version, shard);
+  if (!shard.whole())
+    std::fprintf(stderr, "sweep: shard %s: %zu of the sweep's %zu cells%s\n", shard.text().c_str(),
+                 cells.size(), all.size(), cells.empty() ? " (nothing to do)" : "");
   if (const std::string made_by = store.code_version(); made_by != version)
     std::fprintf(stderr, "sweep: note: the database was started by %s; new runs come from %s\n",
                  made_by.c_str(), version.c_str());
@@ -127,7 +135,8 @@ int table(const std::string& db, sweeps::TableFormat format, const std::string& 
   return 0;
 }
 
-int status(const std::string& db) {
+// One database: its progress and what is left.
+int status_one(const std::string& db) {
   if (!std::filesystem::exists(db)) throw InputError("--db", "no database '" + db + "'");
   const sweeps::Store store(db, true);
   const auto def = store.definition();
@@ -140,8 +149,14 @@ int status(const std::string& db) {
   for (const auto& r : runs) ++flows[r.flow];
   double seconds = 0.0;
   for (const auto& r : runs) seconds += r.wall_seconds;
-  std::cout << "sweep " << def.value("name", std::string("?")) << " (hash " << store.hash() << ")\n"
-            << "cells: " << done << "/" << cells.size() << " settled\n"
+  std::cout << "sweep " << def.value("name", std::string("?")) << " (hash " << store.hash() << ")\n";
+  if (const sweeps::Shard sh = store.shard(); !sh.whole()) std::cout << "shard " << sh.text() << "\n";
+  if (const auto merged = store.merged_shards(); !merged.empty()) {
+    std::cout << "merged from:";
+    for (const auto& m : merged) std::cout << " " << (m.whole() ? std::string("whole") : m.text());
+    std::cout << "\n";
+  }
+  std::cout << "cells: " << done << "/" << cells.size() << " settled\n"
             << "runs: " << runs.size() << " stored (" << flows["total"] << " total, "
             << flows["partial"] << " partial, " << flows["none"] << " none), "
             << duration(seconds) << " of run time\n";
@@ -149,6 +164,66 @@ int status(const std::string& db) {
   for (const auto& c : cells)
     if (!c.done && shown++ < 20) std::cout << "  pending: cell " << c.cell << " " << c.params.dump() << "\n";
   if (done == static_cast<int>(cells.size())) std::cout << "complete\n";
+  return 0;
+}
+
+// A set of shard databases: which shards are there, finished or not, and which are missing.
+int status_shards(const std::vector<std::string>& dbs) {
+  std::string hash, first;
+  int count = 0;
+  std::map<int, std::string> present;  // shard index -> state
+  bool all_complete = true;
+  for (const std::string& db : dbs) {
+    if (!std::filesystem::exists(db)) throw InputError("--db", "no database '" + db + "'");
+    const sweeps::Store store(db, true);
+    if (store.definition().is_null()) throw InputError("--db", "'" + db + "' holds no sweep");
+    const sweeps::Shard sh = store.shard();
+    if (hash.empty()) hash = store.hash(), first = db, count = sh.count;
+    if (store.hash() != hash)
+      throw InputError("--db", "'" + db + "' belongs to another sweep (hash " + store.hash() + "; '" +
+                                   first + "' has " + hash + ")");
+    if (sh.count != count)
+      throw InputError("--db", "'" + db + "' is shard " + sh.text() + " but '" + first + "' is one of " +
+                                   std::to_string(count));
+    int done = 0;
+    const auto cells = store.cells();
+    for (const auto& c : cells) done += c.done ? 1 : 0;
+    const bool complete = done == static_cast<int>(cells.size());
+    all_complete = all_complete && complete;
+    std::cout << "shard " << sh.text() << ": " << db << ": " << done << "/" << cells.size()
+              << " cells settled, " << store.runs().size() << " runs, "
+              << (complete ? "complete" : "unfinished") << "\n";
+    present[sh.index] = complete ? "complete" : "unfinished";
+  }
+  std::vector<int> missing;
+  for (int i = 0; i < count; ++i)
+    if (!present.count(i)) missing.push_back(i);
+  if (!missing.empty()) {
+    std::cout << "missing shards:";
+    for (int i : missing) std::cout << " " << i << "/" << count;
+    std::cout << "\n";
+  }
+  std::cout << (missing.empty() && all_complete ? "all " + std::to_string(count) + " shards complete\n"
+                                                : std::string("incomplete\n"));
+  return 0;
+}
+
+int status(const std::vector<std::string>& dbs) {
+  return dbs.size() == 1 ? status_one(dbs.front()) : status_shards(dbs);
+}
+
+int merge(const std::string& into, const std::vector<std::string>& shards) {
+  {
+    const auto dir = std::filesystem::path(into).parent_path();
+    if (!dir.empty() && !std::filesystem::is_directory(dir))
+      throw InputError("--into", "folder '" + dir.string() + "' does not exist");
+  }
+  const sweeps::MergeSummary m = sweeps::merge_databases(into, shards);
+  std::fprintf(stderr,
+               "merge: %d database%s into %s%s: %d runs added, %d already there; %d cells newly "
+               "settled; %d/%d cells settled\n",
+               m.sources, m.sources == 1 ? "" : "s", into.c_str(), m.created ? " (new)" : "",
+               m.runs_added, m.runs_present, m.cells_settled, m.cells_done, m.cells_total);
   return 0;
 }
 
@@ -165,6 +240,9 @@ void add_sweep_commands(CLI::App& app, Action& action) {
   sw->add_option("SWEEP", so.file, "Sweep file, e.g. sweeps/table4-2d-quick.json")->required();
   sw->add_option("--db", so.db, "SQLite database to create or resume")->required();
   sw->add_option("--threads", so.threads, "Worker threads (default 2)");
+  sw->add_option("--shard", so.shard,
+                 "Run only shard I of N (I/N, 0 <= I < N): the cells whose index is I mod N, each\n"
+                 "bisection whole; one database per shard, merged later with `hopperflow merge`");
   sw->add_flag("--quiet", so.quiet, "No progress line");
   sw->callback([&action] { action = [] { return sweep(so); }; });
 
@@ -182,10 +260,25 @@ void add_sweep_commands(CLI::App& app, Action& action) {
   tb->add_option("--heatmap", theat, "Also draw the matrix as a PNG heat map");
   tb->callback([&action] { action = [] { return table(tdb, tformat, tout, theat); }; });
 
-  static std::string sdb;
-  CLI::App* st = app.add_subcommand("status", "Progress of a sweep database and what is left");
-  st->add_option("--db", sdb, "Sweep database")->required();
+  static std::vector<std::string> sdb;
+  CLI::App* st = app.add_subcommand(
+      "status", "Progress of a sweep database and what is left; given several shard databases,\n"
+                "which shards are complete, unfinished or missing");
+  st->add_option("--db", sdb, "Sweep database; repeat (or list several) for a set of shards")
+      ->required()
+      ->expected(1, -1);
   st->callback([&action] { action = [] { return status(sdb); }; });
+
+  static std::string minto;
+  static std::vector<std::string> mshards;
+  CLI::App* mg = app.add_subcommand(
+      "merge",
+      "Merge shard databases of one sweep into one: checks they share the sweep's hash, copies\n"
+      "their runs and settled cells in one transaction, refuses conflicting results (nothing is\n"
+      "written then) and adds nothing when merged again. The target is created if missing.");
+  mg->add_option("--into", minto, "Database to merge into (e.g. all.sqlite)")->required();
+  mg->add_option("SHARD", mshards, "Shard databases (any databases of the same sweep)")->required();
+  mg->callback([&action] { action = [] { return merge(minto, mshards); }; });
 }
 
 }  // namespace hopperflow::cli
