@@ -214,7 +214,7 @@ MergeSummary merge_databases(const std::string& into, const std::vector<std::str
 
   // 2. Write, in one transaction.
   try {
-    Store target(into);
+    Store target(into, false, Journal::rollback);
     if (created) target.attach(spec, cells, first.code_version);
     sqlite3* db = target.handle();
     auto exec = [&](const char* sql) {

@@ -17,7 +17,8 @@ struct MergeSummary {
   bool created = false;   // the target was made by this merge
 };
 
-// Merges `sources` into `into` (created if missing, with every cell of the sweep). Throws
+// Merges `sources` into `into` (created if missing, with every cell of the sweep), which is left
+// in rollback-journal mode: one self-contained file, safe on shared filesystems. Throws
 // InputError, with nothing written, if a source is missing or not a sweep database, if the
 // sources or the target belong to different sweeps, if the target is itself a shard, or if two
 // databases hold different results for the same (cell, f) or the same settled cell.

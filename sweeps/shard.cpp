@@ -1,6 +1,8 @@
 #include "sweeps/shard.hpp"
 
+#include <algorithm>
 #include <charconv>
+#include <cstdint>
 
 #include "common/input_error.hpp"
 
@@ -12,6 +14,13 @@ bool parse_int(const std::string& s, int& out) {
   const char* end = s.data() + s.size();
   const auto [ptr, ec] = std::from_chars(s.data(), end, out);
   return ec == std::errc() && ptr == end;
+}
+
+// splitmix64's finalizer: every input bit reaches every output bit.
+std::uint64_t mix(std::uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
 }
 
 }  // namespace
@@ -28,10 +37,19 @@ Shard parse_shard(const std::string& text, const std::string& field) {
   return s;
 }
 
-std::vector<Cell> cells_of(const std::vector<Cell>& cells, const Shard& shard) {
+std::vector<Cell> cells_of(const std::vector<Cell>& cells, const Shard& shard,
+                           const std::string& sweep_hash) {
+  const std::uint64_t seed = std::stoull(fnv1a_hex(sweep_hash), nullptr, 16);
+  std::vector<std::pair<std::uint64_t, std::size_t>> order;
+  for (std::size_t k = 0; k < cells.size(); ++k)
+    order.emplace_back(mix(seed + 0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(cells[k].index)), k);
+  std::sort(order.begin(), order.end());
+  std::vector<std::size_t> mine;
+  for (std::size_t r = 0; r < order.size(); ++r)
+    if (static_cast<int>(r % static_cast<std::size_t>(shard.count)) == shard.index) mine.push_back(order[r].second);
+  std::sort(mine.begin(), mine.end());
   std::vector<Cell> out;
-  for (const Cell& c : cells)
-    if (shard.holds(c.index)) out.push_back(c);
+  for (std::size_t k : mine) out.push_back(cells[k]);
   return out;
 }
 

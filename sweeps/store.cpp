@@ -86,7 +86,7 @@ std::string now_utc() {
 
 }  // namespace
 
-Store::Store(const std::string& path, bool read_only) : path_(path) {
+Store::Store(const std::string& path, bool read_only, Journal journal) : path_(path) {
   const int flags = read_only ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
   if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
     const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
@@ -97,7 +97,9 @@ Store::Store(const std::string& path, bool read_only) : path_(path) {
   sqlite3_busy_timeout(db_, 10000);
   if (read_only) return;
   try {
-    exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON;");
+    exec(journal == Journal::wal ? "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;"
+                                 : "PRAGMA journal_mode=DELETE; PRAGMA synchronous=FULL;");
+    exec("PRAGMA foreign_keys=ON;");
     exec(kSchema);
   } catch (const std::runtime_error& e) {
     sqlite3_close(db_);

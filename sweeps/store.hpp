@@ -39,10 +39,15 @@ struct StoredCell {
   bool non_monotonic = false;
 };
 
+// How a writable database journals its transactions. WAL lets readers (status, table) work
+// while a sweep writes, but needs shared memory between processes on one host: on a network
+// filesystem (NFS, Lustre) use the rollback journal.
+enum class Journal { wal, rollback };
+
 class Store {
  public:
   // Opens (creating if needed) the database. Throws InputError if it cannot be opened or written.
-  explicit Store(const std::string& path, bool read_only = false);
+  explicit Store(const std::string& path, bool read_only = false, Journal journal = Journal::wal);
   ~Store();
   Store(const Store&) = delete;
   Store& operator=(const Store&) = delete;

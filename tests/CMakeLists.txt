@@ -31,3 +31,11 @@ add_dependencies(hopperflow_tests hopperflow)
 # The sanitizer build ignores fontconfig's caches, which it keeps until exit by design.
 catch_discover_tests(hopperflow_tests PROPERTIES ENVIRONMENT
                      "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tools/lsan.supp")
+
+# tools/slurm/submit without a cluster, then against a real one-node Slurm on this machine
+# (installed from Debian if missing; skipped, exit 77, with the reason printed when it cannot be).
+add_test(NAME slurm.submit_dry_run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/submit_dry_run.sh)
+add_test(NAME slurm.local_cluster COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/local_cluster.sh)
+set_tests_properties(slurm.submit_dry_run slurm.local_cluster PROPERTIES
+  ENVIRONMENT "HOPPERFLOW_BINARY=$<TARGET_FILE:hopperflow>")
+set_tests_properties(slurm.local_cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 1800 RUN_SERIAL TRUE)

@@ -3,6 +3,7 @@
 #include <sqlite3.h>
 
 #include <filesystem>
+#include <set>
 
 #include "run_command.hpp"
 #include "sweeps/store.hpp"
@@ -66,8 +67,14 @@ TEST_CASE("shards merged equal the whole sweep, and merging twice adds nothing",
   for (std::size_t i = 0; i < 3; ++i) {
     CHECK(scalar(sh.parts[i], "SELECT shard_index || '/' || shard_count FROM shard") == std::to_string(i) + "/3");
     CHECK(scalar(sh.parts[i], "SELECT hash FROM sweep") == scalar(sh.whole, "SELECT hash FROM sweep"));
-    CHECK(scalar(sh.parts[i], "SELECT COUNT(*) FROM cells WHERE cell_id % 3 != " + std::to_string(i)) == "0");
+    CHECK(scalar(sh.parts[i], "SELECT COUNT(*) FROM cells") == "2");
   }
+  // Together the shards hold every cell once.
+  std::multiset<std::string> ids;
+  for (const std::string& p : sh.parts)
+    for (const std::string& id : {scalar(p, "SELECT MIN(cell_id) FROM cells"), scalar(p, "SELECT MAX(cell_id) FROM cells")})
+      ids.insert(id);
+  CHECK(std::set<std::string>(ids.begin(), ids.end()).size() == 6);
   const std::string all = fresh("all");
   const CommandResult once = run_hopperflow("merge --into " + all + sh.list(3));
   REQUIRE(once.status == 0);
@@ -94,7 +101,7 @@ TEST_CASE("a merge in steps: a partial merge leaves cells pending, the rest comp
   const std::string all = fresh("steps");
   REQUIRE(run_hopperflow("merge --into " + all + " " + sh.parts[1]).status == 0);
   const CommandResult partial = run_hopperflow("status --db " + all);
-  CHECK_THAT(partial.out, Catch::Contains("2/6 settled") && Catch::Contains("pending: cell 0"));
+  CHECK_THAT(partial.out, Catch::Contains("2/6 settled") && Catch::Contains("pending: cell"));
   REQUIRE(run_hopperflow("merge --into " + all + " " + sh.parts[0] + " " + sh.parts[2]).status == 0);
   CHECK(run_hopperflow("table --db " + all + " --format csv").out ==
         run_hopperflow("table --db " + sh.whole + " --format csv").out);

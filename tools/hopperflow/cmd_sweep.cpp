@@ -36,6 +36,8 @@ struct SweepOptions {
   std::string file, db, shard;
   int threads = 0;
   bool quiet = false;
+  bool plan = false;
+  sweeps::Journal journal = sweeps::Journal::wal;
 };
 
 std::string duration(double s) {
@@ -51,14 +53,22 @@ int sweep(const SweepOptions& o) {
   const sweeps::SweepSpec spec = sweeps::load_sweep(o.file);
   const sweeps::Shard shard = o.shard.empty() ? sweeps::Shard{} : sweeps::parse_shard(o.shard);
   const std::vector<sweeps::Cell> all = sweeps::expand(spec);
-  const std::vector<sweeps::Cell> cells = sweeps::cells_of(all, shard);
+  const std::vector<sweeps::Cell> cells = sweeps::cells_of(all, shard, spec.hash);
   if (o.threads < 0) throw InputError("--threads", "must be >= 1");
+  if (o.plan) {
+    std::cout << "sweep " << spec.name << " (hash " << spec.hash << "): " << all.size() << " cells";
+    if (!shard.whole()) std::cout << "; shard " << shard.text() << ": " << cells.size();
+    std::cout << "\n";
+    for (const sweeps::Cell& c : cells) std::cout << "  cell " << c.index << " " << c.params.dump() << "\n";
+    return 0;
+  }
+  if (o.db.empty()) throw InputError("--db", "is required (unless --plan)");
   {
     const auto dir = std::filesystem::path(o.db).parent_path();
     if (!dir.empty() && !std::filesystem::is_directory(dir))
       throw InputError("--db", "folder '" + dir.string() + "' does not exist");
   }
-  sweeps::Store store(o.db);
+  sweeps::Store store(o.db, false, o.journal);
   const std::string version = HOPPERFLOW_VERSION " (" HOPPERFLOW_GIT ")";
   store.attach(spec, cells, version, shard);
   if (!shard.whole())
@@ -238,12 +248,22 @@ void add_sweep_commands(CLI::App& app, Action& action) {
       "Run the same command again after an interruption to finish; a database made by another\n"
       "definition is refused. Exit 130 if interrupted (Ctrl-C or SIGTERM).");
   sw->add_option("SWEEP", so.file, "Sweep file, e.g. sweeps/table4-2d-quick.json")->required();
-  sw->add_option("--db", so.db, "SQLite database to create or resume")->required();
+  sw->add_option("--db", so.db, "SQLite database to create or resume (required unless --plan)");
   sw->add_option("--threads", so.threads, "Worker threads (default 2)");
   sw->add_option("--shard", so.shard,
                  "Run only shard I of N (I/N, 0 <= I < N): the cells whose index is I mod N, each\n"
                  "bisection whole; one database per shard, merged later with `hopperflow merge`");
+  sw->add_option("--journal", so.journal,
+                 "wal (default: status and table can read while the sweep writes) or rollback\n"
+                 "(for a database on a network filesystem such as NFS or Lustre, where WAL's\n"
+                 "shared memory does not work; tools/slurm/submit uses it)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, sweeps::Journal>{
+          {"wal", sweeps::Journal::wal}, {"rollback", sweeps::Journal::rollback}}))
+      ->default_str("wal");
   sw->add_flag("--quiet", so.quiet, "No progress line");
+  sw->add_flag("--plan", so.plan,
+               "Validate the sweep and list its cells (with --shard, the shard's) without running\n"
+               "anything or touching a database");
   sw->callback([&action] { action = [] { return sweep(so); }; });
 
   static std::string tdb, tout, theat;
