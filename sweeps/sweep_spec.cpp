@@ -1,5 +1,6 @@
 #include "sweeps/sweep_spec.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -145,6 +146,8 @@ std::vector<Cell> expand(const SweepSpec& s) {
       throw InputError(source + "/t_vib", "must be below t_end in fcrit mode: vibration must start");
     try {
       c.scene = io::scene_from_json(scene, source);
+      // Past the total threshold (and t90) the run's class and its table entry cannot change.
+      c.scene.stop_fraction = std::max(0.9, s.thresholds.total);
     } catch (const InputError& e) {
       // Schema errors already carry the source; physical checks name only the field.
       const std::string field = e.field().rfind(source, 0) == 0 ? e.field() : source + "/" + e.field();

@@ -111,6 +111,7 @@ System<Dim> build_system(const Scene& s, HopperGeometry& geometry) {
   set.skin = s.skin;
   set.g = s.g;
   set.overlap_limit = s.overlap_limit;
+  set.shortcuts = s.shortcuts;
   System<Dim> sys(set);
   geometry = hopper_geometry(s, plan_fill(s).wall_height);
   sys.add_segment(geometry.left);
@@ -223,11 +224,20 @@ void HopperRun<Dim>::advance_to(double t, const RunHooks<Dim>& hooks) {
     if (!sys_.instability().found && step_ > open_step_ &&
         (step_ % 100 == 0 || step_ == total_steps_)) {
       const double floor_z = -s.remove_below;
-      r_.discharged += sys_.remove_if(
-          [&](std::size_t i) { return sys_.particles.x[i][Space<Dim>::up] < floor_z; });
+      auto below = [&](std::size_t i) { return sys_.particles.x[i][Space<Dim>::up] < floor_z; };
+      if (s.shortcuts.remove_discharged) {
+        r_.discharged += sys_.remove_if(below);
+      } else {  // kept, falling freely below the hopper: counted where they are
+        int n = 0;
+        for (std::size_t i = 0; i < sys_.particles.size(); ++i) n += below(i) ? 1 : 0;
+        r_.discharged = n;
+      }
       for (int k = 0; k < 3; ++k)
         if (!*marks[k] && r_.discharged >= levels[k] * N_ - 1e-9) *marks[k] = sys_.time;
+      // The hopper is empty, or the class can no longer change.
+      if (r_.discharged >= s.stop_fraction * N_ - 1e-9) finished_ = true;
     }
+    if (step_ > open_step_ && sys_.particles.size() == 0) finished_ = true;
     snapshots_due();
     if (hooks.on_progress && step_ % 16384 == 0) hooks.on_progress(sys_.time, r_.discharged / N_);
     if (sys_.instability().found) {
@@ -239,7 +249,6 @@ void HopperRun<Dim>::advance_to(double t, const RunHooks<Dim>& hooks) {
       r_.diagnostic = d.str();
       finished_ = true;
     }
-    if (step_ > open_step_ && sys_.particles.size() == 0) finished_ = true;
   }
   if (step_ >= total_steps_) finished_ = true;
   // A run that ended early (everything discharged, or unstable) still delivers the snapshots it

@@ -110,6 +110,7 @@ void validate(const Scene& s) {
   non_negative(s.fill_speed, "fill_speed", "m/s");
   positive(s.skin, "skin", "D");
   require(s.overlap_limit > 0.0 && s.overlap_limit <= 1.0, "overlap_limit", "must be in (0, 1]");
+  require(s.stop_fraction > 0.0 && s.stop_fraction <= 1.0, "stop_fraction", "must be in (0, 1]");
   positive(s.remove_below, "remove_below", "D");
   positive(s.curve_interval, "curve_interval", "s");
   const double dt_max = stable_time_step(s);

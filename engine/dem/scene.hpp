@@ -9,6 +9,15 @@
 
 namespace hopperflow::dem {
 
+// Work a scene does not need, skipped by default. None changes the physics; each switch exists
+// so that `hopperflow bench savings` can measure what skipping saves.
+struct Shortcuts {
+  bool remove_discharged = true;  // drop particles once remove_below under the orifice
+  bool verlet_list = true;        // rebuild neighbour lists only after a half-skin move (false: every step)
+  bool vibrator_reach = true;     // vibrator contacts only for particles within reach (false: all)
+  bool cohesion_off = true;       // k_na = 0: the kernel without cohesion, pair cutoff at touching
+};
+
 struct Scene {
   int dim = 2;  // 2: spheres in the x-z plane rotating about y; 3: a slab of depth W
 
@@ -60,6 +69,10 @@ struct Scene {
   double remove_below = 5e-4;    // particles this far below the orifice are discharged, m
   double curve_interval = 1e-3;  // sampling of the discharge curve, s
   bool force_dt = false;         // run even if dt exceeds the stability estimate
+  // A run ends once this fraction of the particles has discharged (1: when the hopper is
+  // empty); a sweep stops at its class threshold, after which the class cannot change.
+  double stop_fraction = 1.0;
+  Shortcuts shortcuts;
 };
 
 // Throws InputError (field and rule) unless the scene is physically meaningful.

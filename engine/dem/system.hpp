@@ -13,6 +13,7 @@
 #include "dem/contact_law.hpp"
 #include "dem/neighbour_list.hpp"
 #include "dem/particles.hpp"
+#include "dem/scene.hpp"
 #include "dem/walls.hpp"
 
 namespace hopperflow::dem {
@@ -48,6 +49,7 @@ struct SystemSettings {
   double skin = 1e-5;            // m
   double g = 9.81;               // m/s^2, along -z
   double overlap_limit = 0.1;    // largest overlap / radius before the run is unstable
+  Shortcuts shortcuts;
 };
 
 template <int Dim>
@@ -57,7 +59,8 @@ class System {
   using S = Space<Dim>;
 
   explicit System(const SystemSettings& settings) : set_(settings) {
-    cohesive_ = set_.particle_law.k_na > 0.0 && set_.cohesion_range > 0.0;
+    cohesive_ = (set_.particle_law.k_na > 0.0 && set_.cohesion_range > 0.0) ||
+                !set_.shortcuts.cohesion_off;
   }
 
   Particles<Dim> particles;
@@ -82,7 +85,7 @@ class System {
   // One time step of length dt (s): forces at time t from positions at t and velocities at
   // t - dt/2, then v(t + dt/2) and x(t + dt).
   void step(double dt) {
-    if (dirty_) rebuild(save_history());
+    if (dirty_ || !set_.shortcuts.verlet_list) rebuild(save_history());
     clear_forces();
     if (cohesive_) pair_forces<true>(dt);
     else pair_forces<false>(dt);
@@ -174,7 +177,8 @@ class System {
 
   void rebuild(const History& history) {
     const Particles<Dim>& p = particles;
-    pairs_ = cell_list_pairs(p, set_.cohesion_range, set_.skin);
+    // Without cohesion nothing acts beyond touching: the pair list stops there.
+    pairs_ = cell_list_pairs(p, cohesive_ ? set_.cohesion_range : 0.0, set_.skin);
     for (Pair<Dim>& pr : pairs_) {
       const int a = p.id[pr.i], b = p.id[pr.j];
       const auto it = history.find(a < b ? key(a, b) : key(b, a));
@@ -192,7 +196,8 @@ class System {
       }
       for (const Vibrator& v : vibrators) {
         const double r = max_radius(v) + reach;
-        if ((q - v.centre).squaredNorm() < r * r) push_wall(w, i, history);
+        if ((q - v.centre).squaredNorm() < r * r || !set_.shortcuts.vibrator_reach)
+          push_wall(w, i, history);
         ++w;
       }
       if constexpr (Dim == 3)

@@ -69,6 +69,7 @@ dem::Scene scene_from_json(const json& doc, const std::string& source) {
   num("overlap_limit", s.overlap_limit);
   num("curve_interval", s.curve_interval);
   num("fill_speed", s.fill_speed);
+  num("stop_fraction", s.stop_fraction);
   if (doc.contains("force_dt")) s.force_dt = doc["force_dt"].get<bool>();
   // Lengths in D: default values are the struct's (in m) divided by the default D.
   const double D = s.d_max;
@@ -120,6 +121,7 @@ json scene_to_json(const dem::Scene& s) {
               {"remove_below", s.remove_below / D},
               {"curve_interval", s.curve_interval},
               {"fill_speed", s.fill_speed},
+              {"stop_fraction", s.stop_fraction},
               {"force_dt", s.force_dt}};
 }
 
