@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <sqlite3.h>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <sys/wait.h>
@@ -152,4 +153,27 @@ TEST_CASE("a sweep killed with SIGKILL resumes to the same table, intact and wit
   };
   CHECK(scalar("PRAGMA integrity_check") == "ok");
   CHECK(scalar("SELECT COUNT(*) - COUNT(DISTINCT cell_id || ':' || f) FROM runs") == "0");
+}
+
+TEST_CASE("a sweep of unstable runs stores them as unstable with finite numbers and says so in the table", "[cli][sweep][stress]") {
+  const std::string db = fresh_db("unstable");
+  const CommandResult r = run_hopperflow("sweep " + sweeps_dir + "unstable.json --db " + db + " --quiet");
+  REQUIRE(r.status == 0);
+  const hopperflow::sweeps::Store store(db, true);
+  const auto runs = store.runs();
+  REQUIRE_FALSE(runs.empty());
+  for (const auto& run : runs) {
+    CHECK(run.status == "unstable");
+    CHECK(std::isfinite(run.fraction));
+    CHECK(std::isfinite(run.max_overlap));
+  }
+  sqlite3_stmt* st = nullptr;
+  REQUIRE(sqlite3_prepare_v2(store.handle(),
+                             "SELECT COUNT(*) FROM runs WHERE diagnostic IS NULL OR diagnostic = '' OR "
+                             "discharged_fraction IS NULL OR max_overlap IS NULL",
+                             -1, &st, nullptr) == SQLITE_OK);
+  REQUIRE(sqlite3_step(st) == SQLITE_ROW);
+  CHECK(sqlite3_column_int(st, 0) == 0);
+  sqlite3_finalize(st);
+  CHECK_THAT(run_hopperflow("table --db " + db).out, Catch::Contains("unstable"));
 }

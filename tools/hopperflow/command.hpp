@@ -14,6 +14,7 @@ using Action = std::function<int()>;
 void add_arc_commands(CLI::App& app, Action& action);
 void add_run_command(CLI::App& app, Action& action);
 void add_sweep_commands(CLI::App& app, Action& action);
+void add_bench_command(CLI::App& app, Action& action);
 
 // Output formats shared by the table-printing commands.
 enum class Format { md, csv, json };

@@ -1,0 +1,593 @@
+// hopperflow bench accuracy | savings | scaling | stress: what the numerics cost and what they
+// change, measured on this machine, single thread (docs/performance.md).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <sstream>
+
+#include "command.hpp"
+#include "common/input_error.hpp"
+#include "dem/hopper.hpp"
+#include "io/scene_json.hpp"
+#include "io/schemas.hpp"
+#include "render/line_plot.hpp"
+#include "sweeps/bisection.hpp"
+
+namespace hopperflow::cli {
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+struct BenchOptions {
+  std::string scenes = "sweeps/scenes";  // folder with paper-2d.json and paper-3d.json
+  std::string out;                       // folder for tables, plots and raw numbers
+  int seeds = 4;
+  int repeat = 3;
+  std::vector<int> sizes{500, 1000, 2500, 5000, 10000};
+  long steps = 5000;
+  bool quick = false;
+};
+
+dem::Scene load(const BenchOptions& o, const std::string& name, const std::vector<std::string>& sets) {
+  const std::string path = (std::filesystem::path(o.scenes) / (name + ".json")).string();
+  if (!std::filesystem::exists(path))
+    throw InputError("--scenes", "no '" + path + "' (run from the repository root, or give the folder)");
+  return io::scene_from_json(io::apply_overrides(io::read_json_file(path, "--scenes"), sets), path + ":");
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double mean(const std::vector<double>& v) {
+  return v.empty() ? std::numeric_limits<double>::quiet_NaN()
+                   : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
+
+std::string num(double v, int digits = 3) {
+  if (!std::isfinite(v)) return "–";
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+dem::RunResult run(const dem::Scene& s) { return dem::run_scene(s); }
+
+// Discharged fraction at time t from a run's curve (1 ms samples; the last value holds after
+// the run stopped).
+double fraction_at(const dem::RunResult& r, double t) {
+  const auto& c = r.curve;
+  if (c.empty()) return 0.0;
+  if (t >= c.back().t) return c.back().fraction;
+  const auto it = std::upper_bound(c.begin(), c.end(), t, [](double x, const dem::CurvePoint& p) { return x < p.t; });
+  if (it == c.begin()) return c.front().fraction;
+  const auto& b = *it;
+  const auto& a = *(it - 1);
+  return a.fraction + (b.fraction - a.fraction) * (t - a.t) / (b.t - a.t);
+}
+
+// The largest difference between two discharge curves over [0, t_end], on a 1 ms grid.
+double curve_distance(const dem::RunResult& a, const dem::RunResult& b, double t_end) {
+  double worst = 0.0;
+  for (double t = 0.0; t <= t_end + 1e-12; t += 1e-3)
+    worst = std::max(worst, std::abs(fraction_at(a, t) - fraction_at(b, t)));
+  return worst;
+}
+
+std::string flow_class(const dem::RunResult& r) {
+  return std::string(sweeps::to_string(sweeps::classify(r.discharged_fraction, sweeps::Thresholds{})));
+}
+
+double t50_ms(const dem::RunResult& r) { return r.t50 ? *r.t50 * 1e3 : std::numeric_limits<double>::quiet_NaN(); }
+
+bool same_curve(const dem::RunResult& a, const dem::RunResult& b) {
+  if (a.curve.size() != b.curve.size() || a.discharged != b.discharged || a.t50 != b.t50) return false;
+  for (std::size_t k = 0; k < a.curve.size(); ++k)
+    if (a.curve[k].fraction != b.curve[k].fraction || a.curve[k].kinetic_energy != b.curve[k].kinetic_energy)
+      return false;
+  return true;
+}
+
+// Writes `text` to DIR/name (if --out) and to stdout.
+void publish(const BenchOptions& o, const std::string& name, const std::string& text) {
+  std::cout << text << std::flush;
+  if (o.out.empty()) return;
+  std::ofstream f(std::filesystem::path(o.out) / name);
+  if (!f) throw InputError("--out", "cannot write '" + o.out + "/" + name + "'");
+  f << text;
+}
+
+void prepare_out(const BenchOptions& o) {
+  if (o.out.empty()) return;
+  std::error_code ec;
+  std::filesystem::create_directories(o.out, ec);
+  if (ec || !std::filesystem::is_directory(o.out))
+    throw InputError("--out", "cannot create folder '" + o.out + "'");
+}
+
+std::string out_path(const BenchOptions& o, const std::string& name) {
+  return (std::filesystem::path(o.out) / name).string();
+}
+
+// ---------------------------------------------------------------------------------------------
+// accuracy: time step and neighbour-list settings against a fine reference
+
+struct Case {
+  std::string name;
+  std::vector<std::string> sets;
+};
+
+std::vector<Case> accuracy_cases() {
+  return {{"gravity B=18 D, f=0", {"B=18", "f=0"}}, {"vibrated B=14 D, h=3 D, f=50 Hz", {"B=14", "h=3", "f=50"}}};
+}
+
+int accuracy(const BenchOptions& o) {
+  prepare_out(o);
+  const std::vector<double> dts = o.quick ? std::vector<double>{0.5e-6, 1e-6, 2e-6, 4e-6}
+                                          : std::vector<double>{0.25e-6, 0.5e-6, 1e-6, 2e-6, 4e-6};
+  const double ref_dt = dts.front();
+  const std::vector<double> skins{0.025, 0.05, 0.1, 0.2, 0.4};
+  std::ostringstream md;
+  json raw = json::object();
+  std::vector<render::Series> error_series, cost_series;
+  md << "## Time step against error (2D, " << o.seeds << " seeds, reference dt = " << ref_dt * 1e6
+     << " µs)\n\n";
+  md << "Error of a run = max over t of |fraction(t) − fraction_ref(t)| against the reference run of the same "
+        "seed; averaged over seeds. Seed spread = the same between two seeds at the reference dt, averaged "
+        "over all pairs. Cost: median over seeds, single thread.\n\n";
+  md << "| case | dt (µs) | max abs Δ fraction | mean abs Δ t50 (ms) | class changes | largest overlap | ns / particle-step | s / run |\n";
+  md << "|---|---|---|---|---|---|---|---|\n";
+  std::ostringstream choice;
+  std::size_t ci = 0;
+  for (const Case& c : accuracy_cases()) {
+    const dem::Scene base = load(o, "paper-2d", c.sets);
+    const double stable = dem::stable_time_step(base);
+    std::map<double, std::vector<dem::RunResult>> results;
+    for (double dt : dts)
+      for (int seed = 1; seed <= o.seeds; ++seed) {
+        dem::Scene s = base;
+        s.dt = dt;
+        s.seed = static_cast<std::uint64_t>(seed);
+        s.force_dt = dt > stable;
+        results[dt].push_back(run(s));
+        std::fprintf(stderr, "\rbench accuracy: %s, dt = %.2f us, seed %d   ", c.name.c_str(), dt * 1e6, seed);
+      }
+    const auto& ref = results[ref_dt];
+    std::vector<double> spread, spread_t50;
+    for (int a = 0; a < o.seeds; ++a)
+      for (int b = a + 1; b < o.seeds; ++b) {
+        spread.push_back(curve_distance(ref[static_cast<std::size_t>(a)], ref[static_cast<std::size_t>(b)], base.t_end));
+        spread_t50.push_back(std::abs(t50_ms(ref[static_cast<std::size_t>(a)]) - t50_ms(ref[static_cast<std::size_t>(b)])));
+      }
+    const double spread_err = mean(spread);
+    render::Series err{c.name, {}, {}, render::palette(ci), false};
+    render::Series cost{c.name, {}, {}, render::palette(ci), false};
+    double chosen = ref_dt, chosen_cost = std::numeric_limits<double>::infinity();
+    for (double dt : dts) {
+      std::vector<double> e, e50, ns, secs, overlap;
+      int changes = 0;
+      for (std::size_t k = 0; k < results[dt].size(); ++k) {
+        const dem::RunResult& r = results[dt][k];
+        e.push_back(curve_distance(r, ref[k], base.t_end));
+        e50.push_back(std::abs(t50_ms(r) - t50_ms(ref[k])));
+        changes += flow_class(r) != flow_class(ref[k]) ? 1 : 0;
+        ns.push_back(r.ns_per_particle_step);
+        secs.push_back(r.wall_seconds);
+        overlap.push_back(r.max_overlap_ratio);
+      }
+      const double err_mean = mean(e), cost_s = median(secs);
+      md << "| " << c.name << " | " << num(dt * 1e6, 2) << " | " << num(err_mean) << " | " << num(mean(e50), 1)
+         << " | " << changes << "/" << results[dt].size() << " | " << num(100 * *std::max_element(overlap.begin(), overlap.end()), 1)
+         << " % | " << num(median(ns), 1) << " | " << num(cost_s, 1) << " |\n";
+      raw[c.name]["dt"][num(dt * 1e6, 2)] = {{"error", e}, {"t50_error_ms", e50}, {"class_changes", changes},
+                                             {"ns_per_particle_step", ns}, {"seconds", secs}, {"max_overlap", overlap}};
+      err.x.push_back(cost_s);
+      err.y.push_back(err_mean);
+      cost.x.push_back(dt * 1e6);
+      cost.y.push_back(cost_s);
+      if (dt != ref_dt && err_mean <= spread_err && changes == 0 && cost_s < chosen_cost) chosen = dt, chosen_cost = cost_s;
+    }
+    md << "| " << c.name << " | seed spread at " << num(ref_dt * 1e6, 2) << " | " << num(spread_err) << " | "
+       << num(mean(spread_t50), 1) << " | | | | |\n";
+    raw[c.name]["seed_spread"] = {{"error", spread}, {"t50_ms", spread_t50}};
+    choice << "- " << c.name << ": the cheapest dt whose error is within the seed spread (" << num(spread_err)
+           << ") without a class change: **" << num(chosen * 1e6, 2) << " µs** (stability limit "
+           << num(stable * 1e6, 2) << " µs)\n";
+    error_series.push_back(err);
+    render::Series line{c.name + ": seed spread", {0.0, err.x.front() * 1.05}, {spread_err, spread_err}, render::palette(ci), true};
+    error_series.push_back(line);
+    cost_series.push_back(cost);
+    ++ci;
+  }
+  md << "\n" << choice.str() << "\n";
+
+  // Neighbour skin and the rebuild rule: cost, and whether the run changes at all.
+  md << "## Neighbour skin and rebuild rule (2D, dt = 1 µs, seed 1)\n\n";
+  md << "| case | skin (D) | rebuild | rebuilds | ns / particle-step | s / run | same run as skin 0.1 D |\n";
+  md << "|---|---|---|---|---|---|---|\n";
+  std::vector<render::Series> skin_series;
+  ci = 0;
+  for (const Case& c : accuracy_cases()) {
+    const dem::Scene base = load(o, "paper-2d", c.sets);
+    dem::Scene def = base;
+    def.skin = 0.1 * base.d_max;
+    const dem::RunResult reference = run(def);
+    render::Series sk{c.name, {}, {}, render::palette(ci), false};
+    auto row = [&](const std::string& skin, const std::string& rule, const dem::RunResult& r) {
+      md << "| " << c.name << " | " << skin << " | " << rule << " | " << r.rebuilds << " | " << num(r.ns_per_particle_step, 1)
+         << " | " << num(r.wall_seconds, 1) << " | " << (same_curve(r, reference) ? "bitwise" : "**differs**") << " |\n";
+    };
+    for (double skin : skins) {
+      dem::Scene s = base;
+      s.skin = skin * base.d_max;
+      const dem::RunResult r = skin == 0.1 ? reference : run(s);
+      row(num(skin, 3), "half skin", r);
+      sk.x.push_back(skin);
+      sk.y.push_back(r.ns_per_particle_step);
+      raw[c.name]["skin"][num(skin, 3)] = {{"ns_per_particle_step", r.ns_per_particle_step}, {"rebuilds", r.rebuilds},
+                                           {"same", same_curve(r, reference)}};
+      std::fprintf(stderr, "\rbench accuracy: %s, skin %.3f D          ", c.name.c_str(), skin);
+    }
+    if (!o.quick) {
+      dem::Scene every = def;
+      every.shortcuts.verlet_list = false;
+      every.t_end = std::min(every.t_end, every.t_vib + 0.05);
+      dem::Scene short_def = def;
+      short_def.t_end = every.t_end;
+      const dem::RunResult a = run(every), b = run(short_def);
+      md << "| " << c.name << " | 0.1 | every step (to t = " << num(every.t_end, 2) << " s) | " << a.rebuilds << " | "
+         << num(a.ns_per_particle_step, 1) << " | " << num(a.wall_seconds, 1) << " | "
+         << (same_curve(a, b) ? "bitwise" : "**differs**") << " (half-skin rule: " << num(b.ns_per_particle_step, 1)
+         << " ns) |\n";
+    }
+    skin_series.push_back(sk);
+    ++ci;
+  }
+  md << "\nfloat against double: not offered — the kernel is double only (see docs/performance.md).\n\n";
+  std::fprintf(stderr, "\n");
+  publish(o, "accuracy.md", md.str());
+  if (!o.out.empty()) {
+    render::write_png({"Discharge-curve error against cost (2D, dt = " + num(dts.front() * 1e6, 2) + "–" +
+                           num(dts.back() * 1e6, 0) + " µs)",
+                       "wall time per run, s (single thread)", "max |Δ fraction| vs reference, mean over seeds",
+                       error_series},
+                      out_path(o, "accuracy-error-cost.png"));
+    render::write_png({"Cost against time step (2D)", "dt, µs", "wall time per run, s", cost_series},
+                      out_path(o, "accuracy-cost-dt.png"));
+    render::write_png({"Cost against neighbour skin (2D, dt = 1 µs)", "skin, D", "ns per particle-step", skin_series},
+                      out_path(o, "accuracy-skin.png"));
+    std::ofstream(out_path(o, "accuracy.json")) << raw.dump(1) << "\n";
+  }
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// savings: each shortcut off and on, side by side
+
+// Lifts a 2D state into the 3D system: y = 0, spin about y; the walls unchanged (segments and
+// vibrators are infinite in y), no front and back walls.
+dem::System<3> lifted(const dem::System<2>& s2) {
+  dem::System<3> s3(s2.settings());
+  const auto& p = s2.particles;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double m = 1.0 / p.inv_mass[i];
+    const double rho = m / (4.0 / 3.0 * std::numbers::pi * std::pow(p.radius[i], 3));
+    s3.particles.add(p.id[i], dem::Vec<3>(p.x[i].x(), 0.0, p.x[i].y()), p.radius[i], rho, p.colour[i]);
+    s3.particles.v.back() = dem::Vec<3>(p.v[i].x(), 0.0, p.v[i].y());
+    s3.particles.omega.back() = dem::Vec<3>(0.0, p.omega[i], 0.0);
+    s3.particles.inv_mass.back() = p.inv_mass[i];
+    s3.particles.inv_inertia.back() = p.inv_inertia[i];
+  }
+  for (std::size_t k = 0; k < s2.segments.size(); ++k) s3.add_segment(s2.segments[k], s2.segment_until[k]);
+  s3.vibrators = s2.vibrators;
+  s3.time = s2.time;
+  s3.invalidate();
+  return s3;
+}
+
+// The same 2D state in a fresh 2D system (no contact history), to compare like with like.
+dem::System<2> copied(const dem::System<2>& s2) {
+  dem::System<2> s(s2.settings());
+  s.particles = s2.particles;
+  for (std::size_t k = 0; k < s2.segments.size(); ++k) s.add_segment(s2.segments[k], s2.segment_until[k]);
+  s.vibrators = s2.vibrators;
+  s.time = s2.time;
+  s.invalidate();
+  return s;
+}
+
+template <int Dim>
+double time_steps(dem::System<Dim>& s, long steps, double dt) {
+  const auto start = Clock::now();
+  for (long k = 0; k < steps; ++k) s.step(dt);
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+struct Saving {
+  std::string what, scene, check;
+  std::vector<double> before, after;  // s
+};
+
+int savings(const BenchOptions& o) {
+  prepare_out(o);
+  std::vector<Saving> rows;
+  const std::vector<std::string> vibrated{"B=14", "h=3", "f=50"};
+  auto measure = [&](Saving sv, const dem::Scene& before, const dem::Scene& after, bool expect_same) {
+    dem::RunResult a, b;
+    for (int k = 0; k < o.repeat; ++k) {  // alternate the order, so drift in the machine's speed is shared
+      if (k % 2 == 0) {
+        a = run(before), b = run(after);
+      } else {
+        b = run(after), a = run(before);
+      }
+      sv.before.push_back(a.wall_seconds);
+      sv.after.push_back(b.wall_seconds);
+      std::fprintf(stderr, "\rbench savings: %s (%d/%d)          ", sv.what.c_str(), k + 1, o.repeat);
+    }
+    if (sv.check.empty())
+      sv.check = expect_same ? (same_curve(a, b) ? "same run, bitwise" : "**runs differ**")
+                             : (flow_class(a) == flow_class(b) && a.t90 == b.t90 ? "same class and t90" : "**class or t90 differ**");
+    rows.push_back(sv);
+  };
+  {
+    dem::Scene s = load(o, "paper-2d", vibrated);
+    s.stop_fraction = 1.0;
+    dem::Scene off = s;
+    off.shortcuts.remove_discharged = false;
+    measure({"discharged particles removed", "2D B=14 h=3 f=50, to empty", "", {}, {}}, off, s, false);
+  }
+  {
+    dem::Scene s = load(o, "paper-2d", vibrated);
+    dem::Scene full = s, stop = s;
+    full.stop_fraction = 1.0;
+    stop.stop_fraction = 0.9;
+    measure({"stop once the class is total (0.9)", "2D B=14 h=3 f=50", "", {}, {}}, full, stop, false);
+  }
+  {
+    dem::Scene s = load(o, "paper-2d", {"B=12", "k_na=0", "f=0"});
+    dem::Scene off = s;
+    off.shortcuts.cohesion_off = false;
+    measure({"no cohesion work when k_na = 0", "2D B=12 k_na=0 f=0", "", {}, {}}, off, s, true);
+  }
+  {
+    dem::Scene s = load(o, "paper-2d", vibrated);
+    dem::Scene off = s;
+    off.shortcuts.vibrator_reach = false;
+    measure({"vibrator contacts only within reach", "2D B=14 h=3 f=50", "", {}, {}}, off, s, true);
+  }
+  {
+    dem::Scene s = load(o, "paper-2d", vibrated);
+    s.t_end = s.t_vib + 0.05;
+    dem::Scene off = s;
+    off.shortcuts.verlet_list = false;
+    measure({"neighbour lists rebuilt only when needed", "2D B=14 h=3 f=50, to t = 0.15 s", "", {}, {}}, off, s, true);
+  }
+  {  // The cell's settled state shared between the frequencies of a bisection.
+    const dem::Scene s = load(o, "paper-2d", {"B=12", "h=3"});
+    const std::vector<double> fs{0.0, 80.0, 120.0, 140.0, 150.0};
+    Saving sv{"settled state shared between a cell's frequencies", "2D B=12 h=3, f = 0, 80, 120, 140, 150 Hz", "", {}, {}};
+    bool same = true;
+    for (int k = 0; k < o.repeat; ++k) {
+      std::vector<dem::RunResult> fresh, shared;
+      const auto t0 = Clock::now();
+      for (double f : fs) {
+        dem::Scene x = s;
+        x.f = f;
+        fresh.push_back(run(x));
+      }
+      const auto t1 = Clock::now();
+      dem::Scene c = s;
+      c.f = 0.0;
+      dem::HopperRun<2> checkpoint(c);
+      checkpoint.advance_to(c.t_vib);
+      for (double f : fs) {
+        dem::HopperRun<2> r = checkpoint;
+        r.set_frequency(f);
+        r.advance_to(s.t_end);
+        shared.push_back(r.result());
+      }
+      const auto t2 = Clock::now();
+      sv.before.push_back(std::chrono::duration<double>(t1 - t0).count());
+      sv.after.push_back(std::chrono::duration<double>(t2 - t1).count());
+      for (std::size_t i = 0; i < fs.size(); ++i) same = same && same_curve(fresh[i], shared[i]);
+      std::fprintf(stderr, "\rbench savings: %s (%d/%d)          ", sv.what.c_str(), k + 1, o.repeat);
+    }
+    sv.check = same ? "every probe bitwise the same" : "**probes differ**";
+    rows.push_back(sv);
+  }
+  {  // The 2D kernel against the 3D kernel on the same 2D state.
+    const dem::Scene s = load(o, "paper-2d", vibrated);
+    dem::Scene settle = s;
+    settle.t_end = s.t_open;
+    dem::HopperRun<2> r(settle);
+    r.advance_to(settle.t_end);
+    const long steps = o.quick ? 2000 : 20000;
+    Saving sv{"2D kernel (no 3D work)", "2D B=14 h=3, " + std::to_string(steps) + " steps from the settled fill", "", {}, {}};
+    double worst = 0.0;
+    for (int k = 0; k < o.repeat; ++k) {
+      dem::System<2> a = copied(r.system());
+      dem::System<3> b = lifted(r.system());
+      sv.after.push_back(time_steps(a, steps, s.dt));
+      sv.before.push_back(time_steps(b, steps, s.dt));
+      for (std::size_t i = 0; i < a.particles.size(); ++i) {
+        const dem::Vec<3>& x3 = b.particles.x[i];
+        worst = std::max({worst, std::abs(a.particles.x[i].x() - x3.x()), std::abs(a.particles.x[i].y() - x3.z()), std::abs(x3.y())});
+      }
+      std::fprintf(stderr, "\rbench savings: %s (%d/%d)          ", sv.what.c_str(), k + 1, o.repeat);
+    }
+    sv.check = "largest position difference 2D vs 3D: " + num(worst / s.d_max * 1e6, 3) + " µD";
+    rows.push_back(sv);
+  }
+  std::fprintf(stderr, "\n");
+  std::ostringstream md;
+  md << "## Savings (single thread, median of " << o.repeat << " side-by-side pairs, order alternated)\n\n";
+  md << "| shortcut | scene | without, s | with, s | saved | check |\n|---|---|---|---|---|---|\n";
+  json raw = json::array();
+  for (const Saving& sv : rows) {
+    const double b = median(sv.before), a = median(sv.after);
+    md << "| " << sv.what << " | " << sv.scene << " | " << num(b, 2) << " | " << num(a, 2) << " | "
+       << num(100.0 * (b - a) / b, 0) << " % (×" << num(b / a, 2) << ") | " << sv.check << " |\n";
+    raw.push_back({{"what", sv.what}, {"scene", sv.scene}, {"before", sv.before}, {"after", sv.after}, {"check", sv.check}});
+  }
+  md << "\n";
+  publish(o, "savings.md", md.str());
+  if (!o.out.empty()) std::ofstream(out_path(o, "savings.json")) << raw.dump(1) << "\n";
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// scaling: cost of a 3D run against N
+
+int scaling(const BenchOptions& o) {
+  prepare_out(o);
+  std::ostringstream md;
+  md << "## Cost against N (3D, single thread, " << o.steps << " steps after the gate opens)\n\n";
+  md << "| N | fill steps | fill, s | discharge ns / particle-step | discharge s / step | whole run, s |\n|---|---|---|---|---|---|\n";
+  std::vector<double> logn, logt;
+  render::Series per_step{"discharge: s per step", {}, {}, render::palette(0), false};
+  render::Series per_ps{"discharge: ns per particle-step", {}, {}, render::palette(1), false};
+  json raw = json::array();
+  for (int n : o.sizes) {
+    dem::Scene s = load(o, "paper-3d", {"N=" + std::to_string(n), "f=0"});
+    // Long enough for the fill to enter and fall: its rows, then a fall through the hopper.
+    const dem::Fill fill = dem::plan_fill(s);
+    s.t_open = std::max(s.t_open, 0.03 + 1.5e-3 * static_cast<double>(fill.rows.size()) +
+                                      std::sqrt(2.0 * fill.wall_height / s.g));
+    s.t_vib = s.t_end = s.t_open + static_cast<double>(o.steps) * s.dt;
+    const auto start = Clock::now();
+    const dem::RunResult r = run(s);
+    const double whole = std::chrono::duration<double>(Clock::now() - start).count();
+    const double discharge_s = r.discharge_ns_per_particle_step * 1e-9 * r.N;
+    const double fill_s = r.wall_seconds - discharge_s * static_cast<double>(o.steps);
+    md << "| " << r.N << " | " << std::lround(s.t_open / s.dt) << " | " << num(fill_s, 1) << " | "
+       << num(r.discharge_ns_per_particle_step, 1) << " | " << num(discharge_s * 1e3, 3) << " ms | " << num(whole, 1) << " |\n";
+    logn.push_back(std::log(static_cast<double>(r.N)));
+    logt.push_back(std::log(discharge_s));
+    per_step.x.push_back(r.N);
+    per_step.y.push_back(discharge_s * 1e6);
+    per_ps.x.push_back(r.N);
+    per_ps.y.push_back(r.discharge_ns_per_particle_step);
+    raw.push_back({{"N", r.N}, {"N_requested", n}, {"fill_complete", r.fill_complete}, {"t_open", s.t_open},
+                   {"discharge_ns_per_particle_step", r.discharge_ns_per_particle_step}, {"whole_seconds", whole}});
+    std::fprintf(stderr, "\rbench scaling: N = %d done          ", n);
+  }
+  std::fprintf(stderr, "\n");
+  // Least squares on log t = a + b log N.
+  const double mx = mean(logn), my = mean(logt);
+  double sxy = 0.0, sxx = 0.0;
+  for (std::size_t k = 0; k < logn.size(); ++k) sxy += (logn[k] - mx) * (logt[k] - my), sxx += (logn[k] - mx) * (logn[k] - mx);
+  const double exponent = sxx > 0 ? sxy / sxx : std::numeric_limits<double>::quiet_NaN();
+  md << "\nCost of a step grows as **N^" << num(exponent, 3) << "** (least squares on log–log, N = "
+     << o.sizes.front() << "–" << o.sizes.back() << ").\n\n";
+  publish(o, "scaling.md", md.str());
+  if (!o.out.empty()) {
+    per_step.label = "discharge: µs per step";
+    render::write_png({"Cost of a step against N (3D), fitted exponent " + num(exponent, 3), "N", "µs per step", {per_step}},
+                      out_path(o, "scaling.png"));
+    std::ofstream(out_path(o, "scaling.json")) << json{{"exponent", exponent}, {"runs", raw}}.dump(1) << "\n";
+  }
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// stress: numerically hard scenes must end in a clear status
+
+struct StressCase {
+  std::string name, scene;
+  std::vector<std::string> sets;
+  double dt_factor = 0.0;  // > 0: dt = factor x the stability limit (force_dt past 1)
+};
+
+int stress(const BenchOptions& o) {
+  prepare_out(o);
+  const std::vector<StressCase> cases{
+      {"dt at the stability limit", "paper-2d", {"B=14", "h=3", "f=50"}, 1.0},
+      {"dt 1.5 x the stability limit", "paper-2d", {"B=14", "h=3", "f=50"}, 1.5},
+      {"dt 3 x the stability limit", "paper-2d", {"B=14", "h=3", "f=50"}, 3.0},
+      {"k_na ten times the paper's (2.5 N/m)", "paper-2d", {"k_na=2.5"}, 0.0},
+      {"f = 500 Hz, A = 2 D (R_vib = 2.5 D)", "paper-2d", {"f=500", "A=2", "R_vib=2.5", "h=3"}, 0.0},
+      {"deep fill: N = 3000", "paper-2d", {"N=3000", "t_open=0.1", "t_vib=0.15", "t_end=0.4"}, 0.0},
+      {"over-filled: N = 2000 under a 20 D wall", "paper-2d", {"N=2000", "wall_height=20", "h=3"}, 0.0},
+      {"dropped at 0.5 m/s", "paper-2d", {"fill_speed=0.5"}, 0.0},
+      {"dropped at 2 m/s", "paper-2d", {"fill_speed=2"}, 0.0},
+      {"dropped at 10 m/s", "paper-2d", {"fill_speed=10"}, 0.0},
+      {"3D, N = 5000, W = 10 D", "paper-3d", {"N=5000", "W=10", "h=3"}, 0.0},
+  };
+  std::ostringstream md;
+  md << "## Stress suite (single thread)\n\n| case | status | diagnostic | discharged | largest overlap | all finite | s |\n|---|---|---|---|---|---|---|\n";
+  int bad = 0;
+  for (const StressCase& c : cases) {
+    dem::Scene s = load(o, c.scene, c.sets);
+    if (c.dt_factor > 0.0) {
+      s.dt = c.dt_factor * dem::stable_time_step(s);
+      s.force_dt = c.dt_factor > 1.0;
+    }
+    std::fprintf(stderr, "\rbench stress: %s ...                    ", c.name.c_str());
+    const dem::RunResult r = run(s);
+    bool finite = std::isfinite(r.discharged_fraction) && std::isfinite(r.max_overlap_ratio) &&
+                  std::isfinite(r.kinetic_energy) && std::isfinite(r.fill_kinetic_energy);
+    for (const auto& p : r.curve) finite = finite && std::isfinite(p.fraction) && std::isfinite(p.kinetic_energy);
+    const bool clear = (r.status == "ok" && r.diagnostic.empty()) || (r.status == "unstable" && !r.diagnostic.empty());
+    if (!finite || !clear) ++bad;
+    std::string note = r.diagnostic;
+    if (!r.fill_complete) note += (note.empty() ? "" : "; ") + std::string("fill incomplete at t_open (") + std::to_string(r.N) + " of " + std::to_string(r.N_requested) + " in)";
+    else if (!r.fill_settled) note += (note.empty() ? "" : "; ") + std::string("fill not settled at t_open");
+    md << "| " << c.name << " | " << r.status << " | " << note << " | " << num(r.discharged_fraction, 3) << " | "
+       << num(100.0 * r.max_overlap_ratio, 1) << " % | " << (finite ? "yes" : "**no**") << " | " << num(r.wall_seconds, 1) << " |\n";
+  }
+  std::fprintf(stderr, "\n");
+  md << "\n" << (bad == 0 ? "Every case ended ok or unstable with a diagnostic, all numbers finite.\n"
+                          : std::to_string(bad) + " case(s) ended without a clear status or with non-finite numbers.\n")
+     << "\n";
+  publish(o, "stress.md", md.str());
+  return bad == 0 ? 0 : 1;
+}
+
+}  // namespace
+
+void add_bench_command(CLI::App& app, Action& action) {
+  static BenchOptions o;
+  CLI::App* b = app.add_subcommand(
+      "bench",
+      "Measure the numerics on this machine, single thread (docs/performance.md): accuracy (time\n"
+      "step and neighbour skin against a fine reference), savings (each shortcut off and on),\n"
+      "scaling (3D run cost against N), stress (hard scenes must end ok or unstable). Tables go to\n"
+      "stdout; --out DIR also writes them with PNG plots and the raw numbers as JSON.");
+  b->require_subcommand(1);
+  auto common = [](CLI::App* c) {
+    c->add_option("--scenes", o.scenes, "Folder with paper-2d.json and paper-3d.json (default sweeps/scenes)");
+    c->add_option("--out", o.out, "Folder for the tables (.md), plots (.png) and raw numbers (.json)");
+  };
+  CLI::App* acc = b->add_subcommand("accuracy", "dt 0.25-4 us and skin 0.025-0.4 D against dt = 0.25 us, over seeds (about 25 min)");
+  common(acc);
+  acc->add_option("--seeds", o.seeds, "Seeds per setting (default 4)")->check(CLI::Range(2, 50));
+  acc->add_flag("--quick", o.quick, "dt 0.5-4 us only (reference 0.5 us), short: a smoke test of the bench");
+  acc->callback([&action] { action = [] { return accuracy(o); }; });
+  CLI::App* sav = b->add_subcommand("savings", "Each shortcut off and on, side by side (about 10 min)");
+  common(sav);
+  sav->add_option("--repeat", o.repeat, "Pairs per shortcut (default 3)")->check(CLI::Range(1, 20));
+  sav->add_flag("--quick", o.quick, "Fewer steps for the kernel comparison");
+  sav->callback([&action] { action = [] { return savings(o); }; });
+  CLI::App* sc = b->add_subcommand("scaling", "3D, N = 500-10000: cost per step and the fitted exponent (about 10 min)");
+  common(sc);
+  sc->add_option("--sizes", o.sizes, "Particle counts (default 500 1000 2500 5000 10000)")->check(CLI::Range(10, 200000));
+  sc->add_option("--steps", o.steps, "Steps timed after the gate opens (default 5000)")->check(CLI::Range(10L, 10000000L));
+  sc->callback([&action] { action = [] { return scaling(o); }; });
+  CLI::App* st = b->add_subcommand("stress", "Hard scenes (dt past the limit, stiff cohesion, fast vibration, dense fills, fast drops, 3D N = 5000)");
+  common(st);
+  st->callback([&action] { action = [] { return stress(o); }; });
+}
+
+}  // namespace hopperflow::cli
