@@ -64,7 +64,7 @@ struct Scene {
   double fill_speed = 0.1;
 
   // Numerics and bookkeeping.
-  double skin = 0.1e-4;          // Verlet skin, m
+  double skin = 0.2e-4;          // Verlet skin, m (0.2 D: the cheapest, docs/performance.md)
   double overlap_limit = 0.1;    // largest overlap / radius before a run is called unstable
   double remove_below = 5e-4;    // particles this far below the orifice are discharged, m
   double curve_interval = 1e-3;  // sampling of the discharge curve, s

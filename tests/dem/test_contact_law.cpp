@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "dem/contact_law.hpp"
+#include "dem/impact.hpp"
 #include "dem/scene.hpp"
 #include "dem/system.hpp"
 
@@ -24,27 +25,8 @@ SystemSettings no_gravity(double k_na = 0.0, double c_n = 5e-5, double mu = 0.53
   return s;
 }
 
-struct Impact {
-  double restitution = 0.0;
-  double contact_time = 0.0;
-};
-
 // Two equal particles approach head-on at speed v each; returns e and the contact duration.
-Impact pair_impact(double v, double dt) {
-  System<2> sys(no_gravity());
-  sys.particles.add(0, Vec<2>(-kR - 1e-7, 0.0), kR, kRho, 0);
-  sys.particles.add(1, Vec<2>(kR + 1e-7, 0.0), kR, kRho, 1);
-  sys.particles.v[0] = Vec<2>(v, 0.0);
-  sys.particles.v[1] = Vec<2>(-v, 0.0);
-  double t_in = -1.0, t_out = -1.0;
-  for (int k = 0; k < 200000 && t_out < 0.0; ++k) {
-    sys.step(dt);
-    const double gap = sys.particles.x[1].x() - sys.particles.x[0].x() - 2 * kR;
-    if (t_in < 0.0 && gap < 0.0) t_in = sys.time;
-    if (t_in >= 0.0 && gap >= 0.0) t_out = sys.time;
-  }
-  return {(sys.particles.v[1].x() - sys.particles.v[0].x()) / (2 * v), t_out - t_in};
-}
+Impact pair_impact(double v, double dt) { return hopperflow::dem::pair_impact(no_gravity(), kR, kRho, v, dt); }
 
 // One particle hits a flat wall (segment along z = 0) at speed v.
 Impact wall_impact(double v, double dt) {

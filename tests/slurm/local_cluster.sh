@@ -36,6 +36,7 @@ cleanup() {
   rm -rf "$work"
 }
 trap cleanup EXIT
+trap 'exit 1' INT TERM  # through the EXIT trap: the daemons are stopped on ctest's timeout too
 eval "$("$root/tools/slurm/local/cluster" start "$work/cluster")"
 echo "slurm test: one-node cluster up ($SLURM_CONF)"
 

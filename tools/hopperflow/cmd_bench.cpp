@@ -16,6 +16,7 @@
 #include "command.hpp"
 #include "common/input_error.hpp"
 #include "dem/hopper.hpp"
+#include "dem/impact.hpp"
 #include "io/scene_json.hpp"
 #include "io/schemas.hpp"
 #include "render/line_plot.hpp"
@@ -30,7 +31,7 @@ using Clock = std::chrono::steady_clock;
 struct BenchOptions {
   std::string scenes = "sweeps/scenes";  // folder with paper-2d.json and paper-3d.json
   std::string out;                       // folder for tables, plots and raw numbers
-  int seeds = 4;
+  int seeds = 6;
   int repeat = 3;
   std::vector<int> sizes{500, 1000, 2500, 5000, 10000};
   long steps = 5000;
@@ -78,19 +79,9 @@ double fraction_at(const dem::RunResult& r, double t) {
   return a.fraction + (b.fraction - a.fraction) * (t - a.t) / (b.t - a.t);
 }
 
-// The largest difference between two discharge curves over [0, t_end], on a 1 ms grid.
-double curve_distance(const dem::RunResult& a, const dem::RunResult& b, double t_end) {
-  double worst = 0.0;
-  for (double t = 0.0; t <= t_end + 1e-12; t += 1e-3)
-    worst = std::max(worst, std::abs(fraction_at(a, t) - fraction_at(b, t)));
-  return worst;
-}
-
 std::string flow_class(const dem::RunResult& r) {
   return std::string(sweeps::to_string(sweeps::classify(r.discharged_fraction, sweeps::Thresholds{})));
 }
-
-double t50_ms(const dem::RunResult& r) { return r.t50 ? *r.t50 * 1e3 : std::numeric_limits<double>::quiet_NaN(); }
 
 bool same_curve(const dem::RunResult& a, const dem::RunResult& b) {
   if (a.curve.size() != b.curve.size() || a.discharged != b.discharged || a.t50 != b.t50) return false;
@@ -127,10 +118,12 @@ std::string out_path(const BenchOptions& o, const std::string& name) {
 struct Case {
   std::string name;
   std::vector<std::string> sets;
+  std::string tag;  // short, for legends and file names
 };
 
 std::vector<Case> accuracy_cases() {
-  return {{"gravity B=18 D, f=0", {"B=18", "f=0"}}, {"vibrated B=14 D, h=3 D, f=50 Hz", {"B=14", "h=3", "f=50"}}};
+  return {{"cohesionless B=12 D, f=0", {"B=12", "k_na=0", "f=0"}, "cohesionless"},
+          {"cohesive vibrated B=14 D, h=3 D, f=50 Hz", {"B=14", "h=3", "f=50"}, "vibrated"}};
 }
 
 int accuracy(const BenchOptions& o) {
@@ -142,101 +135,167 @@ int accuracy(const BenchOptions& o) {
   std::ostringstream md;
   json raw = json::object();
   std::vector<render::Series> error_series, cost_series;
+  std::vector<std::pair<std::string, std::vector<render::Series>>> curve_plots;
   md << "## Time step against error (2D, " << o.seeds << " seeds, reference dt = " << ref_dt * 1e6
      << " µs)\n\n";
-  md << "Error of a run = max over t of |fraction(t) − fraction_ref(t)| against the reference run of the same "
-        "seed; averaged over seeds. Seed spread = the same between two seeds at the reference dt, averaged "
-        "over all pairs. Cost: median over seeds, single thread.\n\n";
-  md << "| case | dt (µs) | max abs Δ fraction | mean abs Δ t50 (ms) | class changes | largest overlap | ns / particle-step | s / run |\n";
-  md << "|---|---|---|---|---|---|---|---|\n";
+  md << "Single runs are chaotic: the same seed at another dt is another sample. So the discharge curves are "
+        "averaged over the seeds at each dt, and the error is max over t of |mean fraction(t) − mean "
+        "fraction_ref(t)| (1 ms grid). Seed-to-seed spread: max over t of the standard deviation of "
+        "single reference runs; noise: max over t of the standard error of the difference of the two means "
+        "(what the error would be from sampling alone). t50: mean over the seeds that reached it. Cost: "
+        "median over seeds, single thread, runs to the end (no early stop).\n\n";
+  md << "| case | dt (µs) | error of mean curve | noise (1 s.e.) | total runs | mean t50 (ms) | Δ t50 (ms) | largest overlap | ns / particle-step | s / run |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|\n";
   std::ostringstream choice;
   std::size_t ci = 0;
+  const double grid_step = 1e-3;
   for (const Case& c : accuracy_cases()) {
     const dem::Scene base = load(o, "paper-2d", c.sets);
     const double stable = dem::stable_time_step(base);
-    std::map<double, std::vector<dem::RunResult>> results;
-    for (double dt : dts)
+    const std::size_t points = static_cast<std::size_t>(std::lround(base.t_end / grid_step)) + 1;
+    struct Stats {
+      std::vector<double> mean, var;
+      double t50 = 0.0;
+      int reached = 0, total = 0;
+      std::vector<double> ns, secs, overlap;
+    };
+    std::map<double, Stats> stats;
+    for (double dt : dts) {
+      std::vector<dem::RunResult> runs;
       for (int seed = 1; seed <= o.seeds; ++seed) {
         dem::Scene s = base;
         s.dt = dt;
         s.seed = static_cast<std::uint64_t>(seed);
         s.force_dt = dt > stable;
-        results[dt].push_back(run(s));
         std::fprintf(stderr, "\rbench accuracy: %s, dt = %.2f us, seed %d   ", c.name.c_str(), dt * 1e6, seed);
+        runs.push_back(run(s));
       }
-    const auto& ref = results[ref_dt];
-    std::vector<double> spread, spread_t50;
-    for (int a = 0; a < o.seeds; ++a)
-      for (int b = a + 1; b < o.seeds; ++b) {
-        spread.push_back(curve_distance(ref[static_cast<std::size_t>(a)], ref[static_cast<std::size_t>(b)], base.t_end));
-        spread_t50.push_back(std::abs(t50_ms(ref[static_cast<std::size_t>(a)]) - t50_ms(ref[static_cast<std::size_t>(b)])));
+      Stats st;
+      st.mean.assign(points, 0.0);
+      st.var.assign(points, 0.0);
+      for (std::size_t k = 0; k < points; ++k) {
+        std::vector<double> v;
+        for (const dem::RunResult& r : runs) v.push_back(fraction_at(r, static_cast<double>(k) * grid_step));
+        st.mean[k] = mean(v);
+        double sq = 0.0;
+        for (double x : v) sq += (x - st.mean[k]) * (x - st.mean[k]);
+        st.var[k] = sq / static_cast<double>(v.size() - 1);
       }
-    const double spread_err = mean(spread);
-    render::Series err{c.name, {}, {}, render::palette(ci), false};
-    render::Series cost{c.name, {}, {}, render::palette(ci), false};
+      std::vector<double> t50s;
+      for (const dem::RunResult& r : runs) {
+        if (r.t50) t50s.push_back(*r.t50 * 1e3);
+        st.total += flow_class(r) == "total" ? 1 : 0;
+        st.ns.push_back(r.ns_per_particle_step);
+        st.secs.push_back(r.wall_seconds);
+        st.overlap.push_back(r.max_overlap_ratio);
+      }
+      st.reached = static_cast<int>(t50s.size());
+      st.t50 = mean(t50s);
+      stats[dt] = st;
+    }
+    const Stats& ref = stats[ref_dt];
+    double spread = 0.0;
+    for (double v : ref.var) spread = std::max(spread, std::sqrt(v));
+    render::Series err{c.tag, {}, {}, render::palette(ci), false};
+    render::Series cost{c.tag, {}, {}, render::palette(ci), false};
+    curve_plots.push_back({c.name, {}});
     double chosen = ref_dt, chosen_cost = std::numeric_limits<double>::infinity();
     for (double dt : dts) {
-      std::vector<double> e, e50, ns, secs, overlap;
-      int changes = 0;
-      for (std::size_t k = 0; k < results[dt].size(); ++k) {
-        const dem::RunResult& r = results[dt][k];
-        e.push_back(curve_distance(r, ref[k], base.t_end));
-        e50.push_back(std::abs(t50_ms(r) - t50_ms(ref[k])));
-        changes += flow_class(r) != flow_class(ref[k]) ? 1 : 0;
-        ns.push_back(r.ns_per_particle_step);
-        secs.push_back(r.wall_seconds);
-        overlap.push_back(r.max_overlap_ratio);
+      const Stats& st = stats[dt];
+      double error = 0.0, noise = 0.0;
+      for (std::size_t k = 0; k < points; ++k) {
+        error = std::max(error, std::abs(st.mean[k] - ref.mean[k]));
+        noise = std::max(noise, std::sqrt((st.var[k] + ref.var[k]) / o.seeds));
       }
-      const double err_mean = mean(e), cost_s = median(secs);
-      md << "| " << c.name << " | " << num(dt * 1e6, 2) << " | " << num(err_mean) << " | " << num(mean(e50), 1)
-         << " | " << changes << "/" << results[dt].size() << " | " << num(100 * *std::max_element(overlap.begin(), overlap.end()), 1)
-         << " % | " << num(median(ns), 1) << " | " << num(cost_s, 1) << " |\n";
-      raw[c.name]["dt"][num(dt * 1e6, 2)] = {{"error", e}, {"t50_error_ms", e50}, {"class_changes", changes},
-                                             {"ns_per_particle_step", ns}, {"seconds", secs}, {"max_overlap", overlap}};
-      err.x.push_back(cost_s);
-      err.y.push_back(err_mean);
+      const double cost_s = median(st.secs);
+      md << "| " << c.name << " | " << num(dt * 1e6, 2) << " | " << num(error) << " | " << num(noise) << " | "
+         << st.total << "/" << o.seeds << " | " << num(st.t50, 1) << " (" << st.reached << ") | "
+         << (dt == ref_dt ? std::string("–") : num(st.t50 - ref.t50, 1)) << " | "
+         << num(100 * *std::max_element(st.overlap.begin(), st.overlap.end()), 1) << " % | " << num(median(st.ns), 1)
+         << " | " << num(cost_s, 1) << " |\n";
+      raw[c.name]["dt"][num(dt * 1e6, 2)] = {{"error", error}, {"noise", noise}, {"total", st.total},
+                                             {"t50_ms", st.t50}, {"t50_reached", st.reached},
+                                             {"ns_per_particle_step", st.ns}, {"seconds", st.secs},
+                                             {"max_overlap", st.overlap}, {"mean_curve", st.mean}};
+      if (dt != ref_dt) {
+        err.x.push_back(cost_s);
+        err.y.push_back(error);
+      }
       cost.x.push_back(dt * 1e6);
       cost.y.push_back(cost_s);
-      if (dt != ref_dt && err_mean <= spread_err && changes == 0 && cost_s < chosen_cost) chosen = dt, chosen_cost = cost_s;
+      render::Series curve{"dt " + num(dt * 1e6, 2) + " µs", {}, st.mean,
+                           render::palette(curve_plots.back().second.size()), dt == ref_dt};
+      for (std::size_t k = 0; k < points; ++k) curve.x.push_back(static_cast<double>(k) * grid_step);
+      curve_plots.back().second.push_back(curve);
+      if (dt != ref_dt && error <= spread && st.total == ref.total && cost_s < chosen_cost) chosen = dt, chosen_cost = cost_s;
     }
-    md << "| " << c.name << " | seed spread at " << num(ref_dt * 1e6, 2) << " | " << num(spread_err) << " | "
-       << num(mean(spread_t50), 1) << " | | | | |\n";
-    raw[c.name]["seed_spread"] = {{"error", spread}, {"t50_ms", spread_t50}};
-    choice << "- " << c.name << ": the cheapest dt whose error is within the seed spread (" << num(spread_err)
-           << ") without a class change: **" << num(chosen * 1e6, 2) << " µs** (stability limit "
-           << num(stable * 1e6, 2) << " µs)\n";
+    md << "| " << c.name << " | seed-to-seed spread at " << num(ref_dt * 1e6, 2) << " | " << num(spread)
+       << " | | | | | | | |\n";
+    raw[c.name]["seed_spread"] = spread;
+    choice << "- " << c.name << ": the cheapest dt whose mean-curve error is within the seed-to-seed spread ("
+           << num(spread) << ") with as many total runs as the reference: **" << num(chosen * 1e6, 2)
+           << " µs** (stability limit " << num(stable * 1e6, 2) << " µs)\n";
     error_series.push_back(err);
-    render::Series line{c.name + ": seed spread", {0.0, err.x.front() * 1.05}, {spread_err, spread_err}, render::palette(ci), true};
-    error_series.push_back(line);
+    if (!err.x.empty()) {
+      const double right = *std::max_element(err.x.begin(), err.x.end());
+      error_series.push_back({c.tag + ": seed spread", {0.0, right * 1.05}, {spread, spread}, render::palette(ci), true});
+    }
     cost_series.push_back(cost);
     ++ci;
   }
   md << "\n" << choice.str() << "\n";
 
+  // The one error free of chaos: what the integrator makes of a single impact.
+  {
+    const dem::Scene s = load(o, "paper-2d", {});
+    dem::SystemSettings set;
+    set.particle_law = {s.k_n, 0.0, s.c_n, s.k_t, s.mu};
+    const double r = 0.5 * s.d_mean;
+    const double m = s.rho * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    const dem::SpringDashpot exact = dem::spring_dashpot(s.k_n, s.c_n, 0.5 * m);
+    md << "## A single impact against the analytic spring-dashpot (mean particles, 0.1 m/s each)\n\n";
+    md << "Analytic: e = " << num(exact.restitution, 4) << ", contact time " << num(exact.contact_time * 1e6, 2)
+       << " µs.\n\n| dt (µs) | steps per contact | e | error of e | contact time (µs) |\n|---|---|---|---|---|\n";
+    for (double dt : {0.01e-6, 0.25e-6, 0.5e-6, 1e-6, 2e-6, 4e-6}) {
+      const dem::Impact im = dem::pair_impact(set, r, s.rho, 0.1, dt);
+      md << "| " << num(dt * 1e6, 2) << " | " << num(exact.contact_time / dt, 1) << " | " << num(im.restitution, 4) << " | "
+         << num(100.0 * (im.restitution - exact.restitution) / exact.restitution, 1) << " % | "
+         << num(im.contact_time * 1e6, 2) << " |\n";
+      raw["impact"][num(dt * 1e6, 2)] = {{"restitution", im.restitution}, {"contact_time", im.contact_time}};
+    }
+    md << "\n";
+  }
+
   // Neighbour skin and the rebuild rule: cost, and whether the run changes at all.
-  md << "## Neighbour skin and rebuild rule (2D, dt = 1 µs, seed 1)\n\n";
-  md << "| case | skin (D) | rebuild | rebuilds | ns / particle-step | s / run | same run as skin 0.1 D |\n";
+  md << "## Neighbour skin and rebuild rule (2D, dt = 1 µs, seed 1; cost: median of " << o.repeat << " runs)\n\n";
+  md << "| case | skin (D) | rebuild | rebuilds | ns / particle-step | s / run | same run as skin 0.2 D (the default) |\n";
   md << "|---|---|---|---|---|---|---|\n";
   std::vector<render::Series> skin_series;
   ci = 0;
   for (const Case& c : accuracy_cases()) {
     const dem::Scene base = load(o, "paper-2d", c.sets);
     dem::Scene def = base;
-    def.skin = 0.1 * base.d_max;
+    def.skin = 0.2 * base.d_max;
     const dem::RunResult reference = run(def);
-    render::Series sk{c.name, {}, {}, render::palette(ci), false};
-    auto row = [&](const std::string& skin, const std::string& rule, const dem::RunResult& r) {
-      md << "| " << c.name << " | " << skin << " | " << rule << " | " << r.rebuilds << " | " << num(r.ns_per_particle_step, 1)
-         << " | " << num(r.wall_seconds, 1) << " | " << (same_curve(r, reference) ? "bitwise" : "**differs**") << " |\n";
+    render::Series sk{c.tag, {}, {}, render::palette(ci), false};
+    auto row = [&](const std::string& skin, const std::string& rule, const dem::RunResult& r, double ns, double secs) {
+      md << "| " << c.name << " | " << skin << " | " << rule << " | " << r.rebuilds << " | " << num(ns, 1)
+         << " | " << num(secs, 1) << " | " << (same_curve(r, reference) ? "bitwise" : "**differs**") << " |\n";
     };
     for (double skin : skins) {
       dem::Scene s = base;
       s.skin = skin * base.d_max;
-      const dem::RunResult r = skin == 0.1 ? reference : run(s);
-      row(num(skin, 3), "half skin", r);
+      dem::RunResult r = skin == 0.2 ? reference : run(s);
+      std::vector<double> ns{r.ns_per_particle_step}, secs{r.wall_seconds};
+      for (int k = 1; k < o.repeat; ++k) {
+        const dem::RunResult again = run(s);
+        ns.push_back(again.ns_per_particle_step);
+        secs.push_back(again.wall_seconds);
+      }
+      row(num(skin, 3), "half skin", r, median(ns), median(secs));
       sk.x.push_back(skin);
-      sk.y.push_back(r.ns_per_particle_step);
-      raw[c.name]["skin"][num(skin, 3)] = {{"ns_per_particle_step", r.ns_per_particle_step}, {"rebuilds", r.rebuilds},
+      sk.y.push_back(median(ns));
+      raw[c.name]["skin"][num(skin, 3)] = {{"ns_per_particle_step", ns}, {"rebuilds", r.rebuilds},
                                            {"same", same_curve(r, reference)}};
       std::fprintf(stderr, "\rbench accuracy: %s, skin %.3f D          ", c.name.c_str(), skin);
     }
@@ -247,7 +306,7 @@ int accuracy(const BenchOptions& o) {
       dem::Scene short_def = def;
       short_def.t_end = every.t_end;
       const dem::RunResult a = run(every), b = run(short_def);
-      md << "| " << c.name << " | 0.1 | every step (to t = " << num(every.t_end, 2) << " s) | " << a.rebuilds << " | "
+      md << "| " << c.name << " | 0.2 | every step (to t = " << num(every.t_end, 2) << " s) | " << a.rebuilds << " | "
          << num(a.ns_per_particle_step, 1) << " | " << num(a.wall_seconds, 1) << " | "
          << (same_curve(a, b) ? "bitwise" : "**differs**") << " (half-skin rule: " << num(b.ns_per_particle_step, 1)
          << " ns) |\n";
@@ -255,7 +314,8 @@ int accuracy(const BenchOptions& o) {
     skin_series.push_back(sk);
     ++ci;
   }
-  md << "\nfloat against double: not offered — the kernel is double only (see docs/performance.md).\n\n";
+  md << "\nfloat against double: not offered — the kernel is double only (`hopperflow bench float`, "
+        "docs/performance.md).\n\n";
   std::fprintf(stderr, "\n");
   publish(o, "accuracy.md", md.str());
   if (!o.out.empty()) {
@@ -266,10 +326,70 @@ int accuracy(const BenchOptions& o) {
                       out_path(o, "accuracy-error-cost.png"));
     render::write_png({"Cost against time step (2D)", "dt, µs", "wall time per run, s", cost_series},
                       out_path(o, "accuracy-cost-dt.png"));
+    for (std::size_t k = 0; k < curve_plots.size(); ++k)
+      render::write_png({"Mean of " + std::to_string(o.seeds) + " seeds: " + curve_plots[k].first + " (dashed: reference)",
+                         "t, s", "discharged fraction", curve_plots[k].second},
+                        out_path(o, "accuracy-curves-" + accuracy_cases()[k].tag + ".png"));
     render::write_png({"Cost against neighbour skin (2D, dt = 1 µs)", "skin, D", "ns per particle-step", skin_series},
                       out_path(o, "accuracy-skin.png"));
     std::ofstream(out_path(o, "accuracy.json")) << raw.dump(1) << "\n";
   }
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// float: what single precision would do to this scene's positions and overlaps
+
+// Spacing of floats around |x|.
+double float_ulp(double x) {
+  const float f = static_cast<float>(std::abs(x));
+  return static_cast<double>(std::nextafter(f, std::numeric_limits<float>::infinity()) - f);
+}
+
+int float_check(const BenchOptions& o) {
+  prepare_out(o);
+  struct State {
+    std::string name;
+    std::vector<std::string> sets;
+    double t;  // s
+  };
+  const std::vector<State> states{{"settled fill at t_open, B=14 D", {"B=14", "h=3", "f=50"}, 0.05},
+                                  {"arch, B=10 D unvibrated, t = 0.3 s", {"B=10", "f=0"}, 0.3},
+                                  {"flowing, B=14 D, h=3 D, f=50 Hz, t = 0.15 s", {"B=14", "h=3", "f=50"}, 0.15}};
+  std::ostringstream md;
+  md << "## Single precision: what float positions would resolve (2D, dt = 1 µs)\n\n"
+        "Float spacing = the gap between adjacent floats at the particle's coordinates (about 1.2e-10 m at "
+        "1 mm). A step v dt below half a spacing is lost entirely when added to a float position.\n\n";
+  md << "| state | particles | median v dt, in spacings | v dt below half a spacing | contacts | median overlap, in spacings | overlaps under 10 spacings |\n"
+        "|---|---|---|---|---|---|---|\n";
+  for (const State& st : states) {
+    const dem::Scene s = load(o, "paper-2d", st.sets);
+    dem::HopperRun<2> r(s);
+    r.advance_to(st.t);
+    const auto& p = r.system().particles;
+    auto spacing = [&](std::size_t i) { return std::max(float_ulp(p.x[i].x()), float_ulp(p.x[i].y())); };
+    std::vector<double> step_ratio, overlap_ratio;
+    int lost = 0, tiny = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double step = p.v[i].norm() * s.dt;
+      step_ratio.push_back(step / spacing(i));
+      lost += step < 0.5 * spacing(i) ? 1 : 0;
+    }
+    for (const auto& pr : r.system().pairs()) {
+      const std::size_t i = static_cast<std::size_t>(pr.i), j = static_cast<std::size_t>(pr.j);
+      const double delta = p.radius[i] + p.radius[j] - (p.x[i] - p.x[j]).norm();
+      if (delta <= 0.0) continue;
+      overlap_ratio.push_back(delta / spacing(i));
+      tiny += delta < 10.0 * spacing(i) ? 1 : 0;
+    }
+    const double n = std::max<double>(1.0, static_cast<double>(p.size()));
+    const double m = std::max<double>(1.0, static_cast<double>(overlap_ratio.size()));
+    md << "| " << st.name << " | " << p.size() << " | " << num(median(step_ratio), 1) << " | " << num(100.0 * lost / n, 1)
+       << " % | " << overlap_ratio.size() << " | " << num(median(overlap_ratio), 0) << " | " << num(100.0 * tiny / m, 1)
+       << " % |\n";
+  }
+  md << "\n";
+  publish(o, "float.md", md.str());
   return 0;
 }
 
@@ -324,6 +444,8 @@ int savings(const BenchOptions& o) {
   prepare_out(o);
   std::vector<Saving> rows;
   const std::vector<std::string> vibrated{"B=14", "h=3", "f=50"};
+  // expect_same: the shortcut must give bitwise the same run; otherwise (removal reorders the
+  // force sums, an early stop shortens the run) the class and t90 are compared.
   auto measure = [&](Saving sv, const dem::Scene& before, const dem::Scene& after, bool expect_same) {
     dem::RunResult a, b;
     for (int k = 0; k < o.repeat; ++k) {  // alternate the order, so drift in the machine's speed is shared
@@ -336,9 +458,13 @@ int savings(const BenchOptions& o) {
       sv.after.push_back(b.wall_seconds);
       std::fprintf(stderr, "\rbench savings: %s (%d/%d)          ", sv.what.c_str(), k + 1, o.repeat);
     }
-    if (sv.check.empty())
-      sv.check = expect_same ? (same_curve(a, b) ? "same run, bitwise" : "**runs differ**")
-                             : (flow_class(a) == flow_class(b) && a.t90 == b.t90 ? "same class and t90" : "**class or t90 differ**");
+    auto t90 = [](const dem::RunResult& r) { return r.t90 ? num(*r.t90, 3) + " s" : std::string("none"); };
+    if (expect_same)
+      sv.check = same_curve(a, b) ? "same run, bitwise" : "**runs differ**";
+    else if (flow_class(a) != flow_class(b))
+      sv.check = "**class differs**: " + flow_class(a) + " / " + flow_class(b);
+    else
+      sv.check = "same class; t90 " + t90(a) + (a.t90 == b.t90 ? " in both" : " / " + t90(b));
     rows.push_back(sv);
   };
   {
@@ -409,10 +535,8 @@ int savings(const BenchOptions& o) {
   }
   {  // The 2D kernel against the 3D kernel on the same 2D state.
     const dem::Scene s = load(o, "paper-2d", vibrated);
-    dem::Scene settle = s;
-    settle.t_end = s.t_open;
-    dem::HopperRun<2> r(settle);
-    r.advance_to(settle.t_end);
+    dem::HopperRun<2> r(s);
+    r.advance_to(s.t_open);
     const long steps = o.quick ? 2000 : 20000;
     Saving sv{"2D kernel (no 3D work)", "2D B=14 h=3, " + std::to_string(steps) + " steps from the settled fill", "", {}, {}};
     double worst = 0.0;
@@ -457,13 +581,12 @@ int scaling(const BenchOptions& o) {
   md << "| N | fill steps | fill, s | discharge ns / particle-step | discharge s / step | whole run, s |\n|---|---|---|---|---|---|\n";
   std::vector<double> logn, logt;
   render::Series per_step{"discharge: s per step", {}, {}, render::palette(0), false};
-  render::Series per_ps{"discharge: ns per particle-step", {}, {}, render::palette(1), false};
   json raw = json::array();
   for (int n : o.sizes) {
     dem::Scene s = load(o, "paper-3d", {"N=" + std::to_string(n), "f=0"});
     // Long enough for the fill to enter and fall: its rows, then a fall through the hopper.
     const dem::Fill fill = dem::plan_fill(s);
-    s.t_open = std::max(s.t_open, 0.03 + 1.5e-3 * static_cast<double>(fill.rows.size()) +
+    s.t_open = std::max(s.t_open, 0.05 + 4e-3 * static_cast<double>(fill.rows.size()) +
                                       std::sqrt(2.0 * fill.wall_height / s.g));
     s.t_vib = s.t_end = s.t_open + static_cast<double>(o.steps) * s.dt;
     const auto start = Clock::now();
@@ -477,8 +600,8 @@ int scaling(const BenchOptions& o) {
     logt.push_back(std::log(discharge_s));
     per_step.x.push_back(r.N);
     per_step.y.push_back(discharge_s * 1e6);
-    per_ps.x.push_back(r.N);
-    per_ps.y.push_back(r.discharge_ns_per_particle_step);
+    if (!r.fill_complete)
+      std::fprintf(stderr, "\nbench scaling: note: only %d of %d particles entered by t_open = %.3f s\n", r.N, n, s.t_open);
     raw.push_back({{"N", r.N}, {"N_requested", n}, {"fill_complete", r.fill_complete}, {"t_open", s.t_open},
                    {"discharge_ns_per_particle_step", r.discharge_ns_per_particle_step}, {"whole_seconds", whole}});
     std::fprintf(stderr, "\rbench scaling: N = %d done          ", n);
@@ -494,7 +617,13 @@ int scaling(const BenchOptions& o) {
   publish(o, "scaling.md", md.str());
   if (!o.out.empty()) {
     per_step.label = "discharge: µs per step";
-    render::write_png({"Cost of a step against N (3D), fitted exponent " + num(exponent, 3), "N", "µs per step", {per_step}},
+    render::Series linear{"proportional to N, from the smallest", {}, {}, render::palette(1), true};
+    if (!per_step.x.empty()) {
+      linear.x = {per_step.x.front(), per_step.x.back()};
+      linear.y = {per_step.y.front(), per_step.y.front() * per_step.x.back() / per_step.x.front()};
+    }
+    render::write_png({"Cost of a step against N (3D), fitted exponent " + num(exponent, 3), "N", "µs per step",
+                       {per_step, linear}},
                       out_path(o, "scaling.png"));
     std::ofstream(out_path(o, "scaling.json")) << json{{"exponent", exponent}, {"runs", raw}}.dump(1) << "\n";
   }
@@ -570,9 +699,10 @@ void add_bench_command(CLI::App& app, Action& action) {
     c->add_option("--scenes", o.scenes, "Folder with paper-2d.json and paper-3d.json (default sweeps/scenes)");
     c->add_option("--out", o.out, "Folder for the tables (.md), plots (.png) and raw numbers (.json)");
   };
-  CLI::App* acc = b->add_subcommand("accuracy", "dt 0.25-4 us and skin 0.025-0.4 D against dt = 0.25 us, over seeds (about 25 min)");
+  CLI::App* acc = b->add_subcommand("accuracy", "dt 0.25-4 us and skin 0.025-0.4 D against dt = 0.25 us, over seeds (about 6 min)");
   common(acc);
-  acc->add_option("--seeds", o.seeds, "Seeds per setting (default 4)")->check(CLI::Range(2, 50));
+  acc->add_option("--seeds", o.seeds, "Seeds per setting (default 6)")->check(CLI::Range(2, 50));
+  acc->add_option("--repeat", o.repeat, "Runs per skin for the cost (default 3)")->check(CLI::Range(1, 20));
   acc->add_flag("--quick", o.quick, "dt 0.5-4 us only (reference 0.5 us), short: a smoke test of the bench");
   acc->callback([&action] { action = [] { return accuracy(o); }; });
   CLI::App* sav = b->add_subcommand("savings", "Each shortcut off and on, side by side (about 10 min)");
@@ -585,6 +715,9 @@ void add_bench_command(CLI::App& app, Action& action) {
   sc->add_option("--sizes", o.sizes, "Particle counts (default 500 1000 2500 5000 10000)")->check(CLI::Range(10, 200000));
   sc->add_option("--steps", o.steps, "Steps timed after the gate opens (default 5000)")->check(CLI::Range(10L, 10000000L));
   sc->callback([&action] { action = [] { return scaling(o); }; });
+  CLI::App* fl = b->add_subcommand("float", "What single-precision positions would lose in this scene (seconds)");
+  common(fl);
+  fl->callback([&action] { action = [] { return float_check(o); }; });
   CLI::App* st = b->add_subcommand("stress", "Hard scenes (dt past the limit, stiff cohesion, fast vibration, dense fills, fast drops, 3D N = 5000)");
   common(st);
   st->callback([&action] { action = [] { return stress(o); }; });
