@@ -120,16 +120,19 @@ void Store::exec(const std::string& sql) const {
 }
 
 json Store::definition() const {
+  if (!has_table("sweep")) return json();
   Statement st(db_, "SELECT definition FROM sweep WHERE id = 1");
   return st.step() ? json::parse(st.text(0)) : json();
 }
 
 std::string Store::code_version() const {
+  if (!has_table("sweep")) return "";
   Statement st(db_, "SELECT code_version FROM sweep WHERE id = 1");
   return st.step() ? st.text(0) : "";
 }
 
 std::string Store::hash() const {
+  if (!has_table("sweep")) return "";
   Statement st(db_, "SELECT hash FROM sweep WHERE id = 1");
   return st.step() ? st.text(0) : "";
 }

@@ -35,3 +35,11 @@ inline CommandResult run_hopperflow(const std::string& args) {
   std::filesystem::remove(err_path);
   return r;
 }
+
+// A path in the temporary folder for a test database, with any leftover of an earlier run (and
+// its WAL files) removed. Tests that may run at the same time use different names.
+inline std::string fresh_temp_db(const std::string& name) {
+  const std::string path = (std::filesystem::temp_directory_path() / ("hopperflow_" + name + ".sqlite")).string();
+  for (const char* ext : {"", "-wal", "-shm"}) std::filesystem::remove(path + ext);
+  return path;
+}

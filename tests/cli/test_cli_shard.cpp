@@ -3,6 +3,7 @@
 #include <sqlite3.h>
 
 #include <filesystem>
+#include <fstream>
 #include <set>
 
 #include "run_command.hpp"
@@ -13,11 +14,7 @@ namespace fs = std::filesystem;
 namespace {
 const std::string sweeps_dir = HOPPERFLOW_TEST_DATA "/sweeps/";
 
-std::string fresh(const std::string& name) {
-  const std::string path = (fs::temp_directory_path() / ("hopperflow_shard_" + name + ".sqlite")).string();
-  for (const char* ext : {"", "-wal", "-shm"}) fs::remove(path + ext);
-  return path;
-}
+std::string fresh(const std::string& name) { return fresh_temp_db("shard_" + name); }
 
 std::string scalar(const std::string& db, const std::string& sql) {
   const hopperflow::sweeps::Store store(db, true);
@@ -163,6 +160,15 @@ TEST_CASE("merge refuses conflicts, other sweeps and shards as targets, writing 
   CHECK_THAT(run_hopperflow("merge --into " + sh.parts[0] + " " + sh.parts[1]).err, Catch::Contains("is shard 0/3 itself"));
   CHECK_THAT(run_hopperflow("merge --into " + all + " /nonexistent.sqlite").err, Catch::Contains("no database"));
   CHECK_THAT(run_hopperflow("merge --into " + all + " " + all).err, Catch::Contains("target of the merge"));
+  // An empty file as the target is taken as new; an empty file as a source is refused.
+  const std::string empty = fresh("empty");
+  { std::ofstream touch(empty); }
+  CHECK(run_hopperflow("merge --into " + empty + " " + sh.parts[0]).status == 0);
+  const std::string empty_source = fresh("empty_source");
+  { std::ofstream touch(empty_source); }
+  const CommandResult none = run_hopperflow("merge --into " + fresh("unused") + " " + empty_source);
+  CHECK(none.status == 2);
+  CHECK_THAT(none.err, Catch::Contains("holds no sweep"));
   const CommandResult wrong = run_hopperflow("sweep " + sweeps_dir + "tiny.json --quiet --shard 1/3 --db " + sh.parts[0]);
   CHECK(wrong.status == 2);
   CHECK_THAT(wrong.err, Catch::Contains("holds shard 0/3, not shard 1/3"));

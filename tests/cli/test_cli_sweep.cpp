@@ -18,11 +18,7 @@ namespace fs = std::filesystem;
 namespace {
 const std::string sweeps_dir = HOPPERFLOW_TEST_DATA "/sweeps/";
 
-std::string fresh_db(const std::string& name) {
-  const std::string path = (fs::temp_directory_path() / ("hopperflow_" + name + ".sqlite")).string();
-  for (const char* ext : {"", "-wal", "-shm"}) fs::remove(path + ext);
-  return path;
-}
+std::string fresh_db(const std::string& name) { return fresh_temp_db(name); }
 
 std::size_t run_count(const std::string& db) {
   return hopperflow::sweeps::Store(db, true).runs().size();
