@@ -37,7 +37,8 @@ cleanup() {
 }
 trap cleanup EXIT
 trap 'exit 1' INT TERM  # through the EXIT trap: the daemons are stopped on ctest's timeout too
-eval "$("$root/tools/slurm/local/cluster" start "$work/cluster")"
+conf="$("$root/tools/slurm/local/cluster" start "$work/cluster")" || fail "the one-node cluster did not start"
+eval "$conf"
 echo "slurm test: one-node cluster up ($SLURM_CONF)"
 
 wait_job() {  # job id, timeout in s

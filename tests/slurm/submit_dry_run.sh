@@ -41,7 +41,7 @@ check "threads from SLURM_CPUS_PER_TASK" grep -q -e '--threads "${SLURM_CPUS_PER
 check "shard from the array task id" grep -q -e 'I=$(( ${HF_SHARD_OFFSET:-0} + SLURM_ARRAY_TASK_ID ))' <<<"$out"
 check "a dry run writes nothing" test ! -e "$work/run"
 
-# Shards 0, 1 and 3 of 4 done and shard 2 unfinished: only shard 2 is submitted.
+# All four shards done: only the merge is submitted; then shards 1 and 3 lost.
 mkdir -p "$work/run"
 for i in 0 1 2 3; do
   "$hopperflow" sweep "$tiny" --shard "$i/4" --db "$work/run/shard-$i-of-4.sqlite" --quiet 2>/dev/null
@@ -55,6 +55,14 @@ rm "$work/run/shard-1-of-4.sqlite" "$work/run/shard-3-of-4.sqlite"
 out="$("$submit" "$tiny" --tasks 4 --max-running 3 --dir "$work/run" --hopperflow "$hopperflow" --dry-run 2>"$work/err")"
 check "missing shards 1 and 3 resubmitted alone" grep -q -e "--array=1,3%3 " <<<"$out"
 check "their count reported" grep -q "2 to run (2 complete)" "$work/err"
+# An existing but unfinished shard (a cell put back to pending) is resubmitted too.
+sqlite3 "$work/run/shard-2-of-4.sqlite" "UPDATE cells SET status = 'pending' WHERE cell_id = (SELECT MIN(cell_id) FROM cells)"
+out="$("$submit" "$tiny" --tasks 4 --dir "$work/run" --hopperflow "$hopperflow" --dry-run 2>"$work/err")"
+check "an unfinished shard is resubmitted with the missing ones" grep -q -e "--array=1-3%4 " <<<"$out"
+# Shards of another definition in the same folder are refused.
+other="$root/tests/data/sweeps/tiny-other.json"
+check "shards of another definition in --dir are refused" refused "belongs to another definition" "$other" --tasks 4 --dir "$work/run"
+check "a --dir with a space is refused" refused "must not contain spaces" "$tiny" --tasks 2 --dir "$work/with space"
 
 [[ $fails -eq 0 ]] || { echo "$fails check(s) failed" >&2; exit 1; }
 echo "PASS: submit dry run"

@@ -251,8 +251,9 @@ void add_sweep_commands(CLI::App& app, Action& action) {
   sw->add_option("--db", so.db, "SQLite database to create or resume (required unless --plan)");
   sw->add_option("--threads", so.threads, "Worker threads (default 2)");
   sw->add_option("--shard", so.shard,
-                 "Run only shard I of N (I/N, 0 <= I < N): the cells whose index is I mod N, each\n"
-                 "bisection whole; one database per shard, merged later with `hopperflow merge`");
+                 "Run only shard I of N (I/N, 0 <= I < N): every N-th cell of a fixed shuffle of the\n"
+                 "cells (--plan lists them), each bisection whole; one database per shard, merged\n"
+                 "later with `hopperflow merge`");
   sw->add_option("--journal", so.journal,
                  "wal (default: status and table can read while the sweep writes) or rollback\n"
                  "(for a database on a network filesystem such as NFS or Lustre, where WAL's\n"
