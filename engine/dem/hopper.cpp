@@ -112,6 +112,7 @@ System<Dim> build_system(const Scene& s, HopperGeometry& geometry) {
   set.g = s.g;
   set.overlap_limit = s.overlap_limit;
   set.shortcuts = s.shortcuts;
+  set.float_contacts = s.float_contacts;
   System<Dim> sys(set);
   geometry = hopper_geometry(s, plan_fill(s).wall_height);
   sys.add_segment(geometry.left);

@@ -73,6 +73,7 @@ struct Scene {
   // empty); a sweep stops at its class threshold, after which the class cannot change.
   double stop_fraction = 1.0;
   Shortcuts shortcuts;
+  bool float_contacts = false;  // the pair contact law in single precision (an experiment)
 };
 
 // Throws InputError (field and rule) unless the scene is physically meaningful.

@@ -50,6 +50,9 @@ struct SystemSettings {
   double g = 9.81;               // m/s^2, along -z
   double overlap_limit = 0.1;    // largest overlap / radius before the run is unstable
   Shortcuts shortcuts;
+  // The particle-particle contact law in single precision (positions, geometry, walls and the
+  // force sums stay double): the precision experiment of `hopperflow bench accuracy`.
+  bool float_contacts = false;
 };
 
 template <int Dim>
@@ -87,8 +90,13 @@ class System {
   void step(double dt) {
     if (dirty_ || !set_.shortcuts.verlet_list) rebuild(save_history());
     clear_forces();
-    if (cohesive_) pair_forces<true>(dt);
-    else pair_forces<false>(dt);
+    if (set_.float_contacts) {
+      if (cohesive_) pair_forces<true, true>(dt);
+      else pair_forces<false, true>(dt);
+    } else {
+      if (cohesive_) pair_forces<true, false>(dt);
+      else pair_forces<false, false>(dt);
+    }
     wall_forces(dt);
     integrate(dt);
     time += dt;
@@ -244,7 +252,7 @@ class System {
     return true;
   }
 
-  template <bool Cohesive>
+  template <bool Cohesive, bool Float>
   void pair_forces(double dt) {
     Particles<Dim>& p = particles;
     double worst = 0.0;
@@ -255,11 +263,24 @@ class System {
         pr.delta_t.setZero();
         continue;
       }
-      const ContactForce<Dim> f = contact_force<Cohesive>(set_.particle_law, g, dt, pr.delta_t);
-      const V total = f.total();
+      V total, tangential;
+      if constexpr (Float) {
+        using VF = Eigen::Matrix<float, Dim, 1>;
+        const ContactGeometryT<VF> gf{g.n.template cast<float>(), static_cast<float>(g.delta),
+                                      static_cast<float>(g.r_c), g.v_rel.template cast<float>()};
+        VF history = pr.delta_t.template cast<float>();
+        const ContactForceT<VF> f = contact_force<Cohesive>(set_.particle_law, gf, static_cast<float>(dt), history);
+        pr.delta_t = history.template cast<double>();
+        total = f.total().template cast<double>();
+        tangential = f.tangential.template cast<double>();
+      } else {
+        const ContactForce<Dim> f = contact_force<Cohesive>(set_.particle_law, g, dt, pr.delta_t);
+        total = f.total();
+        tangential = f.tangential;
+      }
       p.force[pr.i] += total;
       p.force[pr.j] -= total;
-      const auto t = S::torque(g.n, f.tangential);  // n x F_t
+      const auto t = S::torque(g.n, tangential);  // n x F_t
       p.torque[pr.i] -= p.radius[pr.i] * t;
       p.torque[pr.j] -= p.radius[pr.j] * t;
       const double r_min = std::min(p.radius[pr.i], p.radius[pr.j]);

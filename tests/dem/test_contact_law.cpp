@@ -70,6 +70,16 @@ TEST_CASE("pair impact: restitution and contact time match the linear spring-das
   CHECK(pair_impact(0.1, 1e-6).contact_time == Approx(oracle.contact_time).epsilon(0.08));
 }
 
+TEST_CASE("the contact law in single precision gives the double-precision impact to float accuracy", "[dem][law][float]") {
+  SystemSettings single = no_gravity();
+  single.float_contacts = true;
+  const Impact d = pair_impact(0.1, 1e-6);
+  const Impact f = hopperflow::dem::pair_impact(single, kR, kRho, 0.1, 1e-6);
+  CHECK(f.restitution == Approx(d.restitution).epsilon(1e-4));
+  CHECK(f.contact_time == Approx(d.contact_time).epsilon(1e-9));
+  CHECK(f.restitution != d.restitution);  // it really ran in float
+}
+
 TEST_CASE("wall impact: restitution and contact time match the linear spring-dashpot", "[dem][law]") {
   const SpringDashpot oracle = spring_dashpot(10.0, 5e-5, sphere_mass(kR));
   const Impact measured = wall_impact(0.1, 1e-8);

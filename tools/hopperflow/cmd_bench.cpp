@@ -159,15 +159,22 @@ int accuracy(const BenchOptions& o) {
       int reached = 0, total = 0;
       std::vector<double> ns, secs, overlap;
     };
+    // A configuration is a time step; a negative one is that step with the pair contact law in
+    // single precision.
+    std::vector<double> configs = dts;
+    configs.push_back(-1e-6);
     std::map<double, Stats> stats;
-    for (double dt : dts) {
+    for (double key : configs) {
+      const double dt = std::abs(key);
       std::vector<dem::RunResult> runs;
       for (int seed = 1; seed <= o.seeds; ++seed) {
         dem::Scene s = base;
         s.dt = dt;
+        s.float_contacts = key < 0.0;
         s.seed = static_cast<std::uint64_t>(seed);
         s.force_dt = dt > stable;
-        std::fprintf(stderr, "\rbench accuracy: %s, dt = %.2f us, seed %d   ", c.name.c_str(), dt * 1e6, seed);
+        std::fprintf(stderr, "\rbench accuracy: %s, dt = %.2f us%s, seed %d   ", c.name.c_str(), dt * 1e6,
+                     key < 0.0 ? " float" : "", seed);
         runs.push_back(run(s));
       }
       Stats st;
@@ -191,7 +198,7 @@ int accuracy(const BenchOptions& o) {
       }
       st.reached = static_cast<int>(t50s.size());
       st.t50 = mean(t50s);
-      stats[dt] = st;
+      stats[key] = st;
     }
     const Stats& ref = stats[ref_dt];
     double spread = 0.0;
@@ -200,23 +207,27 @@ int accuracy(const BenchOptions& o) {
     render::Series cost{c.tag, {}, {}, render::palette(ci), false};
     curve_plots.push_back({c.name, {}});
     double chosen = ref_dt, chosen_cost = std::numeric_limits<double>::infinity();
-    for (double dt : dts) {
-      const Stats& st = stats[dt];
+    for (double key : configs) {
+      const double dt = std::abs(key);
+      const bool single = key < 0.0;
+      const std::string label = num(dt * 1e6, 2) + (single ? " float" : "");
+      const Stats& st = stats[key];
       double error = 0.0, noise = 0.0;
       for (std::size_t k = 0; k < points; ++k) {
         error = std::max(error, std::abs(st.mean[k] - ref.mean[k]));
         noise = std::max(noise, std::sqrt((st.var[k] + ref.var[k]) / o.seeds));
       }
       const double cost_s = median(st.secs);
-      md << "| " << c.name << " | " << num(dt * 1e6, 2) << " | " << num(error) << " | " << num(noise) << " | "
+      md << "| " << c.name << " | " << label << " | " << num(error) << " | " << num(noise) << " | "
          << st.total << "/" << o.seeds << " | " << num(st.t50, 1) << " (" << st.reached << ") | "
-         << (dt == ref_dt ? std::string("–") : num(st.t50 - ref.t50, 1)) << " | "
+         << (key == ref_dt ? std::string("–") : num(st.t50 - ref.t50, 1)) << " | "
          << num(100 * *std::max_element(st.overlap.begin(), st.overlap.end()), 1) << " % | " << num(median(st.ns), 1)
          << " | " << num(cost_s, 1) << " |\n";
-      raw[c.name]["dt"][num(dt * 1e6, 2)] = {{"error", error}, {"noise", noise}, {"total", st.total},
+      raw[c.name]["dt"][label] = {{"error", error}, {"noise", noise}, {"total", st.total},
                                              {"t50_ms", st.t50}, {"t50_reached", st.reached},
                                              {"ns_per_particle_step", st.ns}, {"seconds", st.secs},
                                              {"max_overlap", st.overlap}, {"mean_curve", st.mean}};
+      if (single) continue;  // in the table only: the plots are about dt
       if (dt != ref_dt) {
         err.x.push_back(cost_s);
         err.y.push_back(error);
@@ -256,12 +267,15 @@ int accuracy(const BenchOptions& o) {
     md << "## A single impact against the analytic spring-dashpot (mean particles, 0.1 m/s each)\n\n";
     md << "Analytic: e = " << num(exact.restitution, 4) << ", contact time " << num(exact.contact_time * 1e6, 2)
        << " µs.\n\n| dt (µs) | steps per contact | e | error of e | contact time (µs) |\n|---|---|---|---|---|\n";
-    for (double dt : {0.01e-6, 0.25e-6, 0.5e-6, 1e-6, 2e-6, 4e-6}) {
-      const dem::Impact im = dem::pair_impact(set, r, s.rho, 0.1, dt);
-      md << "| " << num(dt * 1e6, 2) << " | " << num(exact.contact_time / dt, 1) << " | " << num(im.restitution, 4) << " | "
+    for (double key : {0.01e-6, 0.25e-6, 0.5e-6, 1e-6, 2e-6, 4e-6, -1e-6}) {  // negative: float contacts
+      const double dt = std::abs(key);
+      dem::SystemSettings with = set;
+      with.float_contacts = key < 0.0;
+      const dem::Impact im = dem::pair_impact(with, r, s.rho, 0.1, dt);
+      md << "| " << num(dt * 1e6, 2) << (key < 0.0 ? " float" : "") << " | " << num(exact.contact_time / dt, 1) << " | " << num(im.restitution, 4) << " | "
          << num(100.0 * (im.restitution - exact.restitution) / exact.restitution, 1) << " % | "
          << num(im.contact_time * 1e6, 2) << " |\n";
-      raw["impact"][num(dt * 1e6, 2)] = {{"restitution", im.restitution}, {"contact_time", im.contact_time}};
+      raw["impact"][num(dt * 1e6, 2) + (key < 0.0 ? " float" : "")] = {{"restitution", im.restitution}, {"contact_time", im.contact_time}};
     }
     md << "\n";
   }
@@ -314,8 +328,8 @@ int accuracy(const BenchOptions& o) {
     skin_series.push_back(sk);
     ++ci;
   }
-  md << "\nfloat against double: not offered — the kernel is double only (`hopperflow bench float`, "
-        "docs/performance.md).\n\n";
+  md << "\nfloat: the pair contact law in single precision (positions, geometry, walls and force sums "
+        "in double); what float positions would lose: `hopperflow bench float`.\n\n";
   std::fprintf(stderr, "\n");
   publish(o, "accuracy.md", md.str());
   if (!o.out.empty()) {
