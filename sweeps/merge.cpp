@@ -47,8 +47,6 @@ const std::vector<std::string> kRunResult{"params", "status", "diagnostic", "flo
                                           "max_overlap", "N", "fill_settled", "steps"};
 const std::vector<std::string> kCellResult{"kind", "f_lo", "f_hi", "f_crit", "slow_f",
                                            "non_monotonic"};
-const std::vector<std::string> kCellCopy{"kind", "f_lo", "f_hi", "f_crit", "slow_f",
-                                         "non_monotonic", "finished_at"};
 
 Value column(const Statement& st, int c) {
   switch (sqlite3_column_type(st.raw(), c)) {
@@ -251,7 +249,8 @@ MergeSummary merge_databases(const std::string& into, const std::vector<std::str
       for (const Row* row : to_settle) {
         upd.reset();
         int i = 1;
-        for (const std::string& c : kCellCopy) bind(upd, i++, row->at(c));
+        for (const std::string& c : kCellResult) bind(upd, i++, row->at(c));
+        bind(upd, i++, row->at("finished_at"));
         bind(upd, i, row->at("cell_id"));
         upd.step();
       }

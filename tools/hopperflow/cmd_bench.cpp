@@ -57,12 +57,8 @@ double mean(const std::vector<double>& v) {
                    : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
 }
 
-std::string num(double v, int digits = 3) {
-  if (!std::isfinite(v)) return "–";
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
+// fixed() for tables, with a dash for what was not measured (NaN).
+std::string num(double v, int digits = 3) { return std::isfinite(v) ? fixed(v, digits) : "–"; }
 
 dem::RunResult run(const dem::Scene& s) { return dem::run_scene(s); }
 
