@@ -2,6 +2,8 @@
 # record, Table 4 export.
 add_library(hopperflow_sweeps STATIC
   bisection.cpp
+  statistical.cpp
+  synthetic.cpp
   sweep_spec.cpp
   store.cpp
   shard.cpp

@@ -54,31 +54,50 @@ int max_probes(const FcritSettings& s) {
   return n + (s.check_above ? 1 : 0);
 }
 
-FcritResult find_fcrit(const FcritSettings& s, const std::function<Probe(double)>& probe) {
-  FcritResult r;
-  auto run = [&](double f) {
-    for (const Probe& p : r.probes)
-      if (p.f == f) return p;
-    r.probes.push_back(probe(f));
-    return r.probes.back();
-  };
-  if (run(0.0).flow == FlowClass::total) {
-    r.kind = FcritResult::zero;
-  } else if (run(s.f_max).flow != FlowClass::total) {
-    r.kind = FcritResult::infinite;
-  } else {
-    double lo = 0.0, hi = s.f_max;
-    while (hi - lo > s.tolerance * (1.0 + 1e-9)) {
-      double mid = std::round(0.5 * (lo + hi) / s.tolerance) * s.tolerance;
-      if (mid <= lo || mid >= hi) mid = 0.5 * (lo + hi);  // off the grid only if it must be
-      if (mid <= lo || mid >= hi) break;                  // no double left between them
-      (run(mid).flow == FlowClass::total ? hi : lo) = mid;
-    }
-    r.kind = FcritResult::bracket;
-    r.lo = lo;
-    r.hi = hi;
-    if (s.check_above && hi + s.tolerance < s.f_max) run(hi + s.tolerance);
+const Probe* BisectionSearch::find(double f) const {
+  for (const Probe& p : probes_)
+    if (p.f == f) return &p;
+  return nullptr;
+}
+
+BisectionSearch::State BisectionSearch::replay() const {
+  State st;
+  const Probe* p0 = find(0.0);
+  if (!p0) return st.next = 0.0, st;
+  if (p0->flow == FlowClass::total) return st.kind = FcritResult::zero, st;
+  const Probe* top = find(s_.f_max);
+  if (!top) return st.next = s_.f_max, st;
+  if (top->flow != FlowClass::total) return st.kind = FcritResult::infinite, st;
+  double lo = 0.0, hi = s_.f_max;
+  while (hi - lo > s_.tolerance * (1.0 + 1e-9)) {
+    double mid = std::round(0.5 * (lo + hi) / s_.tolerance) * s_.tolerance;
+    if (mid <= lo || mid >= hi) mid = 0.5 * (lo + hi);  // off the grid only if it must be
+    if (mid <= lo || mid >= hi) break;                  // no double left between them
+    const Probe* p = find(mid);
+    if (!p) return st.next = mid, st;
+    (p->flow == FlowClass::total ? hi : lo) = mid;
   }
+  st.kind = FcritResult::bracket;
+  st.lo = lo;
+  st.hi = hi;
+  if (s_.check_above && hi + s_.tolerance < s_.f_max && !find(hi + s_.tolerance)) st.next = hi + s_.tolerance;
+  return st;
+}
+
+FcritResult find_fcrit(const FcritSettings& s, const std::function<Probe(double)>& probe) {
+  BisectionSearch search(s);
+  while (const std::optional<double> f = search.next()) search.add(probe(*f));
+  return search.result();
+}
+
+FcritResult BisectionSearch::result() const {
+  const FcritSettings& s = s_;
+  const State st = replay();
+  FcritResult r;
+  r.kind = st.kind;
+  r.lo = st.lo;
+  r.hi = st.hi;
+  r.probes = probes_;
   for (const Probe& p : r.probes) r.unstable = r.unstable || p.unstable;
   // Monotonicity: nothing at or below lo may be total, nothing at or above hi may fail. By
   // construction of the bisection only the probe above the bracket can break this.

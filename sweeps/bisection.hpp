@@ -47,6 +47,27 @@ struct FcritResult {
   std::string text(double f_max) const;  // the paper's notation: 0, 60-70, 60-70 c65, inf(150)
 };
 
+// The bisection as a state machine fed one probe at a time: next() is the frequency to probe
+// (none once the search is over), add() its answer. A scheduler runs many at once.
+class BisectionSearch {
+ public:
+  explicit BisectionSearch(const FcritSettings& s) : s_(s) {}
+  std::optional<double> next() const { return replay().next; }
+  void add(const Probe& p) { probes_.push_back(p); }
+  FcritResult result() const;
+
+ private:
+  struct State {
+    std::optional<double> next;
+    FcritResult::Kind kind = FcritResult::zero;
+    double lo = 0.0, hi = 0.0;
+  };
+  State replay() const;  // the search's path through the probes made so far
+  const Probe* find(double f) const;
+  FcritSettings s_;
+  std::vector<Probe> probes_;  // in the order they were made
+};
+
 // probe(f) runs (or looks up) the cell at frequency f.
 FcritResult find_fcrit(const FcritSettings& s, const std::function<Probe(double)>& probe);
 

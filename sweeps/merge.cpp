@@ -37,6 +37,7 @@ struct Source {
   std::string code_version;
   Shard shard;
   std::map<int, Row> cells;  // by cell_id
+  std::map<int, std::vector<FitPoint>> fits;  // statistical cells: the fitted P(total | f)
   std::vector<Run> runs;
 };
 
@@ -45,8 +46,10 @@ struct Source {
 const std::vector<std::string> kRunResult{"params", "status", "diagnostic", "flow",
                                           "discharged_fraction", "t10", "t50", "t90",
                                           "max_overlap", "N", "fill_settled", "steps"};
-const std::vector<std::string> kCellResult{"kind", "f_lo", "f_hi", "f_crit", "slow_f",
-                                           "non_monotonic"};
+const std::vector<std::string> kCellResult{
+    "kind",   "f_lo",    "f_hi",      "f_crit",    "slow_f", "non_monotonic", "method",
+    "estimate", "ci_lo", "ci_hi",     "p_edge",    "p_edge_lo", "p_edge_hi", "n_runs",
+    "n_unstable", "monotonic_p", "design_effect"};
 
 Value column(const Statement& st, int c) {
   switch (sqlite3_column_type(st.raw(), c)) {
@@ -102,6 +105,8 @@ Source read_source(const std::string& path) {
   s.shard = store.shard();
   for (Row& r : read_rows(store.handle(), "SELECT * FROM cells ORDER BY cell_id"))
     s.cells.emplace(static_cast<int>(std::get<long long>(r.at("cell_id"))), std::move(r));
+  for (const auto& [id, row] : s.cells)
+    if (std::get<std::string>(row.at("status")) == "done") s.fits[id] = store.fit_curve(id);
   Statement curve(store.handle(), "SELECT t, fraction, kinetic_energy FROM curves WHERE run_id = ? ORDER BY t");
   for (Row& r : read_rows(store.handle(), "SELECT * FROM runs ORDER BY run_id")) {
     Run run;
@@ -125,8 +130,14 @@ std::string difference(const Row& a, const Row& b, const std::vector<std::string
 struct Key {
   int cell;
   double f;
+  long long seed;
   auto operator<=>(const Key&) const = default;
 };
+
+Key key_of(const Row& r) {
+  return {static_cast<int>(std::get<long long>(r.at("cell_id"))), std::get<double>(r.at("f")),
+          std::get<long long>(r.at("seed"))};
+}
 
 }  // namespace
 
@@ -161,7 +172,7 @@ MergeSummary merge_databases(const std::string& into, const std::vector<std::str
         throw InputError("--into", "'" + into + "' is shard " + target.shard().text() +
                                        " itself; merge into a new file or a whole-sweep database");
       for (Row& r : read_rows(target.handle(), "SELECT * FROM runs")) {
-        const Key k{static_cast<int>(std::get<long long>(r.at("cell_id"))), std::get<double>(r.at("f"))};
+        const Key k = key_of(r);
         runs.emplace(k, std::make_pair(into, std::move(r)));
       }
       for (Row& r : read_rows(target.handle(), "SELECT * FROM cells WHERE status = 'done'")) {
@@ -172,7 +183,9 @@ MergeSummary merge_databases(const std::string& into, const std::vector<std::str
   }
   const SweepSpec spec = sweep_from_json(first.definition, into, ".");
   if (spec.hash != first.hash)
-    throw std::runtime_error("the stored definition of '" + first.path + "' no longer hashes to " + first.hash);
+    throw InputError("SHARD", "the stored definition of '" + first.path + "' hashes to " + spec.hash +
+                                  " under this hopperflow, not to its recorded " + first.hash +
+                                  " (an older hopperflow made it): rerun its sweep with this one to merge");
   const std::vector<Cell> cells = expand(spec);
 
   MergeSummary summary;
@@ -195,7 +208,7 @@ MergeSummary merge_databases(const std::string& into, const std::vector<std::str
       }
     }
     for (const Run& run : s.runs) {
-      const Key k{static_cast<int>(std::get<long long>(run.row.at("cell_id"))), std::get<double>(run.row.at("f"))};
+      const Key k = key_of(run.row);
       const auto [it, fresh] = runs.emplace(k, std::make_pair(s.path, run.row));
       if (fresh) {
         to_add.push_back(&run);
@@ -203,7 +216,7 @@ MergeSummary merge_databases(const std::string& into, const std::vector<std::str
       }
       if (const std::string c = difference(it->second.second, run.row, kRunResult); !c.empty())
         throw InputError("SHARD", "conflict in cell " + std::to_string(k.cell) + " at f = " + format_number(k.f) +
-                                      " Hz: '" + it->second.first + "' has " + c + " = " +
+                                      " Hz, seed " + std::to_string(k.seed) + ": '" + it->second.first + "' has " + c + " = " +
                                       show(it->second.second.at(c)) + ", '" + s.path + "' has " +
                                       show(run.row.at(c)) + "; nothing was merged");
       ++summary.runs_present;
@@ -244,8 +257,10 @@ MergeSummary merge_databases(const std::string& into, const std::vector<std::str
           }
         }
       }
-      Statement upd(db, "UPDATE cells SET status = 'done', kind = ?, f_lo = ?, f_hi = ?, f_crit = ?, "
-                        "slow_f = ?, non_monotonic = ?, finished_at = ? WHERE cell_id = ?");
+      std::string set = "status = 'done'";
+      for (const std::string& c : kCellResult) set += ", " + c + " = ?";
+      Statement upd(db, ("UPDATE cells SET " + set + ", finished_at = ? WHERE cell_id = ?").c_str());
+      Statement fit(db, "INSERT OR REPLACE INTO fit_curves VALUES (?, ?, ?, ?, ?)");
       for (const Row* row : to_settle) {
         upd.reset();
         int i = 1;
@@ -253,6 +268,19 @@ MergeSummary merge_databases(const std::string& into, const std::vector<std::str
         bind(upd, i++, row->at("finished_at"));
         bind(upd, i, row->at("cell_id"));
         upd.step();
+        const int id = static_cast<int>(std::get<long long>(row->at("cell_id")));
+        for (const Source& src : sources) {
+          const auto c = src.cells.find(id);
+          if (c == src.cells.end() || &c->second != row) continue;  // the source of this row
+          const auto f = src.fits.find(id);
+          if (f == src.fits.end()) break;
+          for (const FitPoint& p : f->second) {
+            fit.reset();
+            fit.bind(1, id).bind(2, p.f).bind(3, p.p).bind(4, p.lo).bind(5, p.hi);
+            fit.step();
+          }
+          break;
+        }
       }
       Statement log(db, "INSERT OR IGNORE INTO merged_shards VALUES (?, ?)");
       for (const Source& s : sources) {

@@ -3,11 +3,14 @@
 #include <omp.h>
 
 #include <chrono>
+#include <condition_variable>
+#include <deque>
 #include <exception>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <variant>
 
 #include "dem/hopper.hpp"
 
@@ -16,146 +19,292 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-struct Shared {
-  const SweepSpec& spec;
-  Store& store;
-  const SweepOptions& options;
-  const std::atomic<int>& stop;
-  std::mutex writer;
-  int runs_done = 0;
-  int runs_estimated = 0;
-  int cells_done = 0;
-  int cells_total = 0;
-  SweepSummary summary;
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// The filled, settled state of one replicate of a cell at t_vib, shared by its frequencies.
+struct Checkpoint {
+  std::unique_ptr<dem::HopperRun<2>> two;
+  std::unique_ptr<dem::HopperRun<3>> three;
+  double seconds = 0.0;  // wall time of the fill
+  int uses = 0;
 };
 
-Probe to_probe(double f, double fraction, std::optional<double> t90, const std::string& status,
-               const Thresholds& t) {
-  return {f, fraction, t90, classify(fraction, t), status != "ok"};
-}
+// Grid mode: one run at the cell's own frequency.
+struct GridSearch {
+  double f = 0.0;
+  bool asked = false;
+};
 
-// One cell: its bisection (fcrit) or its single run (grid). Returns false if stopped early.
-template <int Dim>
-bool process_cell(const Cell& cell, Shared& sh) {
-  const SweepSpec& spec = sh.spec;
-  std::optional<dem::HopperRun<Dim>> checkpoint;
-  double checkpoint_seconds = 0.0;
-  int computed = 0;
-  bool stopped = false;
-  auto simulate = [&](double f) {
-    if (spec.mode == Mode::grid) {
-      dem::HopperRun<Dim> run(cell.scene);
-      run.advance_to(cell.scene.t_end);
+// One cell in progress: its search and the settled states of its replicates.
+struct CellWork {
+  const Cell* cell = nullptr;
+  std::variant<GridSearch, BisectionSearch, StatisticalSearch> search;
+  int outstanding = 0;                 // tasks of the current round still running
+  std::map<int, Checkpoint> checkpoints;  // by replicate
+};
+
+// The runs of one replicate of a cell in the current round: one thread does them in order, so
+// a settled state is never used by two threads at once.
+struct Task {
+  CellWork* work = nullptr;
+  int replicate = 0;
+  std::vector<double> frequencies;  // Hz
+};
+
+class Scheduler {
+ public:
+  Scheduler(const SweepSpec& spec, const std::vector<Cell>& cells, Store& store, const SweepOptions& options,
+            const std::atomic<int>& stop)
+      : spec_(spec), store_(store), options_(options), stop_(stop) {
+    std::map<int, bool> done;
+    for (const StoredCell& c : store.cells()) done[c.cell] = c.done;
+    for (const Cell& c : cells)
+      if (!done[c.index]) pending_.push_back(&c);
+    summary_.cells_total = static_cast<int>(cells.size());
+    summary_.cells_done = summary_.cells_total - static_cast<int>(pending_.size());
+    runs_estimated_ = static_cast<int>(pending_.size()) * runs_per_cell();
+  }
+
+  SweepSummary run() {
+    const auto start = Clock::now();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      activate();
+    }
+#pragma omp parallel num_threads(std::max(1, options_.threads))
+    worker();
+    if (failure_) std::rethrow_exception(failure_);
+    SweepSummary s = summary_;
+    s.interrupted = s.cells_done < s.cells_total;
+    s.seconds = seconds_since(start);
+    return s;
+  }
+
+ private:
+  int runs_per_cell() const {
+    if (spec_.mode == Mode::grid) return 1;
+    return spec_.method == FcritMethod::bisection ? max_probes(spec_.fcrit) : max_runs_of(spec_.statistical);
+  }
+
+  bool stopping() const { return stop_.load() != 0 || failed_.load(); }
+
+  // Keeps enough cells in progress (under the lock) that a thread never waits for a round of another cell to end:
+  // one more than the threads.
+  void activate() {
+    const std::size_t target = static_cast<std::size_t>(std::max(2, options_.threads + 1));
+    while (active_.size() < target && !pending_.empty() && !stopping()) {
+      auto work = std::make_unique<CellWork>();
+      work->cell = pending_.front();
+      pending_.pop_front();
+      if (spec_.mode == Mode::grid) {
+        work->search.emplace<GridSearch>(GridSearch{work->cell->scene.f, false});
+      } else {
+        if (spec_.method == FcritMethod::bisection) {
+          FcritSettings settings = spec_.fcrit;
+          settings.t_vib = work->cell->scene.t_vib;
+          work->search.emplace<BisectionSearch>(settings);
+        } else {
+          work->search.emplace<StatisticalSearch>(spec_.statistical, spec_.fcrit.f_max, spec_.fcrit.tolerance,
+                                                  spec_.fcrit.slow_factor);
+        }
+      }
+      CellWork* w = work.get();
+      active_.push_back(std::move(work));
+      advance(*w);
+    }
+  }
+
+  std::uint64_t seed_of(const CellWork& w, int replicate) const {
+    return w.cell->scene.seed + static_cast<std::uint64_t>(replicate);
+  }
+
+  // Feeds a run's answer to the cell's search.
+  void answer(CellWork& w, double f, int replicate, double fraction, std::optional<double> t90, bool unstable) {
+    const FlowClass flow = classify(fraction, spec_.thresholds);
+    if (auto* b = std::get_if<BisectionSearch>(&w.search)) {
+      b->add({f, fraction, t90, flow, unstable});
+    } else if (auto* st = std::get_if<StatisticalSearch>(&w.search)) {
+      std::optional<double> delay;
+      if (t90) delay = *t90 - w.cell->scene.t_vib;
+      st->add({f, replicate}, flow == FlowClass::total, unstable, delay);
+    }
+  }
+
+  // The next round of a cell: requests already in the database are answered from it, the others
+  // become tasks; a cell with nothing left to ask is settled. Under the lock.
+  void advance(CellWork& w) {
+    for (;;) {
+      std::vector<RunRequest> requests;
+      if (auto* g = std::get_if<GridSearch>(&w.search)) {
+        if (!g->asked) requests.push_back({g->f, 0});
+        g->asked = true;
+      } else if (auto* b = std::get_if<BisectionSearch>(&w.search)) {
+        if (const std::optional<double> f = b->next()) requests.push_back({*f, 0});
+      } else {
+        requests = std::get<StatisticalSearch>(w.search).next();
+      }
+      if (requests.empty()) {
+        settle(w);
+        return;
+      }
+      std::map<int, Task> tasks;  // by replicate
+      for (const RunRequest& r : requests) {
+        if (const auto stored = store_.find_run(w.cell->index, r.f, seed_of(w, r.replicate))) {
+          ++summary_.runs_reused;
+          answer(w, r.f, r.replicate, stored->fraction, stored->t90, stored->status != "ok");
+          continue;
+        }
+        Task& t = tasks[r.replicate];
+        t.work = &w;
+        t.replicate = r.replicate;
+        t.frequencies.push_back(r.f);
+      }
+      if (tasks.empty()) continue;  // the whole round was stored: ask for the next
+      w.outstanding = static_cast<int>(tasks.size());
+      for (auto& [r, t] : tasks) queue_.push_back(std::move(t));
+      ready_.notify_all();
+      return;
+    }
+  }
+
+  void settle(CellWork& w) {
+    const Cell& cell = *w.cell;
+    if (auto* b = std::get_if<BisectionSearch>(&w.search)) {
+      const FcritResult fc = b->result();
+      store_.finish_cell(cell.index, &fc, spec_.fcrit.f_max);
+    } else if (auto* st = std::get_if<StatisticalSearch>(&w.search)) {
+      store_.finish_statistical(cell.index, st->result(), spec_.fcrit.f_max);
+    } else {
+      store_.finish_cell(cell.index, nullptr, 0.0);
+    }
+    for (const auto& [r, c] : w.checkpoints) {
+      if (c.uses > 0) summary_.shared_seconds += c.seconds;
+      if (c.uses > 1) summary_.saved_seconds += (c.uses - 1) * c.seconds;
+    }
+    int requested = 1;
+    if (auto* b = std::get_if<BisectionSearch>(&w.search)) requested = static_cast<int>(b->result().probes.size());
+    if (auto* st = std::get_if<StatisticalSearch>(&w.search)) requested = st->runs_requested();
+    runs_estimated_ -= runs_per_cell() - requested;
+    ++summary_.cells_done;
+    progress();
+    for (auto it = active_.begin(); it != active_.end(); ++it)
+      if (it->get() == &w) {
+        active_.erase(it);  // w is gone from here on
+        break;
+      }
+    ready_.notify_all();
+  }
+
+  void progress() {
+    if (options_.on_progress)
+      options_.on_progress(runs_done_, runs_estimated_, summary_.cells_done, summary_.cells_total);
+  }
+
+  template <int Dim>
+  static std::unique_ptr<dem::HopperRun<Dim>>& slot(Checkpoint& c) {
+    if constexpr (Dim == 2) return c.two;
+    else return c.three;
+  }
+
+  // One run of a task, outside the lock.
+  template <int Dim>
+  dem::RunResult simulate(Task& t, double f) {
+    const dem::Scene& scene = t.work->cell->scene;
+    if (spec_.mode == Mode::grid) {
+      dem::HopperRun<Dim> run(scene);
+      run.advance_to(scene.t_end);
       return run.result();
     }
-    if (!checkpoint) {
-      dem::Scene s = cell.scene;
-      s.f = 0.0;
-      const auto start = Clock::now();
-      checkpoint.emplace(s);
-      checkpoint->advance_to(std::min(s.t_vib, s.t_end));
-      checkpoint_seconds = std::chrono::duration<double>(Clock::now() - start).count();
-    }
-    dem::HopperRun<Dim> run = *checkpoint;  // the filled, settled state at t_vib
-    run.set_frequency(f);
-    run.advance_to(cell.scene.t_end);
-    return run.result();
-  };
-  auto probe = [&](double f) -> Probe {
+    Checkpoint* c = nullptr;
     {
-      std::lock_guard<std::mutex> lock(sh.writer);
-      if (const auto stored = sh.store.find_run(cell.index, f)) {
-        ++sh.summary.runs_reused;
-        return to_probe(f, stored->fraction, stored->t90, stored->status, spec.thresholds);
+      std::lock_guard<std::mutex> lock(mutex_);
+      c = &t.work->checkpoints[t.replicate];  // map nodes stay put; this task alone uses it
+    }
+    auto& state = slot<Dim>(*c);
+    if (!state) {
+      dem::Scene s = scene;
+      s.f = 0.0;
+      s.seed = seed_of(*t.work, t.replicate);
+      const auto start = Clock::now();
+      state = std::make_unique<dem::HopperRun<Dim>>(s);
+      state->advance_to(std::min(s.t_vib, s.t_end));
+      c->seconds = seconds_since(start);
+    }
+    ++c->uses;
+    dem::HopperRun<Dim> run = *state;  // the filled, settled state at t_vib
+    run.set_frequency(f);
+    run.advance_to(scene.t_end);
+    return run.result();
+  }
+
+  void execute(Task& t) {
+    CellWork& w = *t.work;
+    for (const double f : t.frequencies) {
+      if (stopping()) break;
+      const dem::RunResult r = w.cell->scene.dim == 3 ? simulate<3>(t, f) : simulate<2>(t, f);
+      nlohmann::json params = w.cell->params;
+      params["f"] = f;
+      const std::uint64_t seed = seed_of(w, t.replicate);
+      std::lock_guard<std::mutex> lock(mutex_);
+      store_.add_run(w.cell->index, f, seed, params, r, classify(r.discharged_fraction, spec_.thresholds),
+                     options_.code_version);
+      answer(w, f, t.replicate, r.discharged_fraction, r.t90, r.status != "ok");
+      ++summary_.runs_new;
+      ++runs_done_;
+      progress();
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (--w.outstanding == 0 && !stopping()) {
+      advance(w);
+      activate();
+    }
+    ready_.notify_all();
+  }
+
+  void worker() {
+    for (;;) {
+      Task task;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        ready_.wait(lock, [&] { return stopping() || !queue_.empty() || active_.empty(); });
+        if (stopping() || queue_.empty()) return;  // stopped, or every cell settled
+        task = std::move(queue_.front());
+        queue_.pop_front();
+      }
+      try {
+        execute(task);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (!failure_) failure_ = std::current_exception();
+        failed_ = true;
+        ready_.notify_all();
       }
     }
-    if (sh.stop.load() != 0) {
-      stopped = true;
-      throw std::runtime_error("stopped");
-    }
-    const dem::RunResult r = simulate(f);
-    ++computed;
-    const FlowClass flow = classify(r.discharged_fraction, spec.thresholds);
-    nlohmann::json params = cell.params;
-    params["f"] = f;
-    std::lock_guard<std::mutex> lock(sh.writer);
-    sh.store.add_run(cell.index, f, params, r, flow, sh.options.code_version);
-    ++sh.summary.runs_new;
-    ++sh.runs_done;
-    if (sh.options.on_progress)
-      sh.options.on_progress(sh.runs_done, sh.runs_estimated, sh.cells_done, sh.cells_total);
-    return to_probe(f, r.discharged_fraction, r.t90, r.status, spec.thresholds);
-  };
-  try {
-    if (spec.mode == Mode::grid) {
-      probe(cell.scene.f);
-      std::lock_guard<std::mutex> lock(sh.writer);
-      sh.store.finish_cell(cell.index, nullptr, 0.0);
-    } else {
-      FcritSettings settings = spec.fcrit;
-      settings.t_vib = cell.scene.t_vib;
-      const FcritResult fc = find_fcrit(settings, probe);
-      std::lock_guard<std::mutex> lock(sh.writer);
-      sh.store.finish_cell(cell.index, &fc, settings.f_max);
-      // Every probe but one continued from the shared checkpoint instead of refilling.
-      if (computed > 0) sh.summary.shared_seconds += checkpoint_seconds;
-      if (computed > 1) sh.summary.saved_seconds += (computed - 1) * checkpoint_seconds;
-    }
-  } catch (const std::runtime_error&) {
-    if (!stopped) throw;
-    return false;
   }
-  std::lock_guard<std::mutex> lock(sh.writer);
-  ++sh.cells_done;
-  sh.runs_estimated -= spec.mode == Mode::grid ? 0 : max_probes(spec.fcrit) - computed;
-  if (sh.options.on_progress)
-    sh.options.on_progress(sh.runs_done, sh.runs_estimated, sh.cells_done, sh.cells_total);
-  return true;
-}
+
+  const SweepSpec& spec_;
+  Store& store_;
+  const SweepOptions& options_;
+  const std::atomic<int>& stop_;
+  std::mutex mutex_;  // guards everything below and the store
+  std::condition_variable ready_;
+  std::deque<const Cell*> pending_;
+  std::vector<std::unique_ptr<CellWork>> active_;
+  std::deque<Task> queue_;
+  std::exception_ptr failure_;
+  std::atomic<bool> failed_{false};
+  int runs_done_ = 0, runs_estimated_ = 0;
+  SweepSummary summary_;
+};
 
 }  // namespace
 
 SweepSummary run_sweep(const SweepSpec& spec, const std::vector<Cell>& cells, Store& store,
                        const SweepOptions& options, const std::atomic<int>& stop) {
-  const auto start = Clock::now();
-  Shared sh{spec, store, options, stop, {}, 0, 0, 0, 0, {}};
-  std::vector<const Cell*> pending;
-  {
-    std::map<int, bool> done;
-    for (const StoredCell& c : store.cells()) done[c.cell] = c.done;
-    for (const Cell& c : cells)
-      if (!done[c.index]) pending.push_back(&c);
-  }
-  sh.cells_total = static_cast<int>(cells.size());
-  sh.cells_done = sh.cells_total - static_cast<int>(pending.size());
-  const int per_cell = spec.mode == Mode::grid ? 1 : max_probes(spec.fcrit);
-  sh.runs_estimated = static_cast<int>(pending.size()) * per_cell;
-  std::exception_ptr failure;
-  std::mutex failure_lock;
-  const int n = static_cast<int>(pending.size());
-#pragma omp parallel for schedule(dynamic, 1) num_threads(std::max(1, options.threads))
-  for (int k = 0; k < n; ++k) {
-    if (stop.load() != 0) continue;
-    {
-      std::lock_guard<std::mutex> lock(failure_lock);
-      if (failure) continue;
-    }
-    try {
-      const Cell& cell = *pending[static_cast<std::size_t>(k)];
-      if (cell.scene.dim == 3) process_cell<3>(cell, sh);
-      else process_cell<2>(cell, sh);
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(failure_lock);
-      if (!failure) failure = std::current_exception();
-    }
-  }
-  if (failure) std::rethrow_exception(failure);
-  SweepSummary s = sh.summary;
-  s.cells_total = sh.cells_total;
-  s.cells_done = sh.cells_done;
-  s.interrupted = s.cells_done < s.cells_total;
-  s.seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  return s;
+  Scheduler scheduler(spec, cells, store, options, stop);
+  return scheduler.run();
 }
 
 }  // namespace hopperflow::sweeps

@@ -1,8 +1,11 @@
-// Runs the cells of a sweep in parallel OpenMP threads (dynamic schedule: a thread takes the next
-// pending cell and does its whole bisection, so the bisections of different cells proceed
-// concurrently). One writer: every finished run is committed under one lock, in its own
-// transaction. The runs of a cell share its filled, settled state: the cell is simulated once up
-// to t_vib, and every frequency continues from a copy of that checkpoint.
+// Runs the cells of a sweep on a pool of OpenMP threads. A cell's search (grid: one run;
+// bisection: one probe at a time; statistical: rounds of replicates) asks for runs; the runs of
+// one replicate in a round form a task, and any free thread takes the next task of any cell in
+// progress, so the replicates of a round run in parallel and no thread idles while another cell
+// has work. Runs already in the database answer without a task (resume). One writer: every
+// finished run is committed under one lock, in its own transaction. The runs of a replicate share
+// its filled, settled state: simulated once up to t_vib, every frequency continues from a copy.
+// Results depend only on each cell's own runs, never on the thread count or the order of tasks.
 #pragma once
 
 #include <atomic>

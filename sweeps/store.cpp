@@ -14,6 +14,14 @@ namespace {
 
 using nlohmann::json;
 
+// Schema 1 (no user_version) to 2: runs gain their seed (the scene's, or the cell's seed axis)
+// and UNIQUE (cell_id, f, seed); cells gain the statistical columns; fit_curves is new. The
+// stored definition of a schema-1 sweep names its method (bisection, the only one then).
+const char* const kCellColumnsV2[] = {"method TEXT", "estimate REAL", "ci_lo REAL", "ci_hi REAL",
+                                      "p_edge REAL", "p_edge_lo REAL", "p_edge_hi REAL",
+                                      "n_runs INTEGER", "n_unstable INTEGER", "monotonic_p REAL",
+                                      "design_effect REAL"};
+
 const char* const kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS sweep (
   id            INTEGER PRIMARY KEY CHECK (id = 1),
@@ -37,10 +45,40 @@ CREATE TABLE IF NOT EXISTS cells (
   non_monotonic INTEGER,
   finished_at   TEXT
 );
-CREATE TABLE IF NOT EXISTS runs (
+CREATE TABLE IF NOT EXISTS shard (
+  id            INTEGER PRIMARY KEY CHECK (id = 1),
+  shard_index   INTEGER NOT NULL,
+  shard_count   INTEGER NOT NULL CHECK (shard_count > 1 AND shard_index >= 0 AND shard_index < shard_count)
+);
+CREATE TABLE IF NOT EXISTS merged_shards (
+  shard_index   INTEGER NOT NULL,
+  shard_count   INTEGER NOT NULL,
+  PRIMARY KEY (shard_index, shard_count)
+);
+CREATE TABLE IF NOT EXISTS fit_curves (
+  cell_id       INTEGER NOT NULL REFERENCES cells (cell_id),
+  f             REAL NOT NULL,
+  p             REAL NOT NULL,
+  p_lo          REAL NOT NULL,
+  p_hi          REAL NOT NULL,
+  PRIMARY KEY (cell_id, f)
+);
+CREATE TABLE IF NOT EXISTS curves (
+  run_id        INTEGER NOT NULL REFERENCES runs (run_id),
+  t             REAL NOT NULL,
+  fraction      REAL NOT NULL,
+  kinetic_energy REAL NOT NULL,
+  PRIMARY KEY (run_id, t)
+);
+)sql";
+
+// The runs table under a given name (the upgrade builds it beside the old one).
+std::string runs_table(const std::string& name) {
+  return "CREATE TABLE IF NOT EXISTS " + name + R"sql( (
   run_id        INTEGER PRIMARY KEY,
   cell_id       INTEGER NOT NULL REFERENCES cells (cell_id),
   f             REAL NOT NULL,
+  seed          INTEGER NOT NULL,
   params        TEXT NOT NULL,
   status        TEXT NOT NULL,
   diagnostic    TEXT,
@@ -56,26 +94,10 @@ CREATE TABLE IF NOT EXISTS runs (
   wall_seconds  REAL NOT NULL,
   code_version  TEXT NOT NULL,
   finished_at   TEXT NOT NULL,
-  UNIQUE (cell_id, f)
-);
-CREATE TABLE IF NOT EXISTS shard (
-  id            INTEGER PRIMARY KEY CHECK (id = 1),
-  shard_index   INTEGER NOT NULL,
-  shard_count   INTEGER NOT NULL CHECK (shard_count > 1 AND shard_index >= 0 AND shard_index < shard_count)
-);
-CREATE TABLE IF NOT EXISTS merged_shards (
-  shard_index   INTEGER NOT NULL,
-  shard_count   INTEGER NOT NULL,
-  PRIMARY KEY (shard_index, shard_count)
-);
-CREATE TABLE IF NOT EXISTS curves (
-  run_id        INTEGER NOT NULL REFERENCES runs (run_id),
-  t             REAL NOT NULL,
-  fraction      REAL NOT NULL,
-  kinetic_energy REAL NOT NULL,
-  PRIMARY KEY (run_id, t)
+  UNIQUE (cell_id, f, seed)
 );
 )sql";
+}
 
 std::string now_utc() {
   const std::time_t t = std::time(nullptr);
@@ -95,16 +117,81 @@ Store::Store(const std::string& path, bool read_only, Journal journal) : path_(p
     throw InputError("--db", "cannot open '" + path + "': " + msg);
   }
   sqlite3_busy_timeout(db_, 10000);
-  if (read_only) return;
   try {
+    const int version = schema_version();
+    if (version > kSchemaVersion)
+      throw InputError("--db", "'" + path + "' has database schema " + std::to_string(version) +
+                                   ", newer than this hopperflow's " + std::to_string(kSchemaVersion) +
+                                   ": use a newer hopperflow");
+    const bool old = version < kSchemaVersion && has_table("sweep");
+    if (read_only) {
+      if (old)
+        throw InputError("--db", "'" + path + "' has database schema " + std::to_string(std::max(version, 1)) +
+                                     " (this hopperflow reads " + std::to_string(kSchemaVersion) +
+                                     "): run `hopperflow upgrade --db " + path + "` to upgrade it in place");
+      return;
+    }
     exec(journal == Journal::wal ? "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;"
                                  : "PRAGMA journal_mode=DELETE; PRAGMA synchronous=FULL;");
+    if (old) {
+      upgrade();
+      upgraded_from_ = std::max(version, 1);
+    }
     exec("PRAGMA foreign_keys=ON;");
     exec(kSchema);
+    exec(runs_table("runs"));
+    if (!has_column("cells", "method"))
+      for (const char* column : kCellColumnsV2) exec(std::string("ALTER TABLE cells ADD COLUMN ") + column);
+    exec("PRAGMA user_version = " + std::to_string(kSchemaVersion) + ";");
+  } catch (const InputError&) {
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw;
   } catch (const std::runtime_error& e) {
     sqlite3_close(db_);
     db_ = nullptr;
-    throw InputError("--db", "cannot write '" + path + "': " + e.what());
+    throw InputError("--db", "cannot " + std::string(read_only ? "read" : "write") + " '" + path + "': " + e.what());
+  }
+}
+
+int Store::schema_version() const {
+  Statement st(db_, "PRAGMA user_version");
+  return st.step() ? st.integer(0) : 0;
+}
+
+void Store::upgrade() {
+  exec("PRAGMA foreign_keys=OFF;");
+  exec("BEGIN IMMEDIATE");
+  try {
+    json def = definition();
+    if (def.is_object() && def.value("mode", std::string()) == "fcrit") {
+      def["fcrit"]["method"] = "bisection";
+      Statement d(db_, "UPDATE sweep SET definition = ? WHERE id = 1");
+      d.bind(1, def.dump());
+      d.step();
+    }
+    for (const char* column : kCellColumnsV2) exec(std::string("ALTER TABLE cells ADD COLUMN ") + column);
+    exec("UPDATE cells SET method = 'bisection' WHERE status = 'done' AND kind IN ('zero', 'bracket', 'infinite')");
+    // Rebuild runs with the seed (SQLite cannot change a UNIQUE constraint in place).
+    exec(runs_table("runs_v2"));
+    const long base_seed = def.is_object() && def["scene"].is_object() ? def["scene"].value("seed", 1L) : 1L;
+    Statement cells(db_, "SELECT cell_id, params FROM cells");
+    Statement copy(db_,
+                   "INSERT INTO runs_v2 SELECT run_id, cell_id, f, ?, params, status, diagnostic, flow, "
+                   "discharged_fraction, t10, t50, t90, max_overlap, N, fill_settled, steps, wall_seconds, "
+                   "code_version, finished_at FROM runs WHERE cell_id = ?");
+    while (cells.step()) {
+      const json params = json::parse(cells.text(1));
+      copy.reset();
+      copy.bind(1, params.contains("seed") ? params["seed"].get<long>() : base_seed).bind(2, cells.integer(0));
+      copy.step();
+    }
+    exec("DROP TABLE runs; ALTER TABLE runs_v2 RENAME TO runs;");
+    exec("PRAGMA user_version = " + std::to_string(kSchemaVersion) + ";");
+    exec("COMMIT");
+  } catch (...) {
+    if (!sqlite3_get_autocommit(db_)) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
   }
 }
 
@@ -135,6 +222,12 @@ std::string Store::hash() const {
   if (!has_table("sweep")) return "";
   Statement st(db_, "SELECT hash FROM sweep WHERE id = 1");
   return st.step() ? st.text(0) : "";
+}
+
+bool Store::has_column(const std::string& table, const std::string& column) const {
+  Statement st(db_, "SELECT 1 FROM pragma_table_info(?) WHERE name = ?");
+  st.bind(1, table).bind(2, column);
+  return st.step();
 }
 
 bool Store::has_table(const std::string& name) const {
@@ -199,8 +292,9 @@ void Store::attach(const SweepSpec& spec, const std::vector<Cell>& cells,
 
 std::vector<StoredCell> Store::cells() const {
   std::vector<StoredCell> out;
-  Statement st(db_, "SELECT cell_id, params, status, f_crit, kind, f_lo, f_hi, slow_f, non_monotonic "
-                    "FROM cells ORDER BY cell_id");
+  Statement st(db_, "SELECT cell_id, params, status, f_crit, kind, f_lo, f_hi, slow_f, non_monotonic, "
+                    "method, estimate, ci_lo, ci_hi, p_edge, p_edge_lo, p_edge_hi, n_runs, n_unstable, "
+                    "monotonic_p, design_effect FROM cells ORDER BY cell_id");
   while (st.step()) {
     StoredCell c;
     c.cell = st.integer(0);
@@ -212,8 +306,27 @@ std::vector<StoredCell> Store::cells() const {
     c.hi = st.opt(6);
     c.slow_f = st.opt(7);
     c.non_monotonic = st.integer(8) != 0;
+    c.method = st.text(9);
+    c.estimate = st.opt(10);
+    c.ci_lo = st.opt(11);
+    c.ci_hi = st.opt(12);
+    c.p_edge = st.opt(13);
+    c.p_edge_lo = st.opt(14);
+    c.p_edge_hi = st.opt(15);
+    c.runs = st.integer(16);
+    c.unstable = st.integer(17);
+    c.monotonic_p = st.opt(18);
+    c.design_effect = st.opt(19);
     out.push_back(std::move(c));
   }
+  return out;
+}
+
+std::vector<FitPoint> Store::fit_curve(int cell) const {
+  std::vector<FitPoint> out;
+  Statement st(db_, "SELECT f, p, p_lo, p_hi FROM fit_curves WHERE cell_id = ? ORDER BY f");
+  st.bind(1, cell);
+  while (st.step()) out.push_back({st.real(0), st.real(1), st.real(2), st.real(3)});
   return out;
 }
 
@@ -229,40 +342,42 @@ StoredRun read_run(const Statement& st) {
   r.flow = st.text(6);
   r.max_overlap = st.real(7);
   r.wall_seconds = st.real(8);
+  r.seed = static_cast<std::uint64_t>(sqlite3_column_int64(st.raw(), 9));
   return r;
 }
 constexpr const char* kRunColumns =
-    "SELECT cell_id, f, discharged_fraction, t50, t90, status, flow, max_overlap, wall_seconds FROM runs";
+    "SELECT cell_id, f, discharged_fraction, t50, t90, status, flow, max_overlap, wall_seconds, seed FROM runs";
 }  // namespace
 
 std::vector<StoredRun> Store::runs() const {
   std::vector<StoredRun> out;
-  Statement st(db_, (std::string(kRunColumns) + " ORDER BY cell_id, f").c_str());
+  Statement st(db_, (std::string(kRunColumns) + " ORDER BY cell_id, f, seed").c_str());
   while (st.step()) out.push_back(read_run(st));
   return out;
 }
 
-std::optional<StoredRun> Store::find_run(int cell, double f) const {
-  Statement st(db_, (std::string(kRunColumns) + " WHERE cell_id = ? AND f = ?").c_str());
-  st.bind(1, cell).bind(2, f);
+std::optional<StoredRun> Store::find_run(int cell, double f, std::uint64_t seed) const {
+  Statement st(db_, (std::string(kRunColumns) + " WHERE cell_id = ? AND f = ? AND seed = ?").c_str());
+  st.bind(1, cell).bind(2, f).bind(3, static_cast<long>(seed));
   if (st.step()) return read_run(st);
   return std::nullopt;
 }
 
-void Store::add_run(int cell, double f, const json& params, const dem::RunResult& r, FlowClass flow,
-                    const std::string& code_version) {
+void Store::add_run(int cell, double f, std::uint64_t seed, const json& params, const dem::RunResult& r,
+                    FlowClass flow, const std::string& code_version) {
   exec("BEGIN IMMEDIATE");
   try {
     Statement s(db_,
-                "INSERT OR IGNORE INTO runs (cell_id, f, params, status, diagnostic, flow, "
+                "INSERT OR IGNORE INTO runs (cell_id, f, seed, params, status, diagnostic, flow, "
                 "discharged_fraction, t10, t50, t90, max_overlap, N, fill_settled, steps, "
                 "wall_seconds, code_version, finished_at) "
-                "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-    s.bind(1, cell).bind(2, f).bind(3, params.dump()).bind(4, r.status).bind(5, r.diagnostic);
-    s.bind(6, std::string(to_string(flow))).bind(7, r.discharged_fraction);
-    s.bind(8, r.t10).bind(9, r.t50).bind(10, r.t90).bind(11, r.max_overlap_ratio);
-    s.bind(12, r.N).bind(13, r.fill_settled ? 1 : 0).bind(14, r.steps).bind(15, r.wall_seconds);
-    s.bind(16, code_version).bind(17, now_utc());
+                "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    s.bind(1, cell).bind(2, f).bind(3, static_cast<long>(seed)).bind(4, params.dump());
+    s.bind(5, r.status).bind(6, r.diagnostic);
+    s.bind(7, std::string(to_string(flow))).bind(8, r.discharged_fraction);
+    s.bind(9, r.t10).bind(10, r.t50).bind(11, r.t90).bind(12, r.max_overlap_ratio);
+    s.bind(13, r.N).bind(14, r.fill_settled ? 1 : 0).bind(15, r.steps).bind(16, r.wall_seconds);
+    s.bind(17, code_version).bind(18, now_utc());
     s.step();
     if (sqlite3_changes(db_) == 1) {
       const long run_id = static_cast<long>(sqlite3_last_insert_rowid(db_));
@@ -283,7 +398,7 @@ void Store::add_run(int cell, double f, const json& params, const dem::RunResult
 void Store::finish_cell(int cell, const FcritResult* fc, double f_max) {
   Statement s(db_,
               "UPDATE cells SET status = 'done', kind = ?, f_lo = ?, f_hi = ?, f_crit = ?, "
-              "slow_f = ?, non_monotonic = ?, finished_at = ? WHERE cell_id = ?");
+              "slow_f = ?, non_monotonic = ?, finished_at = ?, method = ? WHERE cell_id = ?");
   if (fc) {
     const char* kind = fc->kind == FcritResult::zero ? "zero"
                        : fc->kind == FcritResult::infinite ? "infinite" : "bracket";
@@ -291,12 +406,44 @@ void Store::finish_cell(int cell, const FcritResult* fc, double f_max) {
     s.bind(2, fc->kind == FcritResult::bracket ? std::optional<double>(fc->lo) : std::nullopt);
     s.bind(3, fc->kind == FcritResult::bracket ? std::optional<double>(fc->hi) : std::nullopt);
     s.bind(4, fc->text(f_max)).bind(5, fc->slow_f).bind(6, fc->non_monotonic ? 1 : 0);
+    s.bind(8, std::string("bisection"));
   } else {
     s.bind(1, std::string("grid")).bind(2, std::nullopt).bind(3, std::nullopt);
     s.bind(4, std::string("")).bind(5, std::nullopt).bind(6, 0);
+    s.bind(8, std::string("grid"));
   }
-  s.bind(7, now_utc()).bind(8, cell);
+  s.bind(7, now_utc()).bind(9, cell);
   s.step();
+}
+
+void Store::finish_statistical(int cell, const StatisticalResult& r, double f_max) {
+  exec("BEGIN IMMEDIATE");
+  try {
+    Statement s(db_,
+                "UPDATE cells SET status = 'done', kind = ?, f_crit = ?, slow_f = ?, non_monotonic = ?, "
+                "finished_at = ?, method = 'statistical', estimate = ?, ci_lo = ?, ci_hi = ?, p_edge = ?, "
+                "p_edge_lo = ?, p_edge_hi = ?, n_runs = ?, n_unstable = ?, monotonic_p = ?, "
+                "design_effect = ? WHERE cell_id = ?");
+    const bool edge = r.kind != StatisticalResult::finite;
+    auto edge_value = [&](double v) { return edge ? std::optional<double>(v) : std::nullopt; };
+    s.bind(1, std::string(to_string(r.kind))).bind(2, r.text(f_max)).bind(3, r.slow_f);
+    s.bind(4, r.non_monotonic ? 1 : 0).bind(5, now_utc());
+    s.bind(6, r.estimate).bind(7, r.lo).bind(8, r.hi);
+    s.bind(9, edge_value(r.p_edge)).bind(10, edge_value(r.p_edge_lo)).bind(11, edge_value(r.p_edge_hi));
+    s.bind(12, r.runs).bind(13, r.unstable).bind(14, r.monotonic_p).bind(15, r.design_effect);
+    s.bind(16, cell);
+    s.step();
+    Statement c(db_, "INSERT OR REPLACE INTO fit_curves VALUES (?, ?, ?, ?, ?)");
+    for (const CurvePointP& p : r.curve) {
+      c.reset();
+      c.bind(1, cell).bind(2, p.f).bind(3, p.p).bind(4, p.lo).bind(5, p.hi);
+      c.step();
+    }
+    exec("COMMIT");
+  } catch (...) {
+    if (!sqlite3_get_autocommit(db_)) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
 }
 
 }  // namespace hopperflow::sweeps

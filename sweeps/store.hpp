@@ -12,6 +12,7 @@
 #include "dem/hopper.hpp"
 #include "sweeps/bisection.hpp"
 #include "sweeps/shard.hpp"
+#include "sweeps/statistical.hpp"
 #include "sweeps/sweep_spec.hpp"
 
 struct sqlite3;
@@ -21,6 +22,7 @@ namespace hopperflow::sweeps {
 struct StoredRun {
   int cell = 0;
   double f = 0.0;
+  std::uint64_t seed = 1;
   double fraction = 0.0;
   std::optional<double> t50, t90;
   std::string status;
@@ -34,15 +36,33 @@ struct StoredCell {
   nlohmann::json params;
   bool done = false;
   std::string f_crit;  // paper notation; empty until done
-  std::string kind;    // zero | bracket | infinite
-  std::optional<double> lo, hi, slow_f;
+  std::string kind;    // zero | bracket | infinite (bisection), zero | estimate | infinite
+                       // (statistical), grid
+  std::optional<double> lo, hi, slow_f;  // bisection bracket, Hz
   bool non_monotonic = false;
+  std::string method;  // bisection | statistical | grid
+  // statistical: f_crit's median and interval (Hz, unclipped); P(total) at 0 or f_max for the
+  // zero and infinite kinds; runs that count, unstable runs left out, the monotonicity test's
+  // p-value and the design effect of the seed clusters.
+  std::optional<double> estimate, ci_lo, ci_hi, p_edge, p_edge_lo, p_edge_hi;
+  int runs = 0, unstable = 0;
+  std::optional<double> monotonic_p, design_effect;
+};
+
+struct FitPoint {
+  double f = 0.0;  // Hz
+  double p = 0.0, lo = 0.0, hi = 0.0;
 };
 
 // How a writable database journals its transactions. WAL lets readers (status, table) work
 // while a sweep writes, but needs shared memory between processes on one host: on a network
 // filesystem (NFS, Lustre) use the rollback journal.
 enum class Journal { wal, rollback };
+
+// The layout version of the database file (PRAGMA user_version). Files of schema 1 (no
+// user_version, before seeds were recorded) are upgraded in place by any command that writes, and
+// refused by read-only ones with the command to run.
+inline constexpr int kSchemaVersion = 2;
 
 class Store {
  public:
@@ -65,23 +85,32 @@ class Store {
   Shard shard() const;               // the part of the sweep this database holds (whole: 0/1)
   std::vector<Shard> merged_shards() const;  // shards merged into this database
   bool has_table(const std::string& name) const;
+  bool has_column(const std::string& table, const std::string& column) const;
 
   std::vector<StoredCell> cells() const;
   std::vector<StoredRun> runs() const;
-  std::optional<StoredRun> find_run(int cell, double f) const;
+  std::optional<StoredRun> find_run(int cell, double f, std::uint64_t seed) const;
+  std::vector<FitPoint> fit_curve(int cell) const;  // statistical cells: P(total | f) and band
 
   // Commits one finished run with its curve (one transaction; a run already stored is kept).
-  void add_run(int cell, double f, const nlohmann::json& params, const dem::RunResult& r,
-               FlowClass flow, const std::string& code_version);
+  void add_run(int cell, double f, std::uint64_t seed, const nlohmann::json& params,
+               const dem::RunResult& r, FlowClass flow, const std::string& code_version);
   // Marks a cell settled with its f_crit (fcrit mode) or done (grid mode).
   void finish_cell(int cell, const FcritResult* fcrit, double f_max);
+  // Marks a cell settled with its statistical f_crit and fitted curve (one transaction).
+  void finish_statistical(int cell, const StatisticalResult& r, double f_max);
+  int schema_version() const;
+  // The schema the file had when this Store upgraded it on opening; 0 if it needed no upgrade.
+  int upgraded_from() const { return upgraded_from_; }
 
   sqlite3* handle() const { return db_; }
 
  private:
   void exec(const std::string& sql) const;
+  void upgrade();  // schema 1 -> 2, in one transaction
   sqlite3* db_ = nullptr;
   std::string path_;
+  int upgraded_from_ = 0;
 };
 
 }  // namespace hopperflow::sweeps

@@ -24,6 +24,8 @@ std::string fnv1a_hex(const std::string& text) {
   return buf;
 }
 
+const char* to_string(FcritMethod m) { return m == FcritMethod::bisection ? "bisection" : "statistical"; }
+
 std::string value_key(const json& v) {
   if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
   if (v.is_number_integer()) return std::to_string(v.get<long long>());
@@ -74,12 +76,32 @@ SweepSpec sweep_from_json(const json& doc, const std::string& source, const std:
     s.axes.push_back(std::move(a));
   }
   const json fc = doc.value("fcrit", json::object());
+  s.method = fc.value("method", std::string("statistical")) == "bisection" ? FcritMethod::bisection
+                                                                          : FcritMethod::statistical;
   s.fcrit.f_max = fc.value("f_max", s.fcrit.f_max);
   s.fcrit.tolerance = fc.value("tolerance", s.fcrit.tolerance);
   s.fcrit.check_above = fc.value("check_above", s.fcrit.check_above);
   s.fcrit.slow_factor = fc.value("slow_factor", s.fcrit.slow_factor);
   if (s.fcrit.tolerance >= s.fcrit.f_max)
     throw InputError(source + "/fcrit/tolerance", "must be below f_max");
+  StatisticalSettings& st = s.statistical;
+  st.replicates = fc.value("replicates", st.replicates);
+  st.level = fc.value("level", st.level);
+  st.confidence = fc.value("confidence", st.confidence);
+  st.ci_width = fc.value("ci_width", st.ci_width);
+  st.max_runs = fc.value("max_runs", st.max_runs);
+  if (s.method == FcritMethod::bisection) {
+    for (const char* k : {"replicates", "level", "confidence", "ci_width", "max_runs"})
+      if (fc.contains(k))
+        throw InputError(source + "/fcrit/" + k, "is a setting of method statistical, not bisection");
+  } else {
+    if (fc.contains("check_above"))
+      throw InputError(source + "/fcrit/check_above", "is a setting of method bisection, not statistical");
+    if (st.max_runs < 2 * st.replicates)
+      throw InputError(source + "/fcrit/max_runs", "must be at least 2 x replicates (" +
+                                                       std::to_string(2 * st.replicates) +
+                                                       "): f = 0 and f_max take replicates runs each");
+  }
   const json th = doc.value("thresholds", json::object());
   s.thresholds.none = th.value("none", s.thresholds.none);
   s.thresholds.total = th.value("total", s.thresholds.total);
@@ -106,14 +128,32 @@ SweepSpec sweep_from_json(const json& doc, const std::string& source, const std:
   s.definition = doc;
   s.definition["scene"] = scene;
   s.definition.erase("set");
-  // The hash covers what defines the runs; names, notes, the table layout, the paper's values
-  // and the stress-arc settings can change without invalidating a database.
-  json runs_part = s.definition;
-  for (const char* k : {"name", "description", "table", "arc", "paper"}) runs_part.erase(k);
-  s.hash = fnv1a_hex(runs_part.dump());
-  // Validate every cell now, so a bad sweep fails before anything runs.
+  // Stored resolved, so a stored definition never depends on this program's defaults.
+  if (s.mode == Mode::fcrit) {
+    json& f = s.definition["fcrit"];
+    f = {{"method", to_string(s.method)}, {"f_max", s.fcrit.f_max}, {"tolerance", s.fcrit.tolerance},
+         {"slow_factor", s.fcrit.slow_factor}};
+    if (s.method == FcritMethod::bisection) {
+      f["check_above"] = s.fcrit.check_above;
+    } else {
+      f["replicates"] = st.replicates, f["level"] = st.level, f["confidence"] = st.confidence;
+      f["ci_width"] = st.ci_width, f["max_runs"] = st.max_runs;
+    }
+  }
+  s.definition["thresholds"] = {{"none", s.thresholds.none}, {"total", s.thresholds.total}};
+  // Validate every cell now, so a bad sweep fails before anything runs. The hash covers what
+  // defines the runs: the resolved settings and every cell's resolved scene (so a changed default
+  // of this program is another sweep); names, notes, the table layout, the paper's values and the
+  // stress-arc settings can change without invalidating a database.
   const std::vector<Cell> cells = expand(s);
-  (void)cells;
+  json runs_part = s.definition;
+  for (const char* k : {"name", "description", "table", "arc", "paper", "scene"}) runs_part.erase(k);
+  std::string text = runs_part.dump();
+  for (const Cell& c : cells) {
+    text.push_back('\n');
+    text.append(io::scene_to_json(c.scene).dump());
+  }
+  s.hash = fnv1a_hex(text);
   return s;
 }
 

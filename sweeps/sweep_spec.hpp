@@ -10,10 +10,16 @@
 
 #include "dem/scene.hpp"
 #include "sweeps/bisection.hpp"
+#include "sweeps/statistical.hpp"
 
 namespace hopperflow::sweeps {
 
 enum class Mode { fcrit, grid };
+
+// How fcrit mode finds f_crit (SPEC section 4): one seed bisected in the paper's notation, or
+// replicate seeds, P(total | f) and an interval (docs/statistics.md).
+enum class FcritMethod { bisection, statistical };
+const char* to_string(FcritMethod m);
 
 struct Axis {
   std::string name;
@@ -29,11 +35,15 @@ struct ArcSettings {
 struct SweepSpec {
   std::string name;
   nlohmann::json definition;  // the whole sweep with the base scene inlined: what is stored
-  std::string hash;           // FNV-1a 64 of definition.dump(), hex
+  // FNV-1a 64, hex, of what defines the runs: the definition with every fcrit and threshold
+  // setting resolved, and every cell's scene with every field after defaults.
+  std::string hash;
   nlohmann::json base_scene;  // scene document after "set"
   std::vector<Axis> axes;     // in file order; the cell index runs over them, last fastest
   Mode mode = Mode::fcrit;
   FcritSettings fcrit;
+  FcritMethod method = FcritMethod::statistical;
+  StatisticalSettings statistical;  // method statistical
   Thresholds thresholds;
   std::string rows = "B", columns = "h";
   ArcSettings arc;

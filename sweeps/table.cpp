@@ -2,13 +2,17 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <map>
+#include <optional>
 #include <numbers>
 #include <sstream>
 
 #include "arc/dem_mapping.hpp"
+#include "common/format.hpp"
 #include "common/input_error.hpp"
 #include "render/heatmap.hpp"
+#include "render/line_plot.hpp"
 
 namespace hopperflow::sweeps {
 namespace {
@@ -49,6 +53,15 @@ std::string arc_prediction(const dem::Scene& s, const ArcSettings& a) {
   }
 }
 
+// The mean of the fitted P(total | f) over [0, f_max] (trapezoids), NaN without a curve.
+double mean_probability(const std::vector<FitPoint>& curve, double f_max) {
+  if (curve.size() < 2 || !(f_max > 0.0)) return std::nan("");
+  double area = 0.0;
+  for (std::size_t i = 1; i < curve.size(); ++i)
+    area += 0.5 * (curve[i].p + curve[i - 1].p) * (curve[i].f - curve[i - 1].f);
+  return area / (curve.back().f - curve.front().f);
+}
+
 template <class T>
 std::size_t index_of(const std::vector<T>& v, const T& x) {
   for (std::size_t i = 0; i < v.size(); ++i)
@@ -68,6 +81,9 @@ Tables build_tables(const Store& store) {
   t.row_axis = spec.rows;
   t.grid = spec.mode == Mode::grid;
   t.column_axis = spec.columns;
+  t.statistical = spec.mode == Mode::fcrit && spec.method == FcritMethod::statistical;
+  t.settings = spec.statistical;
+  t.f_max = spec.fcrit.f_max;
   t.arc_note = "stress-arc: T calibrated so the unvibrated critical outlet is " +
                value_key(json(spec.arc.B_crit)) +
                " D; 0 = flows unvibrated, flow = flows with the vibrator at h, arch = does not";
@@ -96,6 +112,8 @@ Tables build_tables(const Store& store) {
       m.columns = col_keys;
       const std::vector<std::string> blank(col_keys.size());
       m.dem = m.arc = m.paper = m.kind = std::vector<std::vector<std::string>>(row_keys.size(), blank);
+      m.stored.assign(row_keys.size(), std::vector<StoredCell>(col_keys.size()));
+      m.mean_p.assign(row_keys.size(), std::vector<double>(col_keys.size(), std::nan("")));
       t.matrices.push_back(std::move(m));
     }
     Matrix& m = t.matrices[groups[group]];
@@ -109,6 +127,8 @@ Tables build_tables(const Store& store) {
     } else if (spec.mode == Mode::fcrit) {
       m.dem[r][c] = it->second.f_crit;
       m.kind[r][c] = it->second.kind;
+      m.stored[r][c] = it->second;
+      if (t.statistical) m.mean_p[r][c] = mean_probability(store.fit_curve(cell.index), t.f_max);
     } else {
       m.dem[r][c] = fraction_text(grid_fraction[cell.index]);
       m.kind[r][c] = "grid";
@@ -169,6 +189,29 @@ std::string tex_escape(std::string s) {
 
 std::string render(const Tables& t, TableFormat format) {
   std::ostringstream o;
+  if (format == TableFormat::csv && t.statistical) {
+    o << "group," << t.row_axis << "," << t.column_axis
+      << ",kind,f_crit,ci_lo,ci_hi,p_edge,p_edge_lo,p_edge_hi,mean_p,runs,unstable,non_monotonic,"
+         "monotonic_p,design_effect,slow_f,text,stress_arc,paper\n";
+    auto num = [](const std::optional<double>& v) { return v ? format_number(*v) : std::string(); };
+    for (const Matrix& m : t.matrices)
+      for (std::size_t r = m.rows.size(); r-- > 0;)
+        for (std::size_t c = 0; c < m.columns.size(); ++c) {
+          if (m.kind[r][c].empty()) continue;
+          const StoredCell& sc = m.stored[r][c];
+          const double mp = m.mean_p[r][c];
+          o << csv_quote(m.group) << "," << m.rows[r] << "," << m.columns[c] << "," << m.kind[r][c] << ","
+            << num(sc.estimate) << "," << num(sc.ci_lo) << "," << num(sc.ci_hi) << "," << num(sc.p_edge) << ","
+            << num(sc.p_edge_lo) << "," << num(sc.p_edge_hi) << ","
+            << (std::isnan(mp) ? std::string() : format_number(mp)) << ","
+            << (m.kind[r][c] == "pending" ? std::string() : std::to_string(sc.runs)) << ","
+            << (m.kind[r][c] == "pending" ? std::string() : std::to_string(sc.unstable)) << ","
+            << (m.kind[r][c] == "pending" ? std::string() : std::to_string(sc.non_monotonic ? 1 : 0)) << ","
+            << num(sc.monotonic_p) << "," << num(sc.design_effect) << "," << num(sc.slow_f) << ","
+            << csv_quote(m.dem[r][c]) << "," << m.arc[r][c] << "," << csv_quote(m.paper[r][c]) << "\n";
+        }
+    return o.str();
+  }
   if (format == TableFormat::csv) {
     o << "group," << t.row_axis << "," << t.column_axis << ",dem,stress_arc,paper\n";
     for (const Matrix& m : t.matrices)
@@ -207,12 +250,23 @@ std::string render(const Tables& t, TableFormat format) {
     if (!m.group.empty()) o << "#### " << m.group << "\n\n";
     md_matrix(o, t, m, m.dem,
               t.grid ? "DEM (this database): discharged fraction at the end of the run"
-                     : "DEM (this database): critical frequency f_crit, Hz");
+              : t.statistical ? "DEM (this database): critical frequency f_crit, Hz, where P(total | f) reaches " +
+                                    format_number(t.settings.level) + ", [" +
+                                    format_number(100.0 * t.settings.confidence) + " % interval]"
+                              : "DEM (this database): critical frequency f_crit, Hz");
     md_matrix(o, t, m, m.arc, "Stress-arc model");
     if (any(m.paper)) md_matrix(o, t, m, m.paper, "Paper (Table 4)");
   }
   if (t.grid)
     o << "Cells: the discharged fraction at the end of each run; ... = not yet run. ";
+  else if (t.statistical)
+    o << "Notation: f [lo\u2013hi] = the frequency where the fitted P(total | f) reaches "
+      << format_number(t.settings.level) << ", with its " << format_number(100.0 * t.settings.confidence)
+      << " % interval (Hz; a logistic curve fitted to runs of " << t.settings.replicates
+      << " seeds per frequency, docs/statistics.md); 0 (P p [lo\u2013hi]) = P(total | 0) reaches the level, "
+         "\u221e(f) (P p [lo\u2013hi]) = P(total | f_max) does not, with P and its interval; c f = total but "
+         "significantly slower at f; (non-monotonic) = the runs contradict a P rising with f (test at "
+      << format_number(kMonotonicAlpha) << "); (n unstable) = runs left out of the fit; ... = not yet run. ";
   else
     o << "Notation: 0 = total discharge without vibration; lo\u2013hi = no significant discharge at lo, "
        "total at hi; c f = total but significantly slower at f; \u221e(f) = no total discharge up to "
@@ -220,6 +274,22 @@ std::string render(const Tables& t, TableFormat format) {
   o << t.arc_note << ".\n";
   return o.str();
 }
+
+namespace {
+// A sequential scale that colour-blind readers can read (the viridis end points and middle).
+std::array<double, 3> probability_colour(double p) {
+  const std::array<std::array<double, 3>, 3> stops{{{0.99, 0.91, 0.15}, {0.13, 0.57, 0.55}, {0.27, 0.00, 0.33}}};
+  p = std::clamp(p, 0.0, 1.0);
+  const double x = (1.0 - p) * 2.0;  // p = 1: yellow; 0.5: teal; 0: purple
+  const std::size_t i = std::min<std::size_t>(1, static_cast<std::size_t>(x));
+  const double u = x - static_cast<double>(i);
+  std::array<double, 3> out{};
+  for (int k = 0; k < 3; ++k) out[k] = stops[i][k] + u * (stops[i + 1][k] - stops[i][k]);
+  // Pale enough that the black cell text stays readable.
+  for (double& v : out) v = 0.45 + 0.55 * v;
+  return out;
+}
+}  // namespace
 
 void write_heatmaps(const Tables& t, const std::string& path) {
   for (std::size_t k = 0; k < t.matrices.size(); ++k) {
@@ -241,7 +311,8 @@ void write_heatmaps(const Tables& t, const std::string& path) {
         else if (kind == "bracket") col = {0.98, 0.85, 0.45};
         else if (kind == "infinite") col = {0.93, 0.55, 0.50};
         else if (kind == "pending") col = {0.85, 0.85, 0.85};
-        else if (kind == "grid") {
+        if (t.statistical && kind != "pending" && std::isfinite(m.mean_p[r][c])) col = probability_colour(m.mean_p[r][c]);
+        if (kind == "grid") {
           const double f = std::atof(m.dem[r][c].c_str());
           col = {1.0 - 0.45 * f, 0.55 + 0.3 * f, 0.5};
         }
@@ -249,7 +320,12 @@ void write_heatmaps(const Tables& t, const std::string& path) {
       }
       h.rgb.push_back(colours);
     }
-    if (t.grid)
+    if (t.statistical)
+      h.legend = {{"mean P(total | f), 0 to f_max: 1", probability_colour(1.0)},
+                  {"0.5", probability_colour(0.5)},
+                  {"0: never total", probability_colour(0.0)},
+                  {"pending", {0.85, 0.85, 0.85}}};
+    else if (t.grid)
       h.legend = {{"1: total discharge", {0.55, 0.85, 0.5}},
                   {"0: no discharge", {1.0, 0.55, 0.5}},
                   {"pending", {0.85, 0.85, 0.85}}};
@@ -265,6 +341,63 @@ void write_heatmaps(const Tables& t, const std::string& path) {
     }
     render::write_heatmap_png(h, file);
   }
+}
+
+int write_curves(const Store& store, const Tables& t, const std::string& dir) {
+  if (!t.statistical) throw InputError("--curves", "the sweep is not statistical: it has no P(total | f)");
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir)) throw InputError("--curves", "cannot create folder '" + dir + "'");
+  std::map<int, std::vector<StoredRun>> runs;
+  for (StoredRun& r : store.runs()) runs[r.cell].push_back(std::move(r));
+  const std::uint64_t base_seed = store.definition()["scene"].value("seed", std::uint64_t{1});
+  int written = 0;
+  for (const StoredCell& c : store.cells()) {
+    if (!c.done || c.method != "statistical") continue;
+    const std::vector<FitPoint> fit = store.fit_curve(c.cell);
+    render::LinePlot plot;
+    std::string name = "cell" + std::to_string(c.cell);
+    std::string title;
+    for (const auto& [k, v] : c.params.items()) {
+      name += "_" + k + value_key(v);
+      title += (title.empty() ? "" : ", ") + k + " = " + value_key(v);
+    }
+    plot.title = t.name + ": " + title + ": f_crit " + c.f_crit;
+    plot.x_label = "f (Hz)";
+    plot.y_label = "P(total | f)";
+    render::Series median{"fitted P(total | f)", {}, {}, {0.13, 0.40, 0.67}};
+    render::Series lo{format_number(100.0 * t.settings.confidence) + " % band", {}, {}, {0.13, 0.40, 0.67}, true};
+    render::Series hi{"", {}, {}, {0.13, 0.40, 0.67}, true};
+    for (const FitPoint& p : fit) {
+      median.x.push_back(p.f), median.y.push_back(p.p);
+      lo.x.push_back(p.f), lo.y.push_back(p.lo);
+      hi.x.push_back(p.f), hi.y.push_back(p.hi);
+    }
+    render::Series points{"runs (1: total, 0: not)", {}, {}, {0.0, 0.0, 0.0}, false, 2.5};
+    render::Series share{"share total at f", {}, {}, {0.84, 0.37, 0.0}, false, 5.0};
+    std::map<double, std::pair<int, int>> counts;  // f -> (total, counted)
+    for (const StoredRun& r : runs[c.cell]) {
+      if (r.status != "ok") continue;
+      const bool total = r.flow == "total";
+      const auto replicate = static_cast<double>((r.seed - base_seed) % 8);
+      const double spread = 0.012 * replicate;  // seeds apart, so that coinciding runs show
+      points.x.push_back(r.f + 0.003 * t.f_max * (replicate - 3.5));
+      points.y.push_back(total ? 1.0 - spread : spread);
+      auto& [k, n] = counts[r.f];
+      k += total ? 1 : 0;
+      ++n;
+    }
+    for (const auto& [f, kn] : counts) share.x.push_back(f), share.y.push_back(static_cast<double>(kn.first) / kn.second);
+    plot.series = {median, lo, hi, points, share};
+    const std::string file = (std::filesystem::path(dir) / (name + ".png")).string();
+    try {
+      render::write_png(plot, file);
+    } catch (const std::runtime_error& e) {
+      throw InputError("--curves", e.what());
+    }
+    ++written;
+  }
+  return written;
 }
 
 }  // namespace hopperflow::sweeps

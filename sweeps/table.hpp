@@ -16,7 +16,10 @@ struct Matrix {
   std::vector<std::vector<std::string>> dem;    // [row][column]; "" where no cell, "..." pending
   std::vector<std::vector<std::string>> arc;    // "flow" | "arch" | "" (no prediction)
   std::vector<std::vector<std::string>> paper;  // "" where the paper has no value
-  std::vector<std::vector<std::string>> kind;   // zero | bracket | infinite | grid | pending | ""
+  std::vector<std::vector<std::string>> kind;   // zero | bracket | infinite | estimate | grid |
+                                                // pending | ""
+  std::vector<std::vector<StoredCell>> stored;  // the cell's record (statistical numbers)
+  std::vector<std::vector<double>> mean_p;      // statistical: mean of P(total | f) over [0, f_max]
 };
 
 struct Tables {
@@ -24,6 +27,9 @@ struct Tables {
   std::string row_axis, column_axis;
   std::string arc_note;  // how the stress-arc column was made
   bool grid = false;     // grid mode: cells hold discharged fractions, not f_crit
+  bool statistical = false;  // fcrit mode, statistical method: estimate [interval]
+  StatisticalSettings settings;
+  double f_max = 0.0;  // Hz
   std::vector<Matrix> matrices;
 };
 
@@ -33,6 +39,12 @@ enum class TableFormat { md, csv, tex };
 std::string render(const Tables& t, TableFormat format);
 
 // A heat map per matrix; with several matrices, the files are PATH with -1, -2 ... before .png.
+// Statistical sweeps colour the cells by the mean of P(total | f) over [0, f_max].
 void write_heatmaps(const Tables& t, const std::string& path);
+
+// Statistical sweeps: one PNG per settled cell in `dir` (created if missing), P(total | f) with
+// its band and every run as a point (total at 1, otherwise at 0, spread a little by seed) and the
+// observed fraction per frequency. Returns the number of pictures.
+int write_curves(const Store& store, const Tables& t, const std::string& dir);
 
 }  // namespace hopperflow::sweeps

@@ -13,6 +13,7 @@ add_executable(hopperflow_tests
   cli/test_cli_sweep.cpp
   cli/test_cli_shard.cpp
   sweeps/test_bisection.cpp
+  sweeps/test_statistical.cpp
   sweeps/test_sweep_spec.cpp
   sweeps/test_store.cpp
   sweeps/test_shard.cpp

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
@@ -149,6 +150,12 @@ void write_png(const LinePlot& plot, const std::string& path) {
         pen_down = false;
         continue;
       }
+      if (s.marker > 0.0) {
+        cairo_new_sub_path(cr);
+        cairo_arc(cr, sx(h), sy(v), s.marker, 0.0, 2.0 * std::numbers::pi);
+        cairo_fill(cr);
+        continue;
+      }
       if (pen_down) cairo_line_to(cr, sx(h), sy(v));
       else cairo_move_to(cr, sx(h), sy(v));
       pen_down = true;
@@ -161,12 +168,18 @@ void write_png(const LinePlot& plot, const std::string& path) {
   cairo_set_font_size(cr, 13);
   double ly = top + 20;
   for (const Series& s : plot.series) {
+    if (s.label.empty()) continue;  // a series that shares another's legend entry
     cairo_set_source_rgb(cr, s.rgb[0], s.rgb[1], s.rgb[2]);
     const double dash[] = {8.0, 5.0};
     cairo_set_dash(cr, dash, s.dashed ? 2 : 0, 0);
-    cairo_move_to(cr, right - 190, ly - 4);
-    cairo_line_to(cr, right - 160, ly - 4);
-    cairo_stroke(cr);
+    if (s.marker > 0.0) {
+      cairo_arc(cr, right - 175, ly - 4, s.marker, 0.0, 2.0 * std::numbers::pi);
+      cairo_fill(cr);
+    } else {
+      cairo_move_to(cr, right - 190, ly - 4);
+      cairo_line_to(cr, right - 160, ly - 4);
+      cairo_stroke(cr);
+    }
     cairo_set_source_rgb(cr, 0, 0, 0);
     cairo_move_to(cr, right - 152, ly);
     cairo_show_text(cr, s.label.c_str());

@@ -13,6 +13,7 @@ struct Series {
   std::vector<double> y;
   std::array<double, 3> rgb{0.0, 0.0, 0.0};  // colour, components in [0, 1]
   bool dashed = false;
+  double marker = 0.0;  // > 0: draw each point as a dot of this radius (px) and no line
 };
 
 struct LinePlot {

@@ -114,7 +114,7 @@ TEST_CASE("status on a set of shards names the missing and the unfinished", "[cl
   // An unfinished shard: a cell put back to pending.
   {
     const hopperflow::sweeps::Store store(sh.parts[2]);
-    REQUIRE(sqlite3_exec(store.handle(), "UPDATE cells SET status = 'pending' WHERE cell_id = 2", nullptr,
+    REQUIRE(sqlite3_exec(store.handle(), "UPDATE cells SET status = 'pending' WHERE cell_id = (SELECT MIN(cell_id) FROM cells)", nullptr,
                          nullptr, nullptr) == SQLITE_OK);
   }
   CHECK_THAT(run_hopperflow("status --db " + sh.list(3)).out,

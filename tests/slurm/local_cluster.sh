@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # The Slurm test: installs slurm-wlm and munge from Debian if needed, starts a one-node cluster
-# on this machine (tools/slurm/local), submits the quick sweep as a 4-task array with its merge
+# on this machine (tools/slurm/local), submits a small statistical sweep as a 4-task array with its merge
 # job, waits, and checks that the merged table equals a single-process run of the same sweep;
 # then that merging again and resubmitting change nothing. Stops the daemons it started.
 # Exit 77 (ctest: skipped) with the reason when Slurm cannot be had here.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 hopperflow="${HOPPERFLOW_BINARY:-$root/build/hopperflow}"
-sweep="$root/sweeps/table4-2d-quick.json"
+sweep="$root/tests/data/sweeps/tiny-stat.json"  # statistical: rounds of replicates
 
 skip() {
   echo "SKIP: slurm test: $*"
@@ -64,7 +64,7 @@ cat "$work/run/logs/merge-$merge_id.out"
 grep -q "all 4 shards complete" "$work/run/logs/merge-$merge_id.out" || fail "not every shard completed"
 [[ -f "$work/run/all.sqlite" && -f "$work/run/table.md" ]] || fail "the merge job wrote no all.sqlite or table.md"
 for i in 0 1 2 3; do
-  grep -q "shard $i/4 of table4-2d-quick" "$work/run/logs/shard-$i-"*.out || fail "no log of array task $i"
+  grep -q "shard $i/4 of tiny-stat" "$work/run/logs/shard-$i-"*.out || fail "no log of array task $i"
 done
 
 table() { "$hopperflow" table --db "$1" --format csv; }
@@ -79,7 +79,7 @@ echo "slurm test: merged table = single-process table ($(runs "$work/run/all.sql
 grep -q "0 runs added" "$work/merge2.log" || { cat "$work/merge2.log"; fail "a second merge added runs"; }
 diff <(table "$work/single.sqlite") <(table "$work/run/all.sqlite") || fail "a second merge changed the table"
 
-# Resubmitting after one shard is lost (the cheapest, 9 runs) redoes that shard only.
+# Resubmitting after one shard is lost redoes that shard only.
 rm "$work/run/shard-1-of-4.sqlite"
 merge_id="$("$root/tools/slurm/submit" "$sweep" --tasks 4 --cpus 1 --dir "$work/run" --hopperflow "$hopperflow" 2>"$work/resubmit.log")"
 grep -q "1 to run (3 complete)" "$work/resubmit.log" || { cat "$work/resubmit.log"; fail "resubmission did not pick shard 1 alone"; }

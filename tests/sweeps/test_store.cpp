@@ -25,8 +25,8 @@ TEST_CASE("store round-trip: definition, cells, runs, curves and f_crit", "[swee
     r.N = 50;
     r.steps = 1000;
     r.curve = {{0.0, 0.0, 1e-12}, {0.001, 0.5, 2e-12}};
-    store.add_run(1, 70.0, json{{"B", 12}, {"f", 70}}, r, FlowClass::partial, "test");
-    store.add_run(1, 70.0, json{{"B", 12}, {"f", 70}}, r, FlowClass::partial, "test");  // kept once
+    store.add_run(1, 70.0, 1, json{{"B", 12}, {"f", 70}}, r, FlowClass::partial, "test");
+    store.add_run(1, 70.0, 1, json{{"B", 12}, {"f", 70}}, r, FlowClass::partial, "test");  // kept once
     FcritResult fc;
     fc.kind = FcritResult::bracket;
     fc.lo = 60;
@@ -35,14 +35,14 @@ TEST_CASE("store round-trip: definition, cells, runs, curves and f_crit", "[swee
   }
   const Store store(path, true);
   CHECK(store.definition() == spec.definition);
-  const auto run = store.find_run(1, 70.0);
+  const auto run = store.find_run(1, 70.0, 1);
   REQUIRE(run.has_value());
   CHECK(run->fraction == 0.75);
   CHECK(run->t50 == Approx(0.12));
   CHECK_FALSE(run->t90.has_value());
   CHECK(run->flow == "partial");
   CHECK(store.runs().size() == 1);
-  CHECK_FALSE(store.find_run(0, 70.0).has_value());
+  CHECK_FALSE(store.find_run(0, 70.0, 1).has_value());
   const auto stored = store.cells();
   REQUIRE(stored.size() == 2);
   CHECK_FALSE(stored[0].done);

@@ -123,7 +123,7 @@ int sweep(const SweepOptions& o) {
 }
 
 int table(const std::string& db, sweeps::TableFormat format, const std::string& out,
-          const std::string& heatmap) {
+          const std::string& heatmap, const std::string& curves) {
   if (!std::filesystem::exists(db)) throw InputError("--db", "no database '" + db + "'");
   const sweeps::Store store(db, true);
   const sweeps::Tables t = sweeps::build_tables(store);
@@ -142,6 +142,21 @@ int table(const std::string& db, sweeps::TableFormat format, const std::string& 
       throw InputError("--heatmap", e.what());
     }
   }
+  if (!curves.empty()) {
+    const int n = sweeps::write_curves(store, t, curves);
+    std::fprintf(stderr, "table: %d P(total | f) picture%s in %s\n", n, n == 1 ? "" : "s", curves.c_str());
+  }
+  return 0;
+}
+
+int upgrade(const std::string& db) {
+  if (!std::filesystem::exists(db)) throw InputError("--db", "no database '" + db + "'");
+  const sweeps::Store store(db, false, sweeps::Journal::rollback);
+  if (store.definition().is_null()) throw InputError("--db", "'" + db + "' holds no sweep");
+  if (store.upgraded_from() == 0)
+    std::fprintf(stderr, "upgrade: '%s' already has schema %d\n", db.c_str(), sweeps::kSchemaVersion);
+  else
+    std::fprintf(stderr, "upgrade: '%s' upgraded to schema %d\n", db.c_str(), sweeps::kSchemaVersion);
   return 0;
 }
 
@@ -267,7 +282,7 @@ void add_sweep_commands(CLI::App& app, Action& action) {
                "anything or touching a database");
   sw->callback([&action] { action = [] { return sweep(so); }; });
 
-  static std::string tdb, tout, theat;
+  static std::string tdb, tout, theat, tcurves;
   static sweeps::TableFormat tformat = sweeps::TableFormat::md;
   CLI::App* tb = app.add_subcommand(
       "table", "Rebuild the Table 4 matrix from a sweep database: the DEM's f_crit, the\n"
@@ -278,8 +293,21 @@ void add_sweep_commands(CLI::App& app, Action& action) {
           {"md", sweeps::TableFormat::md}, {"csv", sweeps::TableFormat::csv}, {"tex", sweeps::TableFormat::tex}}))
       ->default_str("md");
   tb->add_option("--out", tout, "Write the table to this file instead of stdout");
-  tb->add_option("--heatmap", theat, "Also draw the matrix as a PNG heat map");
-  tb->callback([&action] { action = [] { return table(tdb, tformat, tout, theat); }; });
+  tb->add_option("--heatmap", theat,
+                 "Also draw the matrix as a PNG heat map (statistical sweeps: coloured by the mean of\n"
+                 "P(total | f) over 0..f_max)");
+  tb->add_option("--curves", tcurves,
+                 "Statistical sweeps: draw every settled cell's P(total | f) with its band and its runs\n"
+                 "as points, one PNG per cell, into this folder");
+  tb->callback([&action] { action = [] { return table(tdb, tformat, tout, theat, tcurves); }; });
+
+  static std::string udb;
+  CLI::App* up = app.add_subcommand(
+      "upgrade", "Upgrade a sweep database written by an older hopperflow to this one's schema, in\n"
+                 "place and in one transaction (sweep and merge do it by themselves; table and\n"
+                 "status refuse an old file and name this command)");
+  up->add_option("--db", udb, "Sweep database")->required();
+  up->callback([&action] { action = [] { return upgrade(udb); }; });
 
   static std::vector<std::string> sdb;
   CLI::App* st = app.add_subcommand(
