@@ -12,6 +12,7 @@ add_executable(hopperflow_tests
   cli/test_cli_run.cpp
   cli/test_cli_sweep.cpp
   cli/test_cli_shard.cpp
+  cli/test_cli_statistical.cpp
   sweeps/test_bisection.cpp
   sweeps/test_statistical.cpp
   sweeps/test_sweep_spec.cpp

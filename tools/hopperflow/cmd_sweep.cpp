@@ -135,16 +135,16 @@ int table(const std::string& db, sweeps::TableFormat format, const std::string& 
     if (!f) throw InputError("--out", "cannot write '" + out + "'");
     f << text;
   }
+  if (!curves.empty()) {
+    const int n = sweeps::write_curves(store, t, curves);
+    std::fprintf(stderr, "table: %d P(total | f) picture%s in %s\n", n, n == 1 ? "" : "s", curves.c_str());
+  }
   if (!heatmap.empty()) {
     try {
       sweeps::write_heatmaps(t, heatmap);
     } catch (const std::runtime_error& e) {
       throw InputError("--heatmap", e.what());
     }
-  }
-  if (!curves.empty()) {
-    const int n = sweeps::write_curves(store, t, curves);
-    std::fprintf(stderr, "table: %d P(total | f) picture%s in %s\n", n, n == 1 ? "" : "s", curves.c_str());
   }
   return 0;
 }

@@ -1,0 +1,200 @@
+// The statistical method end to end on the DEM (tests/data/sweeps/tiny-stat.json: 6 cells, 3
+// seeds per probed frequency): table with intervals, resume after kill -9, shards merged = whole,
+// 1 thread = 2 threads, bad settings refused before anything is written, and databases of the
+// previous schema upgraded or refused.
+#include <catch2/catch.hpp>
+#include <sqlite3.h>
+
+#include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+#include "run_command.hpp"
+#include "sweeps/store.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+const std::string sweeps_dir = HOPPERFLOW_TEST_DATA "/sweeps/";
+const std::string tiny = sweeps_dir + "tiny-stat.json";
+
+std::string fresh(const std::string& name) { return fresh_temp_db("stat_" + name); }
+
+std::string scalar(const std::string& db, const std::string& sql) {
+  const hopperflow::sweeps::Store store(db, true);
+  sqlite3_stmt* st = nullptr;
+  REQUIRE(sqlite3_prepare_v2(store.handle(), sql.c_str(), -1, &st, nullptr) == SQLITE_OK);
+  REQUIRE(sqlite3_step(st) == SQLITE_ROW);
+  const unsigned char* t = sqlite3_column_text(st, 0);
+  const std::string v = t ? reinterpret_cast<const char*>(t) : "";
+  sqlite3_finalize(st);
+  return v;
+}
+
+// Every run's result and every fitted curve, keyed so that the order of commits does not matter.
+std::string results(const std::string& db) {
+  return scalar(db, "SELECT group_concat(x, '|') FROM (SELECT cell_id || ',' || f || ',' || seed || ',' || "
+                    "discharged_fraction || ',' || IFNULL(t90, '') AS x FROM runs ORDER BY cell_id, f, seed)") +
+         "#" +
+         scalar(db, "SELECT group_concat(y, '|') FROM (SELECT cell_id || ',' || f || ',' || p || ',' || p_lo || "
+                    "',' || p_hi AS y FROM fit_curves ORDER BY cell_id, f)");
+}
+
+std::string csv(const std::string& db) { return run_hopperflow("table --db " + db + " --format csv").out; }
+
+std::size_t runs_so_far(const std::string& db) {
+  try {
+    return fs::exists(db) ? hopperflow::sweeps::Store(db, true).runs().size() : 0;
+  } catch (const std::exception&) {
+    return 0;
+  }
+}
+}  // namespace
+
+TEST_CASE("a statistical sweep ends with estimates, intervals and curves, and resumes without rerunning",
+          "[cli][statistical]") {
+  const std::string db = fresh("run");
+  const CommandResult first = run_hopperflow("sweep " + tiny + " --db " + db + " --quiet");
+  REQUIRE(first.status == 0);
+  const std::size_t runs = runs_so_far(db);
+  CHECK(runs >= 6 * 6);  // every cell: 3 seeds at f = 0 and f_max at least
+  CHECK(scalar(db, "PRAGMA user_version") == std::to_string(hopperflow::sweeps::kSchemaVersion));
+  CHECK(scalar(db, "SELECT COUNT(DISTINCT seed) FROM runs") == "3");  // seeds 1, 2, 3 of every cell
+  CHECK(scalar(db, "SELECT COUNT(*) FROM cells WHERE method = 'statistical' AND status = 'done'") == "6");
+  CHECK(scalar(db, "SELECT COUNT(DISTINCT cell_id) FROM fit_curves") == "6");
+  // Every cell's stored run count is what its runs table holds.
+  CHECK(scalar(db, "SELECT COUNT(*) FROM cells c WHERE n_runs + n_unstable != "
+                   "(SELECT COUNT(*) FROM runs r WHERE r.cell_id = c.cell_id)") == "0");
+  const CommandResult again = run_hopperflow("sweep " + tiny + " --db " + db + " --quiet");
+  CHECK(again.status == 0);
+  CHECK_THAT(again.err, Catch::Contains("0 runs simulated"));
+  CHECK(runs_so_far(db) == runs);
+  const CommandResult md = run_hopperflow("table --db " + db);
+  REQUIRE(md.status == 0);
+  CHECK_THAT(md.out, Catch::Contains("where P(total | f) reaches 0.5, [90 % interval]") &&
+                         Catch::Contains("(P ") && Catch::Contains("3 seeds per frequency"));
+  const std::string table = csv(db);
+  CHECK_THAT(table, Catch::StartsWith("group,B,h,kind,f_crit,ci_lo,ci_hi,p_edge,p_edge_lo,p_edge_hi,mean_p,runs"));
+  CHECK(std::count(table.begin(), table.end(), '\n') == 7);
+  const std::string pictures = (fs::temp_directory_path() / "hopperflow_stat_curves").string();
+  fs::remove_all(pictures);
+  const CommandResult curves = run_hopperflow("table --db " + db + " --curves " + pictures + " --heatmap " +
+                                              pictures + "/heat.png");
+  CHECK(curves.status == 0);
+  int png = 0;
+  for (const auto& e : fs::directory_iterator(pictures)) png += e.path().extension() == ".png" ? 1 : 0;
+  CHECK(png == 6 + 1);
+  CHECK_THAT(run_hopperflow("status --db " + db).out, Catch::Contains("6/6 settled") && Catch::Contains("complete"));
+}
+
+TEST_CASE("a statistical sweep gives identical results on one and on two threads", "[cli][statistical][determinism]") {
+  const std::string a = fresh("t1"), b = fresh("t2");
+  REQUIRE(run_hopperflow("sweep " + tiny + " --db " + a + " --threads 1 --quiet").status == 0);
+  REQUIRE(run_hopperflow("sweep " + tiny + " --db " + b + " --threads 2 --quiet").status == 0);
+  CHECK(results(a) == results(b));  // bitwise: the numbers print with 17 digits
+  CHECK(csv(a) == csv(b));
+  CHECK(run_hopperflow("table --db " + a).out == run_hopperflow("table --db " + b).out);
+}
+
+TEST_CASE("a statistical sweep killed with SIGKILL resumes to the same table", "[cli][statistical][resume]") {
+  const std::string reference = fresh("reference"), killed = fresh("killed");
+  REQUIRE(run_hopperflow("sweep " + tiny + " --db " + reference + " --quiet").status == 0);
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    execl(HOPPERFLOW_BINARY, HOPPERFLOW_BINARY, "sweep", tiny.c_str(), "--db", killed.c_str(), "--quiet",
+          "--threads", "2", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  for (int k = 0; k < 12000 && runs_so_far(killed) < 5; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  REQUIRE(WIFSIGNALED(status));
+  CHECK(runs_so_far(killed) < runs_so_far(reference));
+  const CommandResult resumed = run_hopperflow("sweep " + tiny + " --db " + killed + " --quiet");
+  REQUIRE(resumed.status == 0);
+  CHECK_THAT(resumed.err, Catch::Contains("reused"));
+  CHECK(results(killed) == results(reference));
+  CHECK(csv(killed) == csv(reference));
+  CHECK(scalar(killed, "PRAGMA integrity_check") == "ok");
+  CHECK(scalar(killed, "SELECT COUNT(*) - COUNT(DISTINCT cell_id || ':' || f || ':' || seed) FROM runs") == "0");
+}
+
+TEST_CASE("statistical shards merged give the whole sweep", "[cli][statistical][shard]") {
+  const std::string whole = fresh("whole"), all = fresh("merged");
+  REQUIRE(run_hopperflow("sweep " + tiny + " --db " + whole + " --quiet").status == 0);
+  std::string parts;
+  for (int i = 0; i < 3; ++i) {
+    const std::string part = fresh("part" + std::to_string(i));
+    REQUIRE(run_hopperflow("sweep " + tiny + " --quiet --shard " + std::to_string(i) + "/3 --db " + part).status == 0);
+    parts += " " + part;
+  }
+  REQUIRE(run_hopperflow("merge --into " + all + parts).status == 0);
+  CHECK(results(all) == results(whole));
+  CHECK(csv(all) == csv(whole));
+  const CommandResult twice = run_hopperflow("merge --into " + all + parts);
+  CHECK(twice.status == 0);
+  CHECK_THAT(twice.err, Catch::Contains("0 runs added"));
+  CHECK(results(all) == results(whole));
+}
+
+TEST_CASE("bad statistical settings exit 2 naming the field, and write nothing", "[cli][statistical][errors]") {
+  struct Case {
+    std::string file, expect;
+  };
+  const std::vector<Case> cases{
+      {"bad-replicates.json", "/fcrit/replicates"}, {"bad-level.json", "/fcrit/level"},
+      {"bad-confidence.json", "/fcrit/confidence"}, {"bad-ci-width.json", "/fcrit/ci_width"},
+      {"bad-max-runs.json", "/fcrit/max_runs"},     {"bad-check-above.json", "/fcrit/check_above"},
+  };
+  for (const Case& c : cases) {
+    const std::string db = fresh("bad");
+    const CommandResult r = run_hopperflow("sweep " + sweeps_dir + c.file + " --db " + db + " --quiet");
+    INFO(c.file << "\n" << r.all());
+    CHECK(r.status == 2);
+    CHECK_THAT(r.err, Catch::Contains(c.expect));
+    CHECK_FALSE(fs::exists(db));
+  }
+  const CommandResult budget = run_hopperflow("sweep " + sweeps_dir + "bad-max-runs.json --plan");
+  CHECK(budget.status == 2);
+  CHECK_THAT(budget.err, Catch::Contains("at least 2 x replicates (16)"));
+}
+
+TEST_CASE("a database of the previous schema is refused by readers with the command that upgrades it",
+          "[cli][statistical][schema]") {
+  const std::string db = fresh("schema1");
+  fs::copy_file(sweeps_dir + "schema1.sqlite", db, fs::copy_options::overwrite_existing);
+  for (const std::string& command : {"table --db " + db, "status --db " + db}) {
+    const CommandResult r = run_hopperflow(command);
+    INFO(command << "\n" << r.all());
+    CHECK(r.status == 2);
+    CHECK_THAT(r.err, Catch::Contains("database schema 1") && Catch::Contains("hopperflow upgrade --db " + db));
+  }
+  const CommandResult up = run_hopperflow("upgrade --db " + db);
+  REQUIRE(up.status == 0);
+  CHECK_THAT(up.err, Catch::Contains("upgraded to schema 2"));
+  CHECK(scalar(db, "PRAGMA user_version") == "2");
+  CHECK(scalar(db, "PRAGMA integrity_check") == "ok");
+  CHECK(scalar(db, "SELECT COUNT(*) FROM runs WHERE seed = 1") == scalar(db, "SELECT COUNT(*) FROM runs"));
+  CHECK(scalar(db, "SELECT COUNT(*) FROM curves c LEFT JOIN runs r USING (run_id) WHERE r.run_id IS NULL") == "0");
+  // The upgraded file reads as before, byte for byte.
+  std::ifstream golden(sweeps_dir + "schema1.md");
+  const std::string expected((std::istreambuf_iterator<char>(golden)), std::istreambuf_iterator<char>());
+  CHECK(run_hopperflow("table --db " + db).out == expected);
+  CHECK_THAT(run_hopperflow("upgrade --db " + db).err, Catch::Contains("already has schema 2"));
+  // A file from a newer hopperflow is never misread.
+  {
+    const hopperflow::sweeps::Store store(db);
+    REQUIRE(sqlite3_exec(store.handle(), "PRAGMA user_version = 99", nullptr, nullptr, nullptr) == SQLITE_OK);
+  }
+  const CommandResult newer = run_hopperflow("table --db " + db);
+  CHECK(newer.status == 2);
+  CHECK_THAT(newer.err, Catch::Contains("schema 99") && Catch::Contains("newer"));
+}
