@@ -702,7 +702,8 @@ void add_bench_command(CLI::App& app, Action& action) {
       "bench",
       "Measure the numerics on this machine, single thread (docs/performance.md): accuracy (time\n"
       "step and neighbour skin against a fine reference), savings (each shortcut off and on),\n"
-      "scaling (3D run cost against N), stress (hard scenes must end ok or unstable). Tables go to\n"
+      "scaling (3D run cost against N), stress (hard scenes must end ok or unstable), fcrit (the\n"
+      "statistical f_crit on synthetic cells). Tables go to\n"
       "stdout; --out DIR also writes them with PNG plots and the raw numbers as JSON.");
   b->require_subcommand(1);
   auto common = [](CLI::App* c) {
@@ -731,6 +732,7 @@ void add_bench_command(CLI::App& app, Action& action) {
   CLI::App* st = b->add_subcommand("stress", "Hard scenes (dt past the limit, stiff cohesion, fast vibration, dense fills, fast drops, 3D N = 5000)");
   common(st);
   st->callback([&action] { action = [] { return stress(o); }; });
+  add_bench_fcrit_command(*b, action);
 }
 
 }  // namespace hopperflow::cli
