@@ -32,7 +32,9 @@ target_compile_definitions(hopperflow_tests PRIVATE
   HOPPERFLOW_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(hopperflow_tests hopperflow)
 # The sanitizer build ignores fontconfig's caches, which it keeps until exit by design.
-catch_discover_tests(hopperflow_tests PROPERTIES ENVIRONMENT
+# -w NoTests: an entry whose name matches no test (e.g. a name with ';', which ctest splits)
+# fails instead of passing without running anything.
+catch_discover_tests(hopperflow_tests EXTRA_ARGS -w NoTests PROPERTIES ENVIRONMENT
                      "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tools/lsan.supp")
 
 # tools/slurm/submit without a cluster, then against a real one-node Slurm on this machine

@@ -18,7 +18,7 @@ Scene small_scene() {
 }
 }  // namespace
 
-TEST_CASE("the same seed gives bitwise the same run; another seed another run", "[dem][hopper][determinism]") {
+TEST_CASE("the same seed gives bitwise the same run, another seed another run", "[dem][hopper][determinism]") {
   const Scene s = small_scene();
   const RunResult a = run_scene(s), b = run_scene(s);
   REQUIRE(a.curve.size() == b.curve.size());
