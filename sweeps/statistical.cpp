@@ -239,7 +239,13 @@ std::vector<FrequencyCount> counts_of(const std::vector<RunOutcome>& runs) {
   return out;
 }
 
-LogisticPosterior fit_runs(const std::vector<RunOutcome>& runs, double f_max, double level, double* design_effect) {
+LogisticPosterior fit_runs(const std::vector<RunOutcome>& runs_in, double f_max, double level, double* design_effect) {
+  // In a fixed order, so that the sums below do not depend on the order the runs finished in.
+  std::vector<RunOutcome> runs = runs_in;
+  std::sort(runs.begin(), runs.end(), [](const RunOutcome& a, const RunOutcome& b) {
+    return a.request.replicate != b.request.replicate ? a.request.replicate < b.request.replicate
+                                                      : a.request.f < b.request.f;
+  });
   const std::vector<FrequencyCount> data = counts_of(runs);
   LogisticPosterior post(f_max, level);
   post.set_data(data);
@@ -336,24 +342,24 @@ StatisticalResult StatisticalSearch::result() const {
     const auto p = post.probability(f, s_.confidence);
     out.curve.push_back({f, p.median, p.lo, p.hi});
   }
-  // "c" (Table 4): the lowest vibrated frequency that mostly discharges totally, but whose median
-  // discharge time after vibration starts exceeds slow_factor times the fastest frequency's.
+  // "c" (Table 4: "discharged but significantly slower than for higher f"): the lowest vibrated
+  // frequency whose runs mostly discharge totally, when its median discharge time after vibration
+  // starts exceeds slow_factor times the fastest median of the flowing frequencies above it.
   std::map<double, std::vector<double>> delays;
   for (const Answer& a : answers_)
     if (a.total && !a.unstable && a.t90 && a.request.f > 0.0) delays[a.request.f].push_back(*a.t90);
-  std::map<double, double> median;
-  for (auto& [f, d] : delays) {
-    std::sort(d.begin(), d.end());
-    median[f] = d.size() % 2 ? d[d.size() / 2] : 0.5 * (d[d.size() / 2 - 1] + d[d.size() / 2]);
-  }
-  double fastest = 1e300;
-  for (const auto& [f, m] : median) fastest = std::min(fastest, m);
+  std::vector<std::pair<double, double>> flowing;  // (f, median delay), ascending f
   for (const FrequencyCount& c : data) {
-    if (c.f <= 0.0 || c.n == 0 || c.k < s_.level * c.n || !median.count(c.f)) continue;
-    if (median[c.f] > slow_factor_ * std::max(fastest, 1e-9)) {
-      out.slow_f = c.f;
-      break;
-    }
+    const auto d = delays.find(c.f);
+    if (c.f <= 0.0 || c.n == 0 || c.k < s_.level * c.n || d == delays.end()) continue;
+    std::vector<double>& v = d->second;
+    std::sort(v.begin(), v.end());
+    flowing.emplace_back(c.f, v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
+  }
+  if (flowing.size() > 1) {
+    double fastest_above = 1e300;
+    for (std::size_t i = 1; i < flowing.size(); ++i) fastest_above = std::min(fastest_above, flowing[i].second);
+    if (flowing.front().second > slow_factor_ * std::max(fastest_above, 1e-9)) out.slow_f = flowing.front().first;
   }
   return out;
 }

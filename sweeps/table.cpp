@@ -1,5 +1,6 @@
 #include "sweeps/table.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -381,7 +382,7 @@ int write_curves(const Store& store, const Tables& t, const std::string& dir) {
       const bool total = r.flow == "total";
       const auto replicate = static_cast<double>((r.seed - base_seed) % 8);
       const double spread = 0.012 * replicate;  // seeds apart, so that coinciding runs show
-      points.x.push_back(r.f + 0.003 * t.f_max * (replicate - 3.5));
+      points.x.push_back(std::clamp(r.f + 0.003 * t.f_max * (replicate - 3.5), 0.0, t.f_max));
       points.y.push_back(total ? 1.0 - spread : spread);
       auto& [k, n] = counts[r.f];
       k += total ? 1 : 0;

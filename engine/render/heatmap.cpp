@@ -2,7 +2,9 @@
 
 #include <cairo.h>
 
+#include <cmath>
 #include <stdexcept>
+#include <string>
 #include "render/png.hpp"
 
 namespace hopperflow::render {
@@ -22,6 +24,33 @@ void write_heatmap_png(const HeatMap& m, const std::string& path) {
     cairo_move_to(cr, x - ext.width / 2 - ext.x_bearing, y - ext.height / 2 - ext.y_bearing);
     cairo_show_text(cr, t.c_str());
   };
+  // A cell's text: one line if it fits the box, else two (split at the first " (", or at the
+  // space nearest the middle), each shrunk until it fits.
+  auto cell_text = [&](const std::string& t, double x, double y) {
+    const double room = cw - 12;
+    cairo_text_extents(cr, t.c_str(), &ext);
+    if (ext.width <= room) return centred(t, x, y);
+    std::size_t cut = t.find(" (");
+    if (cut == std::string::npos) {
+      for (std::size_t i = 0; i < t.size(); ++i)
+        if (t[i] == ' ' && (cut == std::string::npos || std::abs(static_cast<double>(i) - t.size() / 2.0) <
+                                                           std::abs(static_cast<double>(cut) - t.size() / 2.0)))
+          cut = i;
+    }
+    const std::string lines[2] = {cut == std::string::npos ? t : t.substr(0, cut),
+                                  cut == std::string::npos ? "" : t.substr(cut + 1)};
+    for (int k = 0; k < 2; ++k) {
+      double size = 13;
+      cairo_set_font_size(cr, size);
+      cairo_text_extents(cr, lines[k].c_str(), &ext);
+      while (ext.width > room && size > 7) {
+        cairo_set_font_size(cr, size -= 0.5);
+        cairo_text_extents(cr, lines[k].c_str(), &ext);
+      }
+      centred(lines[k], x, y + (k == 0 ? -9.0 : 9.0));
+    }
+    cairo_set_font_size(cr, 13);
+  };
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_set_font_size(cr, 16);
   cairo_move_to(cr, 10, 24);
@@ -38,7 +67,7 @@ void write_heatmap_png(const HeatMap& m, const std::string& path) {
       cairo_set_source_rgb(cr, col[0], col[1], col[2]);
       cairo_fill(cr);
       cairo_set_source_rgb(cr, 0, 0, 0);
-      centred(m.text[r][c], left + cw * (c + 0.5), top + ch * (r + 0.5));
+      cell_text(m.text[r][c], left + cw * (c + 0.5), top + ch * (r + 0.5));
     }
   }
   double y = top + ch * m.rows.size() + 30.0;

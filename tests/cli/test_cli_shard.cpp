@@ -6,6 +6,7 @@
 #include <fstream>
 #include <set>
 
+#include "db_query.hpp"
 #include "run_command.hpp"
 #include "sweeps/store.hpp"
 
@@ -16,24 +17,13 @@ const std::string sweeps_dir = HOPPERFLOW_TEST_DATA "/sweeps/";
 
 std::string fresh(const std::string& name) { return fresh_temp_db("shard_" + name); }
 
-std::string scalar(const std::string& db, const std::string& sql) {
-  const hopperflow::sweeps::Store store(db, true);
-  sqlite3_stmt* st = nullptr;
-  REQUIRE(sqlite3_prepare_v2(store.handle(), sql.c_str(), -1, &st, nullptr) == SQLITE_OK);
-  REQUIRE(sqlite3_step(st) == SQLITE_ROW);
-  const unsigned char* t = sqlite3_column_text(st, 0);
-  const std::string v = t ? reinterpret_cast<const char*>(t) : "";
-  sqlite3_finalize(st);
-  return v;
-}
-
 // Everything a merge writes, as one comparable text (run ids included).
 std::string contents(const std::string& db) {
-  return scalar(db, "SELECT group_concat(x, '|') FROM (SELECT run_id || ',' || cell_id || ',' || f || ',' || "
+  return db_scalar(db, "SELECT group_concat(x, '|') FROM (SELECT run_id || ',' || cell_id || ',' || f || ',' || "
                     "discharged_fraction || ',' || flow AS x FROM runs ORDER BY run_id)") + "#" +
-         scalar(db, "SELECT COUNT(*) || ',' || SUM(fraction) FROM curves") + "#" +
-         scalar(db, "SELECT group_concat(cell_id || status || IFNULL(f_crit, ''), '|') FROM cells") + "#" +
-         scalar(db, "SELECT group_concat(shard_index || '/' || shard_count) FROM merged_shards");
+         db_scalar(db, "SELECT COUNT(*) || ',' || SUM(fraction) FROM curves") + "#" +
+         db_scalar(db, "SELECT group_concat(cell_id || status || IFNULL(f_crit, ''), '|') FROM cells") + "#" +
+         db_scalar(db, "SELECT group_concat(shard_index || '/' || shard_count) FROM merged_shards");
 }
 
 // The tiny sweep whole and as three shards; `tag` keeps the files of concurrent tests apart.
@@ -62,14 +52,14 @@ struct Shards {
 TEST_CASE("shards merged equal the whole sweep, and merging twice adds nothing", "[cli][shard][merge]") {
   const Shards sh("equal");
   for (std::size_t i = 0; i < 3; ++i) {
-    CHECK(scalar(sh.parts[i], "SELECT shard_index || '/' || shard_count FROM shard") == std::to_string(i) + "/3");
-    CHECK(scalar(sh.parts[i], "SELECT hash FROM sweep") == scalar(sh.whole, "SELECT hash FROM sweep"));
-    CHECK(scalar(sh.parts[i], "SELECT COUNT(*) FROM cells") == "2");
+    CHECK(db_scalar(sh.parts[i], "SELECT shard_index || '/' || shard_count FROM shard") == std::to_string(i) + "/3");
+    CHECK(db_scalar(sh.parts[i], "SELECT hash FROM sweep") == db_scalar(sh.whole, "SELECT hash FROM sweep"));
+    CHECK(db_scalar(sh.parts[i], "SELECT COUNT(*) FROM cells") == "2");
   }
   // Together the shards hold every cell once.
   std::multiset<std::string> ids;
   for (const std::string& p : sh.parts)
-    for (const std::string& id : {scalar(p, "SELECT MIN(cell_id) FROM cells"), scalar(p, "SELECT MAX(cell_id) FROM cells")})
+    for (const std::string& id : {db_scalar(p, "SELECT MIN(cell_id) FROM cells"), db_scalar(p, "SELECT MAX(cell_id) FROM cells")})
       ids.insert(id);
   CHECK(std::set<std::string>(ids.begin(), ids.end()).size() == 6);
   const std::string all = fresh("all");
@@ -81,8 +71,8 @@ TEST_CASE("shards merged equal the whole sweep, and merging twice adds nothing",
   REQUIRE(twice.status == 0);
   CHECK_THAT(twice.err, Catch::Contains("0 runs added"));
   CHECK(contents(all) == after_once);
-  CHECK(scalar(all, "SELECT COUNT(*) FROM runs") == scalar(sh.whole, "SELECT COUNT(*) FROM runs"));
-  CHECK(scalar(all, "SELECT COUNT(*) FROM curves") == scalar(sh.whole, "SELECT COUNT(*) FROM curves"));
+  CHECK(db_scalar(all, "SELECT COUNT(*) FROM runs") == db_scalar(sh.whole, "SELECT COUNT(*) FROM runs"));
+  CHECK(db_scalar(all, "SELECT COUNT(*) FROM curves") == db_scalar(sh.whole, "SELECT COUNT(*) FROM curves"));
   CHECK(run_hopperflow("table --db " + all + " --format csv").out ==
         run_hopperflow("table --db " + sh.whole + " --format csv").out);
   // The whole-sweep database holds the same physics: merging it too is not a conflict.

@@ -15,6 +15,7 @@
 #include <thread>
 #include <unistd.h>
 
+#include "db_query.hpp"
 #include "run_command.hpp"
 #include "sweeps/store.hpp"
 
@@ -26,23 +27,12 @@ const std::string tiny = sweeps_dir + "tiny-stat.json";
 
 std::string fresh(const std::string& name) { return fresh_temp_db("stat_" + name); }
 
-std::string scalar(const std::string& db, const std::string& sql) {
-  const hopperflow::sweeps::Store store(db, true);
-  sqlite3_stmt* st = nullptr;
-  REQUIRE(sqlite3_prepare_v2(store.handle(), sql.c_str(), -1, &st, nullptr) == SQLITE_OK);
-  REQUIRE(sqlite3_step(st) == SQLITE_ROW);
-  const unsigned char* t = sqlite3_column_text(st, 0);
-  const std::string v = t ? reinterpret_cast<const char*>(t) : "";
-  sqlite3_finalize(st);
-  return v;
-}
-
 // Every run's result and every fitted curve, keyed so that the order of commits does not matter.
 std::string results(const std::string& db) {
-  return scalar(db, "SELECT group_concat(x, '|') FROM (SELECT cell_id || ',' || f || ',' || seed || ',' || "
+  return db_scalar(db, "SELECT group_concat(x, '|') FROM (SELECT cell_id || ',' || f || ',' || seed || ',' || "
                     "discharged_fraction || ',' || IFNULL(t90, '') AS x FROM runs ORDER BY cell_id, f, seed)") +
          "#" +
-         scalar(db, "SELECT group_concat(y, '|') FROM (SELECT cell_id || ',' || f || ',' || p || ',' || p_lo || "
+         db_scalar(db, "SELECT group_concat(y, '|') FROM (SELECT cell_id || ',' || f || ',' || p || ',' || p_lo || "
                     "',' || p_hi AS y FROM fit_curves ORDER BY cell_id, f)");
 }
 
@@ -64,12 +54,12 @@ TEST_CASE("a statistical sweep ends with estimates, intervals and curves, and re
   REQUIRE(first.status == 0);
   const std::size_t runs = runs_so_far(db);
   CHECK(runs >= 6 * 6);  // every cell: 3 seeds at f = 0 and f_max at least
-  CHECK(scalar(db, "PRAGMA user_version") == std::to_string(hopperflow::sweeps::kSchemaVersion));
-  CHECK(scalar(db, "SELECT COUNT(DISTINCT seed) FROM runs") == "3");  // seeds 1, 2, 3 of every cell
-  CHECK(scalar(db, "SELECT COUNT(*) FROM cells WHERE method = 'statistical' AND status = 'done'") == "6");
-  CHECK(scalar(db, "SELECT COUNT(DISTINCT cell_id) FROM fit_curves") == "6");
+  CHECK(db_scalar(db, "PRAGMA user_version") == std::to_string(hopperflow::sweeps::kSchemaVersion));
+  CHECK(db_scalar(db, "SELECT COUNT(DISTINCT seed) FROM runs") == "3");  // seeds 1, 2, 3 of every cell
+  CHECK(db_scalar(db, "SELECT COUNT(*) FROM cells WHERE method = 'statistical' AND status = 'done'") == "6");
+  CHECK(db_scalar(db, "SELECT COUNT(DISTINCT cell_id) FROM fit_curves") == "6");
   // Every cell's stored run count is what its runs table holds.
-  CHECK(scalar(db, "SELECT COUNT(*) FROM cells c WHERE n_runs + n_unstable != "
+  CHECK(db_scalar(db, "SELECT COUNT(*) FROM cells c WHERE n_runs + n_unstable != "
                    "(SELECT COUNT(*) FROM runs r WHERE r.cell_id = c.cell_id)") == "0");
   const CommandResult again = run_hopperflow("sweep " + tiny + " --db " + db + " --quiet");
   CHECK(again.status == 0);
@@ -123,8 +113,8 @@ TEST_CASE("a statistical sweep killed with SIGKILL resumes to the same table", "
   CHECK_THAT(resumed.err, Catch::Contains("reused"));
   CHECK(results(killed) == results(reference));
   CHECK(csv(killed) == csv(reference));
-  CHECK(scalar(killed, "PRAGMA integrity_check") == "ok");
-  CHECK(scalar(killed, "SELECT COUNT(*) - COUNT(DISTINCT cell_id || ':' || f || ':' || seed) FROM runs") == "0");
+  CHECK(db_scalar(killed, "PRAGMA integrity_check") == "ok");
+  CHECK(db_scalar(killed, "SELECT COUNT(*) - COUNT(DISTINCT cell_id || ':' || f || ':' || seed) FROM runs") == "0");
 }
 
 TEST_CASE("statistical shards merged give the whole sweep", "[cli][statistical][shard]") {
@@ -180,10 +170,10 @@ TEST_CASE("a database of the previous schema is refused by readers with the comm
   const CommandResult up = run_hopperflow("upgrade --db " + db);
   REQUIRE(up.status == 0);
   CHECK_THAT(up.err, Catch::Contains("upgraded to schema 2"));
-  CHECK(scalar(db, "PRAGMA user_version") == "2");
-  CHECK(scalar(db, "PRAGMA integrity_check") == "ok");
-  CHECK(scalar(db, "SELECT COUNT(*) FROM runs WHERE seed = 1") == scalar(db, "SELECT COUNT(*) FROM runs"));
-  CHECK(scalar(db, "SELECT COUNT(*) FROM curves c LEFT JOIN runs r USING (run_id) WHERE r.run_id IS NULL") == "0");
+  CHECK(db_scalar(db, "PRAGMA user_version") == "2");
+  CHECK(db_scalar(db, "PRAGMA integrity_check") == "ok");
+  CHECK(db_scalar(db, "SELECT COUNT(*) FROM runs WHERE seed = 1") == db_scalar(db, "SELECT COUNT(*) FROM runs"));
+  CHECK(db_scalar(db, "SELECT COUNT(*) FROM curves c LEFT JOIN runs r USING (run_id) WHERE r.run_id IS NULL") == "0");
   // The upgraded file reads as before, byte for byte.
   std::ifstream golden(sweeps_dir + "schema1.md");
   const std::string expected((std::istreambuf_iterator<char>(golden)), std::istreambuf_iterator<char>());

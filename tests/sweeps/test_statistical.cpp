@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 
 #include "sweeps/statistical.hpp"
 #include "sweeps/synthetic.hpp"
@@ -173,4 +174,28 @@ TEST_CASE("bad statistical settings are refused by the search", "[sweeps][statis
   CHECK_THROWS(StatisticalSearch(s, 150.0, 5.0));
   CHECK_THROWS(LogisticPosterior(150.0, 1.0));
   CHECK_THROWS(LogisticPosterior(150.0, 0.0));
+}
+
+TEST_CASE("the lowest flowing frequency is flagged c when it empties much slower than those above it",
+          "[sweeps][statistical]") {
+  StatisticalSettings s;
+  s.ci_width = 5.0;
+  auto run = [&](double slow_delay) {
+    StatisticalSearch search(s, 150.0, 5.0);
+    std::set<double> flowing;
+    for (std::vector<RunRequest> round = search.next(); !round.empty(); round = search.next())
+      for (const RunRequest& r : round) {
+        const bool total = r.f >= 40.0;
+        if (total && r.f > 0.0) flowing.insert(r.f);
+        search.add(r, total, false, r.f < 60.0 ? slow_delay : 0.05);
+      }
+    return std::make_pair(search.result(), flowing);
+  };
+  const auto [slow, flowing] = run(0.2);
+  REQUIRE(flowing.size() > 1);
+  REQUIRE(*flowing.begin() < 60.0);  // the search probed a slow flowing frequency
+  REQUIRE(slow.slow_f.has_value());
+  CHECK(*slow.slow_f == *flowing.begin());
+  CHECK_THAT(slow.text(150), Catch::Contains(", c"));
+  CHECK_FALSE(run(0.06).first.slow_f.has_value());  // 1.2 x the faster ones: not "significantly"
 }
