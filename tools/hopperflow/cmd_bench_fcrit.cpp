@@ -34,12 +34,15 @@ int bench_fcrit(const FcritBenchOptions& o) {
     StatisticalSettings s;
     double packing;
   };
-  StatisticalSettings base, other;
+  StatisticalSettings base, other, narrow;
   other.level = 0.75, other.confidence = 0.8, other.ci_width = 25.0;
+  narrow.ci_width = 8.0, narrow.max_runs = 160;  // many frequencies per packing
   const Row rows[] = {{"level 0.5, 90 %, width 20 Hz, 8 seeds", base, 0.0},
                       {"level 0.5, 90 %, width 20 Hz, 8 seeds", base, 0.5},
                       {"level 0.5, 90 %, width 20 Hz, 8 seeds", base, 1.0},
-                      {"level 0.75, 80 %, width 25 Hz, 8 seeds", other, 0.0}};
+                      {"level 0.75, 80 %, width 25 Hz, 8 seeds", other, 0.0},
+                      {"level 0.5, 90 %, width 8 Hz, 8 seeds, 160 runs", narrow, 0.0},
+                      {"level 0.5, 90 %, width 8 Hz, 8 seeds, 160 runs", narrow, 1.0}};
   std::uint64_t seed = 101;
   for (const Row& r : rows) {
     std::fprintf(stderr, "bench fcrit: coverage, %s, packing %.1f\n", r.name, r.packing);
