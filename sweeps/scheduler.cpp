@@ -38,6 +38,8 @@ struct GridSearch {
 };
 
 // One cell in progress: its search and the settled states of its replicates.
+// Its settled states live until the cell settles: at most (threads + 1) cells x the replicates
+// they have used are held at once (a few MB each in 3D).
 struct CellWork {
   const Cell* cell = nullptr;
   std::variant<GridSearch, BisectionSearch, StatisticalSearch> search;
@@ -171,11 +173,14 @@ class Scheduler {
 
   void settle(CellWork& w) {
     const Cell& cell = *w.cell;
+    int requested = 1;  // runs the cell asked for, stored or new
     if (auto* b = std::get_if<BisectionSearch>(&w.search)) {
       const FcritResult fc = b->result();
       store_.finish_cell(cell.index, &fc, spec_.fcrit.f_max);
+      requested = static_cast<int>(fc.probes.size());
     } else if (auto* st = std::get_if<StatisticalSearch>(&w.search)) {
       store_.finish_statistical(cell.index, st->result(), spec_.fcrit.f_max);
+      requested = st->runs_requested();
     } else {
       store_.finish_cell(cell.index, nullptr, 0.0);
     }
@@ -183,9 +188,6 @@ class Scheduler {
       if (c.uses > 0) summary_.shared_seconds += c.seconds;
       if (c.uses > 1) summary_.saved_seconds += (c.uses - 1) * c.seconds;
     }
-    int requested = 1;
-    if (auto* b = std::get_if<BisectionSearch>(&w.search)) requested = static_cast<int>(b->result().probes.size());
-    if (auto* st = std::get_if<StatisticalSearch>(&w.search)) requested = st->runs_requested();
     runs_estimated_ -= runs_per_cell() - requested;
     ++summary_.cells_done;
     progress();

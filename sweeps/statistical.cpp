@@ -288,7 +288,9 @@ std::vector<RunRequest> StatisticalSearch::next() {
   } else {
     const LogisticPosterior post = fit_runs(answers_, f_max_, s_.level);
     const LogisticPosterior::Interval ci = post.fcrit(s_.confidence);
-    if (clipped_width(ci.lo, ci.hi, f_max_) <= s_.ci_width || requested_ + s_.replicates > s_.max_runs) {
+    const bool any_counted = std::any_of(answers_.begin(), answers_.end(), [](const Answer& a) { return !a.unstable; });
+    if (!any_counted || clipped_width(ci.lo, ci.hi, f_max_) <= s_.ci_width ||
+        requested_ + s_.replicates > s_.max_runs) {
       done_ = true;
       return round;
     }
@@ -334,6 +336,10 @@ StatisticalResult StatisticalSearch::result() const {
     out.p_edge = p.median, out.p_edge_lo = p.lo, out.p_edge_hi = p.hi;
   }
   for (const Answer& a : answers_) (a.unstable ? out.unstable : out.runs) += 1;
+  if (out.runs == 0) {  // every run unstable: the posterior would be the prior, not a measurement
+    out.kind = StatisticalResult::no_data;
+    return out;
+  }
   out.monotonic_p = monotonicity_p_value(data);
   out.non_monotonic = out.monotonic_p < kMonotonicAlpha;
   constexpr int kCurvePoints = 61;
@@ -351,7 +357,7 @@ StatisticalResult StatisticalSearch::result() const {
   std::vector<std::pair<double, double>> flowing;  // (f, median delay), ascending f
   for (const FrequencyCount& c : data) {
     const auto d = delays.find(c.f);
-    if (c.f <= 0.0 || c.n == 0 || c.k < s_.level * c.n || d == delays.end()) continue;
+    if (c.f <= 0.0 || 2 * c.k <= c.n || d == delays.end()) continue;  // mostly total
     std::vector<double>& v = d->second;
     std::sort(v.begin(), v.end());
     flowing.emplace_back(c.f, v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
@@ -369,6 +375,7 @@ const char* to_string(StatisticalResult::Kind k) {
     case StatisticalResult::zero: return "zero";
     case StatisticalResult::finite: return "estimate";
     case StatisticalResult::infinite: return "infinite";
+    case StatisticalResult::no_data: return "no_data";
   }
   return "?";
 }
@@ -383,6 +390,8 @@ std::string StatisticalResult::text(double f_max) const {
       out = "\u221e(" + number(f_max, f_max) + ") (P " + prob(p_edge) + " [" + prob(p_edge_lo) + "\u2013" +
             prob(p_edge_hi) + "])";
       break;
+    case no_data:
+      return "no data (" + std::to_string(unstable) + " unstable)";
     case finite:
       out = number(estimate, f_max) + " [" + number(std::max(lo, 0.0), f_max) + "\u2013" +
             number(std::min(hi, f_max), f_max) + (hi > f_max ? "+" : "") + "]";

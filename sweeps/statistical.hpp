@@ -66,7 +66,8 @@ class LogisticPosterior {
 
 // The result of a cell's statistical search.
 struct StatisticalResult {
-  enum Kind { zero, finite, infinite } kind = finite;  // finite: 0 < f_crit <= f_max
+  enum Kind { zero, finite, infinite, no_data } kind = finite;  // finite: 0 < f_crit <= f_max;
+                                                                // no_data: every run unstable
   double estimate = 0.0, lo = 0.0, hi = 0.0;  // f_crit median and interval, Hz (unclipped)
   // kind zero: P(total | 0); kind infinite: P(total | f_max); median and interval.
   double p_edge = 0.0, p_edge_lo = 0.0, p_edge_hi = 0.0;
@@ -81,7 +82,7 @@ struct StatisticalResult {
   std::string text(double f_max) const;
 };
 
-// The kind as stored: zero | estimate | infinite.
+// The kind as stored: zero | estimate | infinite | no_data.
 const char* to_string(StatisticalResult::Kind k);
 
 inline constexpr double kMonotonicAlpha = 0.01;

@@ -147,11 +147,25 @@ Store::Store(const std::string& path, bool read_only, Journal journal) : path_(p
     sqlite3_close(db_);
     db_ = nullptr;
     throw;
-  } catch (const std::runtime_error& e) {
+  } catch (const std::exception& e) {
     sqlite3_close(db_);
     db_ = nullptr;
     throw InputError("--db", "cannot " + std::string(read_only ? "read" : "write") + " '" + path + "': " + e.what());
   }
+}
+
+std::string stored_sweep_hash(const std::string& path) {
+  sqlite3* db = nullptr;
+  std::string hash;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v2(db, "SELECT hash FROM sweep WHERE id = 1", -1, &st, nullptr) == SQLITE_OK &&
+        sqlite3_step(st) == SQLITE_ROW && sqlite3_column_text(st, 0))
+      hash = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+    sqlite3_finalize(st);
+  }
+  sqlite3_close(db);
+  return hash;
 }
 
 int Store::schema_version() const {
@@ -172,6 +186,7 @@ void Store::upgrade() {
     }
     for (const char* column : kCellColumnsV2) exec(std::string("ALTER TABLE cells ADD COLUMN ") + column);
     exec("UPDATE cells SET method = 'bisection' WHERE status = 'done' AND kind IN ('zero', 'bracket', 'infinite')");
+    exec("UPDATE cells SET method = 'grid' WHERE status = 'done' AND kind = 'grid'");
     // Rebuild runs with the seed (SQLite cannot change a UNIQUE constraint in place).
     exec(runs_table("runs_v2"));
     const long base_seed = def.is_object() && def["scene"].is_object() ? def["scene"].value("seed", 1L) : 1L;
@@ -424,13 +439,15 @@ void Store::finish_statistical(int cell, const StatisticalResult& r, double f_ma
                 "finished_at = ?, method = 'statistical', estimate = ?, ci_lo = ?, ci_hi = ?, p_edge = ?, "
                 "p_edge_lo = ?, p_edge_hi = ?, n_runs = ?, n_unstable = ?, monotonic_p = ?, "
                 "design_effect = ? WHERE cell_id = ?");
-    const bool edge = r.kind != StatisticalResult::finite;
+    const bool edge = r.kind == StatisticalResult::zero || r.kind == StatisticalResult::infinite;
+    const bool data = r.kind != StatisticalResult::no_data;
     auto edge_value = [&](double v) { return edge ? std::optional<double>(v) : std::nullopt; };
+    auto data_value = [&](double v) { return data ? std::optional<double>(v) : std::nullopt; };
     s.bind(1, std::string(to_string(r.kind))).bind(2, r.text(f_max)).bind(3, r.slow_f);
     s.bind(4, r.non_monotonic ? 1 : 0).bind(5, now_utc());
-    s.bind(6, r.estimate).bind(7, r.lo).bind(8, r.hi);
+    s.bind(6, data_value(r.estimate)).bind(7, data_value(r.lo)).bind(8, data_value(r.hi));
     s.bind(9, edge_value(r.p_edge)).bind(10, edge_value(r.p_edge_lo)).bind(11, edge_value(r.p_edge_hi));
-    s.bind(12, r.runs).bind(13, r.unstable).bind(14, r.monotonic_p).bind(15, r.design_effect);
+    s.bind(12, r.runs).bind(13, r.unstable).bind(14, data_value(r.monotonic_p)).bind(15, data_value(r.design_effect));
     s.bind(16, cell);
     s.step();
     Statement c(db_, "INSERT OR REPLACE INTO fit_curves VALUES (?, ?, ?, ?, ?)");

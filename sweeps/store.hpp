@@ -64,6 +64,10 @@ enum class Journal { wal, rollback };
 // refused by read-only ones with the command to run.
 inline constexpr int kSchemaVersion = 2;
 
+// The sweep hash recorded in a file of any schema, without changing it; "" when the file cannot
+// be read or holds no sweep.
+std::string stored_sweep_hash(const std::string& path);
+
 class Store {
  public:
   // Opens (creating if needed) the database. Throws InputError if it cannot be opened or written.

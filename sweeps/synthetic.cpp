@@ -116,6 +116,9 @@ std::vector<DesignRow> compare_designs(int cells, double packing_effect, const S
       covered += r.lo <= t && t <= r.hi ? 1 : 0;
     }
     row.runs_per_cell = median(runs);
+    double total_runs = 0.0;
+    for (const double r : runs) total_runs += r;
+    row.mean_runs = total_runs / static_cast<double>(runs.size());
     row.reached = static_cast<double>(reached) / cells;
     row.coverage = static_cast<double>(covered) / cells;
     row.median_width = median(widths);

@@ -50,6 +50,7 @@ CoverageStudy coverage_study(int cells, double packing_effect, const Statistical
 struct DesignRow {
   std::string design;         // "adaptive" or "grid 10 Hz x 4"
   double runs_per_cell = 0.0; // median
+  double mean_runs = 0.0;     // mean (cells that spend the whole budget weigh in)
   double reached = 0.0;       // share of cells whose interval (within [0, f_max]) is <= ci_width
   double coverage = 0.0;
   double median_width = 0.0;  // Hz, within [0, f_max]

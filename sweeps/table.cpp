@@ -356,6 +356,7 @@ int write_curves(const Store& store, const Tables& t, const std::string& dir) {
   for (const StoredCell& c : store.cells()) {
     if (!c.done || c.method != "statistical") continue;
     const std::vector<FitPoint> fit = store.fit_curve(c.cell);
+    const std::uint64_t cell_seed = c.params.value("seed", base_seed);
     render::LinePlot plot;
     std::string name = "cell" + std::to_string(c.cell);
     std::string title;
@@ -380,9 +381,11 @@ int write_curves(const Store& store, const Tables& t, const std::string& dir) {
     for (const StoredRun& r : runs[c.cell]) {
       if (r.status != "ok") continue;
       const bool total = r.flow == "total";
-      const auto replicate = static_cast<double>((r.seed - base_seed) % 8);
-      const double spread = 0.012 * replicate;  // seeds apart, so that coinciding runs show
-      points.x.push_back(std::clamp(r.f + 0.003 * t.f_max * (replicate - 3.5), 0.0, t.f_max));
+      // Replicates apart, so that coinciding runs show.
+      const int reps = std::max(1, t.settings.replicates);
+      const auto replicate = static_cast<double>((r.seed - cell_seed) % static_cast<std::uint64_t>(reps)) / reps;
+      const double spread = 0.1 * replicate;
+      points.x.push_back(std::clamp(r.f + 0.025 * t.f_max * (replicate - 0.5), 0.0, t.f_max));
       points.y.push_back(total ? 1.0 - spread : spread);
       auto& [k, n] = counts[r.f];
       k += total ? 1 : 0;

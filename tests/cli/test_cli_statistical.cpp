@@ -161,6 +161,30 @@ TEST_CASE("a database of the previous schema is refused by readers with the comm
           "[cli][statistical][schema]") {
   const std::string db = fresh("schema1");
   fs::copy_file(sweeps_dir + "schema1.sqlite", db, fs::copy_options::overwrite_existing);
+  auto bytes = [](const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  };
+  const std::string original = bytes(db);
+  // Its sweep resumed: refused as another sweep (the hash rule changed), the file untouched.
+  const CommandResult resume = run_hopperflow("sweep " + std::string(HOPPERFLOW_SOURCE_DIR) +
+                                              "/sweeps/amplitude-2d.json --db " + db + " --quiet");
+  CHECK(resume.status == 2);
+  CHECK_THAT(resume.err, Catch::Contains("another sweep"));
+  CHECK(bytes(db) == original);
+  // An SQLite file that holds no sweep is not upgraded into one.
+  const std::string other = fresh("not_a_sweep");
+  {
+    sqlite3* raw = nullptr;
+    REQUIRE(sqlite3_open(other.c_str(), &raw) == SQLITE_OK);
+    REQUIRE(sqlite3_exec(raw, "CREATE TABLE t (x)", nullptr, nullptr, nullptr) == SQLITE_OK);
+    sqlite3_close(raw);
+  }
+  const std::string other_bytes = bytes(other);
+  const CommandResult up_other = run_hopperflow("upgrade --db " + other);
+  CHECK(up_other.status == 2);
+  CHECK_THAT(up_other.err, Catch::Contains("holds no hopperflow sweep"));
+  CHECK(bytes(other) == other_bytes);
   for (const std::string& command : {"table --db " + db, "status --db " + db}) {
     const CommandResult r = run_hopperflow(command);
     INFO(command << "\n" << r.all());

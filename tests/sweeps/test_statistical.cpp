@@ -51,6 +51,20 @@ TEST_CASE("coverage holds when every replicate flows exactly above its own thres
   CHECK(c.mean_design_effect > 1.2);  // the shared packings are seen and paid for
 }
 
+TEST_CASE("shared packings probed at many frequencies do not make the interval overconfident",
+          "[sweeps][statistical][coverage]") {
+  // A narrow target width makes the search probe each of the 8 packings at up to 20 frequencies:
+  // counted as independent runs they would give too narrow an interval (coverage about 0.73 with
+  // the design effect switched off); divided by the design effect they must not.
+  StatisticalSettings s;
+  s.ci_width = 8.0;
+  s.max_runs = 160;
+  const CoverageStudy c = coverage_study(200, 1.0, s, 150.0, 5.0, 14);
+  INFO("coverage " << c.coverage << ", mean design effect " << c.mean_design_effect);
+  CHECK(c.coverage >= s.confidence - 3.0 * std::sqrt(s.confidence * (1.0 - s.confidence) / 200.0));
+  CHECK(c.mean_design_effect > 1.5);
+}
+
 TEST_CASE("coverage holds at another level and confidence", "[sweeps][statistical][coverage]") {
   StatisticalSettings s;
   s.level = 0.75;
@@ -121,6 +135,13 @@ TEST_CASE("unstable runs are left out of the fit and counted", "[sweeps][statist
   CHECK(res.unstable == 4);
   CHECK(res.runs == 12);
   CHECK_THAT(res.text(150), Catch::Contains("(4 unstable)"));
+  // Every run unstable: nothing was measured, and the search does not spend its budget on it.
+  StatisticalSearch none(s, 150.0, 5.0);
+  for (const RunRequest& r : none.next()) none.add(r, true, true);
+  CHECK(none.next().empty());
+  const StatisticalResult nothing = none.result();
+  CHECK(nothing.kind == StatisticalResult::no_data);
+  CHECK(nothing.text(150) == "no data (16 unstable)");
 }
 
 TEST_CASE("the search is deterministic: the same answers in another order give the same requests",

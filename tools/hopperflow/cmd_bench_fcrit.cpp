@@ -55,10 +55,12 @@ int bench_fcrit(const FcritBenchOptions& o) {
   md << "\n### Runs for an interval of 20 Hz: adaptive against grids\n\n"
      << design_cells << " cells (independent runs), 8 seeds per round for the adaptive search (budget "
      << "16 rounds); `reached` = share of cells whose 90 % interval, within [0, 150] Hz, is at most 20 Hz wide.\n\n"
-     << "| design | runs per cell (median) | reached | coverage | median width (Hz) |\n|---|---|---|---|---|\n";
+     << "| design | runs per cell (median) | mean | reached | coverage | median width (Hz) |\n"
+     << "|---|---|---|---|---|---|\n";
   std::fprintf(stderr, "bench fcrit: designs\n");
   for (const DesignRow& d : compare_designs(design_cells, 0.0, base, 150.0, 5.0, 202))
-    md << "| " << d.design << " | " << fixed(d.runs_per_cell, 0) << " | " << fixed(d.reached, 2) << " | "
+    md << "| " << d.design << " | " << fixed(d.runs_per_cell, 0) << " | " << fixed(d.mean_runs, 0) << " | "
+       << fixed(d.reached, 2) << " | "
        << fixed(d.coverage, 2) << " | " << fixed(d.median_width, 1) << " |\n";
   md << "\n";
   std::cout << md.str();

@@ -68,6 +68,12 @@ int sweep(const SweepOptions& o) {
     if (!dir.empty() && !std::filesystem::is_directory(dir))
       throw InputError("--db", "folder '" + dir.string() + "' does not exist");
   }
+  // Another definition's file is refused before it is opened for writing (which would upgrade
+  // an older file in place).
+  if (std::filesystem::exists(o.db))
+    if (const std::string held = sweeps::stored_sweep_hash(o.db); !held.empty() && held != spec.hash)
+      throw InputError("--db", "'" + o.db + "' holds another sweep (hash " + held + "; this sweep's is " +
+                                   spec.hash + "): use a new database file for a changed definition");
   sweeps::Store store(o.db, false, o.journal);
   const std::string version = HOPPERFLOW_VERSION " (" HOPPERFLOW_GIT ")";
   store.attach(spec, cells, version, shard);
@@ -151,8 +157,10 @@ int table(const std::string& db, sweeps::TableFormat format, const std::string& 
 
 int upgrade(const std::string& db) {
   if (!std::filesystem::exists(db)) throw InputError("--db", "no database '" + db + "'");
+  if (sweeps::stored_sweep_hash(db).empty())
+    throw InputError("--db", "'" + db + "' holds no hopperflow sweep (or cannot be read): nothing to upgrade");
+  // The rollback journal: an upgraded file stays one file (as the committed results are).
   const sweeps::Store store(db, false, sweeps::Journal::rollback);
-  if (store.definition().is_null()) throw InputError("--db", "'" + db + "' holds no sweep");
   if (store.upgraded_from() == 0)
     std::fprintf(stderr, "upgrade: '%s' already has schema %d\n", db.c_str(), sweeps::kSchemaVersion);
   else
@@ -304,8 +312,8 @@ void add_sweep_commands(CLI::App& app, Action& action) {
   static std::string udb;
   CLI::App* up = app.add_subcommand(
       "upgrade", "Upgrade a sweep database written by an older hopperflow to this one's schema, in\n"
-                 "place and in one transaction (sweep and merge do it by themselves; table and\n"
-                 "status refuse an old file and name this command)");
+                 "place and in one transaction, leaving it in rollback-journal mode (sweep does it by\n"
+                 "itself; table, status and merge refuse an old file and name this command)");
   up->add_option("--db", udb, "Sweep database")->required();
   up->callback([&action] { action = [] { return upgrade(udb); }; });
 
