@@ -173,3 +173,28 @@ TEST_CASE("a sweep of unstable runs stores them as unstable with finite numbers 
   sqlite3_finalize(st);
   CHECK_THAT(run_hopperflow("table --db " + db).out, Catch::Contains("unstable"));
 }
+
+TEST_CASE("a second sweep on a database that a running sweep holds is refused, and runs once it is free",
+          "[cli][sweep][lock]") {
+  const std::string db = fresh_db("locked");
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    const std::string file = sweeps_dir + "tiny.json";
+    execl(HOPPERFLOW_BINARY, HOPPERFLOW_BINARY, "sweep", file.c_str(), "--db", db.c_str(), "--quiet", "--threads",
+          "1", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  for (int k = 0; k < 12000 && runs_so_far(db) < 1; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  const CommandResult second = run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + db + " --quiet");
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  REQUIRE(WIFSIGNALED(status));  // the first was still running when the second was refused
+  CHECK(second.status == 2);
+  CHECK_THAT(second.err, Catch::Contains("another `hopperflow sweep` is running"));
+  // The lock went with the killed process: the same command now finishes the sweep.
+  const CommandResult resumed = run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + db + " --quiet");
+  CHECK(resumed.status == 0);
+  CHECK_THAT(run_hopperflow("status --db " + db).out, Catch::Contains("complete"));
+}

@@ -8,6 +8,10 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <cerrno>
+#include <cstring>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include "command.hpp"
@@ -40,6 +44,30 @@ struct SweepOptions {
   sweeps::Journal journal = sweeps::Journal::wal;
 };
 
+// One sweep process per database: an exclusive flock on DB.lock for the whole sweep, released
+// by the kernel when the process ends, however it ends. A second sweep on the same file would run
+// the same pending cells again; it is refused instead.
+class SweepLock {
+ public:
+  explicit SweepLock(const std::string& db) : path_(db + ".lock") {
+    fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0)
+      throw InputError("--db", "cannot create the lock file '" + path_ + "': " + std::strerror(errno));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      throw InputError("--db", "another `hopperflow sweep` is running on '" + db + "' (it holds '" + path_ +
+                                   "'): wait for it to end, or stop it and run this command again");
+    }
+  }
+  ~SweepLock() { ::close(fd_); }
+  SweepLock(const SweepLock&) = delete;
+  SweepLock& operator=(const SweepLock&) = delete;
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+
 std::string duration(double s) {
   char buf[32];
   if (s < 120) std::snprintf(buf, sizeof buf, "%.0f s", s);
@@ -68,6 +96,7 @@ int sweep(const SweepOptions& o) {
     if (!dir.empty() && !std::filesystem::is_directory(dir))
       throw InputError("--db", "folder '" + dir.string() + "' does not exist");
   }
+  const SweepLock lock(o.db);
   // Another definition's file is refused before it is opened for writing (which would upgrade
   // an older file in place).
   if (std::filesystem::exists(o.db))
