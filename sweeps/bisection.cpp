@@ -62,19 +62,27 @@ const Probe* BisectionSearch::find(double f) const {
 
 BisectionSearch::State BisectionSearch::replay() const {
   State st;
+  auto ask = [&](double f) {
+    st.next = f;
+    return st;
+  };
+  auto end = [&](FcritResult::Kind kind) {
+    st.kind = kind;
+    return st;
+  };
   const Probe* p0 = find(0.0);
-  if (!p0) return st.next = 0.0, st;
-  if (p0->flow == FlowClass::total) return st.kind = FcritResult::zero, st;
+  if (!p0) return ask(0.0);
+  if (p0->flow == FlowClass::total) return end(FcritResult::zero);
   const Probe* top = find(s_.f_max);
-  if (!top) return st.next = s_.f_max, st;
-  if (top->flow != FlowClass::total) return st.kind = FcritResult::infinite, st;
+  if (!top) return ask(s_.f_max);
+  if (top->flow != FlowClass::total) return end(FcritResult::infinite);
   double lo = 0.0, hi = s_.f_max;
   while (hi - lo > s_.tolerance * (1.0 + 1e-9)) {
     double mid = std::round(0.5 * (lo + hi) / s_.tolerance) * s_.tolerance;
     if (mid <= lo || mid >= hi) mid = 0.5 * (lo + hi);  // off the grid only if it must be
     if (mid <= lo || mid >= hi) break;                  // no double left between them
     const Probe* p = find(mid);
-    if (!p) return st.next = mid, st;
+    if (!p) return ask(mid);
     (p->flow == FlowClass::total ? hi : lo) = mid;
   }
   st.kind = FcritResult::bracket;

@@ -228,12 +228,8 @@ MergeSummary merge_databases(const std::string& into, const std::vector<std::str
     Store target(into, false, Journal::rollback);
     if (created) target.attach(spec, cells, first.code_version);
     sqlite3* db = target.handle();
-    auto exec = [&](const char* sql) {
-      if (sqlite3_exec(db, sql, nullptr, nullptr, nullptr) != SQLITE_OK)
-        throw std::runtime_error(std::string("sqlite: ") + sqlite3_errmsg(db));
-    };
-    exec("BEGIN IMMEDIATE");
-    try {
+    {
+      Transaction tx(db);
       std::string columns, marks;
       const Row& shape = to_add.empty() ? Row{} : to_add.front()->row;
       for (const auto& [name, value] : shape.col) {
@@ -288,10 +284,7 @@ MergeSummary merge_databases(const std::string& into, const std::vector<std::str
         log.bind(1, s.shard.index).bind(2, s.shard.count);
         log.step();
       }
-      exec("COMMIT");
-    } catch (...) {
-      sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
-      throw;
+      tx.commit();
     }
     for (const StoredCell& c : target.cells()) summary.cells_done += c.done ? 1 : 0;
     summary.cells_total = static_cast<int>(cells.size());

@@ -19,9 +19,6 @@ constexpr int kGridS = 25;    // log s nodes over [f_max/300, f_max/2]
 double log_sigmoid(double z) { return z > 0 ? -std::log1p(std::exp(-z)) : z - std::log1p(std::exp(z)); }
 double sigmoid(double z) { return z >= 0 ? 1.0 / (1.0 + std::exp(-z)) : std::exp(z) / (1.0 + std::exp(z)); }
 
-double clipped_width(double lo, double hi, double f_max) {
-  return std::max(0.0, std::min(hi, f_max) - std::max(lo, 0.0));
-}
 
 // Weighted quantile of sorted values: the first value whose cumulative weight reaches q.
 double weighted_quantile(const std::vector<double>& values, const std::vector<double>& cum, double q) {
@@ -217,6 +214,16 @@ double monotonicity_p_value(const std::vector<FrequencyCount>& data_in) {
   return (1.0 + extreme) / (1.0 + kDraws);
 }
 
+double clipped_width(double lo, double hi, double f_max) {
+  return std::max(0.0, std::min(hi, f_max) - std::max(lo, 0.0));
+}
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
 int max_runs_of(const StatisticalSettings& s) { return s.max_runs - s.max_runs % s.replicates; }
 
 StatisticalSearch::StatisticalSearch(const StatisticalSettings& s, double f_max, double step, double slow_factor)
@@ -358,9 +365,7 @@ StatisticalResult StatisticalSearch::result() const {
   for (const FrequencyCount& c : data) {
     const auto d = delays.find(c.f);
     if (c.f <= 0.0 || 2 * c.k <= c.n || d == delays.end()) continue;  // mostly total
-    std::vector<double>& v = d->second;
-    std::sort(v.begin(), v.end());
-    flowing.emplace_back(c.f, v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
+    flowing.emplace_back(c.f, median_of(d->second));
   }
   if (flowing.size() > 1) {
     double fastest_above = 1e300;

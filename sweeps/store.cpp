@@ -175,39 +175,34 @@ int Store::schema_version() const {
 
 void Store::upgrade() {
   exec("PRAGMA foreign_keys=OFF;");
-  exec("BEGIN IMMEDIATE");
-  try {
-    json def = definition();
-    if (def.is_object() && def.value("mode", std::string()) == "fcrit") {
-      def["fcrit"]["method"] = "bisection";
-      Statement d(db_, "UPDATE sweep SET definition = ? WHERE id = 1");
-      d.bind(1, def.dump());
-      d.step();
-    }
-    for (const char* column : kCellColumnsV2) exec(std::string("ALTER TABLE cells ADD COLUMN ") + column);
-    exec("UPDATE cells SET method = 'bisection' WHERE status = 'done' AND kind IN ('zero', 'bracket', 'infinite')");
-    exec("UPDATE cells SET method = 'grid' WHERE status = 'done' AND kind = 'grid'");
-    // Rebuild runs with the seed (SQLite cannot change a UNIQUE constraint in place).
-    exec(runs_table("runs_v2"));
-    const long base_seed = def.is_object() && def["scene"].is_object() ? def["scene"].value("seed", 1L) : 1L;
-    Statement cells(db_, "SELECT cell_id, params FROM cells");
-    Statement copy(db_,
-                   "INSERT INTO runs_v2 SELECT run_id, cell_id, f, ?, params, status, diagnostic, flow, "
-                   "discharged_fraction, t10, t50, t90, max_overlap, N, fill_settled, steps, wall_seconds, "
-                   "code_version, finished_at FROM runs WHERE cell_id = ?");
-    while (cells.step()) {
-      const json params = json::parse(cells.text(1));
-      copy.reset();
-      copy.bind(1, params.contains("seed") ? params["seed"].get<long>() : base_seed).bind(2, cells.integer(0));
-      copy.step();
-    }
-    exec("DROP TABLE runs; ALTER TABLE runs_v2 RENAME TO runs;");
-    exec("PRAGMA user_version = " + std::to_string(kSchemaVersion) + ";");
-    exec("COMMIT");
-  } catch (...) {
-    if (!sqlite3_get_autocommit(db_)) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
-    throw;
+  Transaction tx(db_);
+  json def = definition();
+  if (def.is_object() && def.value("mode", std::string()) == "fcrit") {
+    def["fcrit"]["method"] = "bisection";
+    Statement d(db_, "UPDATE sweep SET definition = ? WHERE id = 1");
+    d.bind(1, def.dump());
+    d.step();
   }
+  for (const char* column : kCellColumnsV2) exec(std::string("ALTER TABLE cells ADD COLUMN ") + column);
+  exec("UPDATE cells SET method = 'bisection' WHERE status = 'done' AND kind IN ('zero', 'bracket', 'infinite')");
+  exec("UPDATE cells SET method = 'grid' WHERE status = 'done' AND kind = 'grid'");
+  // Rebuild runs with the seed (SQLite cannot change a UNIQUE constraint in place).
+  exec(runs_table("runs_v2"));
+  const long base_seed = def.is_object() && def["scene"].is_object() ? def["scene"].value("seed", 1L) : 1L;
+  Statement cells(db_, "SELECT cell_id, params FROM cells");
+  Statement copy(db_,
+                 "INSERT INTO runs_v2 SELECT run_id, cell_id, f, ?, params, status, diagnostic, flow, "
+                 "discharged_fraction, t10, t50, t90, max_overlap, N, fill_settled, steps, wall_seconds, "
+                 "code_version, finished_at FROM runs WHERE cell_id = ?");
+  while (cells.step()) {
+    const json params = json::parse(cells.text(1));
+    copy.reset();
+    copy.bind(1, params.contains("seed") ? params["seed"].get<long>() : base_seed).bind(2, cells.integer(0));
+    copy.step();
+  }
+  exec("DROP TABLE runs; ALTER TABLE runs_v2 RENAME TO runs;");
+  exec("PRAGMA user_version = " + std::to_string(kSchemaVersion) + ";");
+  tx.commit();
 }
 
 Store::~Store() { sqlite3_close(db_); }
@@ -281,28 +276,23 @@ void Store::attach(const SweepSpec& spec, const std::vector<Cell>& cells,
     }
     return;
   }
-  exec("BEGIN IMMEDIATE");
-  try {
-    Statement s(db_, "INSERT INTO sweep VALUES (1, ?, ?, ?, ?, ?)");
-    s.bind(1, spec.name).bind(2, spec.hash).bind(3, spec.definition.dump()).bind(4, code_version).bind(5, now_utc());
-    s.step();
-    Statement c(db_, "INSERT INTO cells (cell_id, params, B, h) VALUES (?, ?, ?, ?)");
-    for (const Cell& cell : cells) {
-      c.reset();
-      c.bind(1, cell.index).bind(2, cell.params.dump());
-      c.bind(3, cell.scene.B / cell.scene.d_max).bind(4, cell.scene.h / cell.scene.d_max);
-      c.step();
-    }
-    if (!shard.whole()) {
-      Statement sh(db_, "INSERT INTO shard VALUES (1, ?, ?)");
-      sh.bind(1, shard.index).bind(2, shard.count);
-      sh.step();
-    }
-    exec("COMMIT");
-  } catch (...) {
-    if (!sqlite3_get_autocommit(db_)) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
-    throw;
+  Transaction tx(db_);
+  Statement s(db_, "INSERT INTO sweep VALUES (1, ?, ?, ?, ?, ?)");
+  s.bind(1, spec.name).bind(2, spec.hash).bind(3, spec.definition.dump()).bind(4, code_version).bind(5, now_utc());
+  s.step();
+  Statement c(db_, "INSERT INTO cells (cell_id, params, B, h) VALUES (?, ?, ?, ?)");
+  for (const Cell& cell : cells) {
+    c.reset();
+    c.bind(1, cell.index).bind(2, cell.params.dump());
+    c.bind(3, cell.scene.B / cell.scene.d_max).bind(4, cell.scene.h / cell.scene.d_max);
+    c.step();
   }
+  if (!shard.whole()) {
+    Statement sh(db_, "INSERT INTO shard VALUES (1, ?, ?)");
+    sh.bind(1, shard.index).bind(2, shard.count);
+    sh.step();
+  }
+  tx.commit();
 }
 
 std::vector<StoredCell> Store::cells() const {
@@ -380,34 +370,29 @@ std::optional<StoredRun> Store::find_run(int cell, double f, std::uint64_t seed)
 
 void Store::add_run(int cell, double f, std::uint64_t seed, const json& params, const dem::RunResult& r,
                     FlowClass flow, const std::string& code_version) {
-  exec("BEGIN IMMEDIATE");
-  try {
-    Statement s(db_,
-                "INSERT OR IGNORE INTO runs (cell_id, f, seed, params, status, diagnostic, flow, "
-                "discharged_fraction, t10, t50, t90, max_overlap, N, fill_settled, steps, "
-                "wall_seconds, code_version, finished_at) "
-                "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-    s.bind(1, cell).bind(2, f).bind(3, static_cast<long>(seed)).bind(4, params.dump());
-    s.bind(5, r.status).bind(6, r.diagnostic);
-    s.bind(7, std::string(to_string(flow))).bind(8, r.discharged_fraction);
-    s.bind(9, r.t10).bind(10, r.t50).bind(11, r.t90).bind(12, r.max_overlap_ratio);
-    s.bind(13, r.N).bind(14, r.fill_settled ? 1 : 0).bind(15, r.steps).bind(16, r.wall_seconds);
-    s.bind(17, code_version).bind(18, now_utc());
-    s.step();
-    if (sqlite3_changes(db_) == 1) {
-      const long run_id = static_cast<long>(sqlite3_last_insert_rowid(db_));
-      Statement c(db_, "INSERT OR IGNORE INTO curves VALUES (?, ?, ?, ?)");
-      for (const dem::CurvePoint& p : r.curve) {
-        c.reset();
-        c.bind(1, run_id).bind(2, p.t).bind(3, p.fraction).bind(4, p.kinetic_energy);
-        c.step();
-      }
+  Transaction tx(db_);
+  Statement s(db_,
+              "INSERT OR IGNORE INTO runs (cell_id, f, seed, params, status, diagnostic, flow, "
+              "discharged_fraction, t10, t50, t90, max_overlap, N, fill_settled, steps, "
+              "wall_seconds, code_version, finished_at) "
+              "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  s.bind(1, cell).bind(2, f).bind(3, static_cast<long>(seed)).bind(4, params.dump());
+  s.bind(5, r.status).bind(6, r.diagnostic);
+  s.bind(7, std::string(to_string(flow))).bind(8, r.discharged_fraction);
+  s.bind(9, r.t10).bind(10, r.t50).bind(11, r.t90).bind(12, r.max_overlap_ratio);
+  s.bind(13, r.N).bind(14, r.fill_settled ? 1 : 0).bind(15, r.steps).bind(16, r.wall_seconds);
+  s.bind(17, code_version).bind(18, now_utc());
+  s.step();
+  if (sqlite3_changes(db_) == 1) {
+    const long run_id = static_cast<long>(sqlite3_last_insert_rowid(db_));
+    Statement c(db_, "INSERT OR IGNORE INTO curves VALUES (?, ?, ?, ?)");
+    for (const dem::CurvePoint& p : r.curve) {
+      c.reset();
+      c.bind(1, run_id).bind(2, p.t).bind(3, p.fraction).bind(4, p.kinetic_energy);
+      c.step();
     }
-    exec("COMMIT");
-  } catch (...) {
-    if (!sqlite3_get_autocommit(db_)) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
-    throw;
   }
+  tx.commit();
 }
 
 void Store::finish_cell(int cell, const FcritResult* fc, double f_max) {
@@ -432,35 +417,30 @@ void Store::finish_cell(int cell, const FcritResult* fc, double f_max) {
 }
 
 void Store::finish_statistical(int cell, const StatisticalResult& r, double f_max) {
-  exec("BEGIN IMMEDIATE");
-  try {
-    Statement s(db_,
-                "UPDATE cells SET status = 'done', kind = ?, f_crit = ?, slow_f = ?, non_monotonic = ?, "
-                "finished_at = ?, method = 'statistical', estimate = ?, ci_lo = ?, ci_hi = ?, p_edge = ?, "
-                "p_edge_lo = ?, p_edge_hi = ?, n_runs = ?, n_unstable = ?, monotonic_p = ?, "
-                "design_effect = ? WHERE cell_id = ?");
-    const bool edge = r.kind == StatisticalResult::zero || r.kind == StatisticalResult::infinite;
-    const bool data = r.kind != StatisticalResult::no_data;
-    auto edge_value = [&](double v) { return edge ? std::optional<double>(v) : std::nullopt; };
-    auto data_value = [&](double v) { return data ? std::optional<double>(v) : std::nullopt; };
-    s.bind(1, std::string(to_string(r.kind))).bind(2, r.text(f_max)).bind(3, r.slow_f);
-    s.bind(4, r.non_monotonic ? 1 : 0).bind(5, now_utc());
-    s.bind(6, data_value(r.estimate)).bind(7, data_value(r.lo)).bind(8, data_value(r.hi));
-    s.bind(9, edge_value(r.p_edge)).bind(10, edge_value(r.p_edge_lo)).bind(11, edge_value(r.p_edge_hi));
-    s.bind(12, r.runs).bind(13, r.unstable).bind(14, data_value(r.monotonic_p)).bind(15, data_value(r.design_effect));
-    s.bind(16, cell);
-    s.step();
-    Statement c(db_, "INSERT OR REPLACE INTO fit_curves VALUES (?, ?, ?, ?, ?)");
-    for (const CurvePointP& p : r.curve) {
-      c.reset();
-      c.bind(1, cell).bind(2, p.f).bind(3, p.p).bind(4, p.lo).bind(5, p.hi);
-      c.step();
-    }
-    exec("COMMIT");
-  } catch (...) {
-    if (!sqlite3_get_autocommit(db_)) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
-    throw;
+  Transaction tx(db_);
+  Statement s(db_,
+              "UPDATE cells SET status = 'done', kind = ?, f_crit = ?, slow_f = ?, non_monotonic = ?, "
+              "finished_at = ?, method = 'statistical', estimate = ?, ci_lo = ?, ci_hi = ?, p_edge = ?, "
+              "p_edge_lo = ?, p_edge_hi = ?, n_runs = ?, n_unstable = ?, monotonic_p = ?, "
+              "design_effect = ? WHERE cell_id = ?");
+  const bool edge = r.kind == StatisticalResult::zero || r.kind == StatisticalResult::infinite;
+  const bool data = r.kind != StatisticalResult::no_data;
+  auto edge_value = [&](double v) { return edge ? std::optional<double>(v) : std::nullopt; };
+  auto data_value = [&](double v) { return data ? std::optional<double>(v) : std::nullopt; };
+  s.bind(1, std::string(to_string(r.kind))).bind(2, r.text(f_max)).bind(3, r.slow_f);
+  s.bind(4, r.non_monotonic ? 1 : 0).bind(5, now_utc());
+  s.bind(6, data_value(r.estimate)).bind(7, data_value(r.lo)).bind(8, data_value(r.hi));
+  s.bind(9, edge_value(r.p_edge)).bind(10, edge_value(r.p_edge_lo)).bind(11, edge_value(r.p_edge_hi));
+  s.bind(12, r.runs).bind(13, r.unstable).bind(14, data_value(r.monotonic_p)).bind(15, data_value(r.design_effect));
+  s.bind(16, cell);
+  s.step();
+  Statement c(db_, "INSERT OR REPLACE INTO fit_curves VALUES (?, ?, ?, ?, ?)");
+  for (const CurvePointP& p : r.curve) {
+    c.reset();
+    c.bind(1, cell).bind(2, p.f).bind(3, p.p).bind(4, p.lo).bind(5, p.hi);
+    c.step();
   }
+  tx.commit();
 }
 
 }  // namespace hopperflow::sweeps

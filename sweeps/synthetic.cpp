@@ -24,16 +24,6 @@ class Outcomes {
   std::map<int, double> latent_;
 };
 
-double clipped(const StatisticalResult& r, double f_max) {
-  return std::max(0.0, std::min(r.hi, f_max) - std::max(r.lo, 0.0));
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
-
 }  // namespace
 
 double SyntheticCell::p(double f) const { return 1.0 / (1.0 + std::exp(-(f - f_c) / s)); }
@@ -93,7 +83,7 @@ CoverageStudy coverage_study(int cells, double packing_effect, const Statistical
   out.bias = sum / cells;
   out.sd = std::sqrt(std::max(0.0, sum2 / cells - out.bias * out.bias));
   out.bias_se = out.sd / std::sqrt(static_cast<double>(cells));
-  out.median_runs = median(runs);
+  out.median_runs = median_of(runs);
   out.mean_design_effect = de / cells;
   return out;
 }
@@ -110,18 +100,18 @@ std::vector<DesignRow> compare_designs(int cells, double packing_effect, const S
     int reached = 0, covered = 0;
     for (std::size_t k = 0; k < results.size(); ++k) {
       const StatisticalResult& r = results[k];
-      const double w = clipped(r, f_max), t = truth[k].fcrit(s.level);
+      const double w = clipped_width(r.lo, r.hi, f_max), t = truth[k].fcrit(s.level);
       runs.push_back(r.runs), widths.push_back(w);
       reached += w <= s.ci_width ? 1 : 0;
       covered += r.lo <= t && t <= r.hi ? 1 : 0;
     }
-    row.runs_per_cell = median(runs);
+    row.runs_per_cell = median_of(runs);
     double total_runs = 0.0;
     for (const double r : runs) total_runs += r;
     row.mean_runs = total_runs / static_cast<double>(runs.size());
     row.reached = static_cast<double>(reached) / cells;
     row.coverage = static_cast<double>(covered) / cells;
-    row.median_width = median(widths);
+    row.median_width = median_of(widths);
     return row;
   };
   std::vector<DesignRow> out;
