@@ -32,7 +32,9 @@ struct ContactGeometryT {
   V n;        // unit normal pointing from the other body to particle i
   S delta;    // normal overlap, m (negative: a gap)
   S r_c;      // cohesion range of the pair, m (0 for walls)
-  V v_rel;    // velocity of i's surface relative to the other's at the contact point, m/s
+  V v_rel;    // velocity of i's surface relative to the other's at the contact point over the
+              // last step (the half-step velocity: what moved the contact), m/s
+  S v_n;      // normal relative velocity at the force time (< 0 approaching), m/s: the dashpot's
 };
 template <int Dim>
 using ContactGeometry = ContactGeometryT<Vec<Dim>>;
@@ -62,9 +64,19 @@ inline S cohesive_force(const ContactLaw& law, S delta, S r_c) {
   return delta > -r_c ? static_cast<S>(law.k_na) * (delta + r_c) : S(0);
 }
 
-// eq 13, third term: dashpot on the normal relative velocity (v_n < 0 when approaching).
+// eq 13, third term: the dashpot -c_n v_n (v_n < 0 when approaching), as the step's impulse.
+// Over the step's interval [t - dt/2, t + dt/2] the dashpot gives c_n times the change of the
+// positive part of the overlap, c_n [delta+(t + dt/2) - delta+(t - dt/2)], with delta(t +- dt/2)
+// = delta -+ v_n dt/2 from the velocity at the force time: -c_n v_n while the surfaces touch
+// through the whole interval, and only the touching part of it in the step where contact begins
+// or ends. A full -c_n v_n from a contact that began mid-step lowers e by up to 20 % at 1 us
+// (docs/dem.md).
 template <class S>
-inline S damping_force(const ContactLaw& law, S v_n) { return -static_cast<S>(law.c_n) * v_n; }
+inline S damping_force(const ContactLaw& law, S delta, S v_n, S dt) {
+  if (!(dt > S(0))) return -static_cast<S>(law.c_n) * v_n;  // no step: the instantaneous dashpot
+  const S after = delta - S(0.5) * v_n * dt, before = delta + S(0.5) * v_n * dt;
+  return static_cast<S>(law.c_n) / dt * ((after > S(0) ? after : S(0)) - (before > S(0) ? before : S(0)));
+}
 
 // eqs 15-16: the tangential spring on the displacement accumulated since first contact, capped at
 // mu F_ne; at the cap the stored displacement is rewritten to the cap. The stored displacement is
@@ -111,10 +123,10 @@ template <bool Cohesive, class V>
     delta_t.setZero();
     return f;
   }
-  const S v_n = g.v_rel.dot(g.n);
   f.elastic = elastic_normal_force(law, g.delta);
-  f.normal = f.elastic + damping_force(law, v_n);
-  f.tangential = tangential_force(law, g.n, V(g.v_rel - v_n * g.n), f.elastic, dt, delta_t);
+  f.normal = f.elastic + damping_force(law, g.delta, g.v_n, dt);
+  // The tangential spring grows by the displacement of the last step: the half-step velocity.
+  f.tangential = tangential_force(law, g.n, V(g.v_rel - g.v_rel.dot(g.n) * g.n), f.elastic, dt, delta_t);
   return f;
 }
 

@@ -1,5 +1,6 @@
 #include "dem/scene.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -53,13 +54,43 @@ double lightest_mass(const Scene& s) {
   return s.rho * std::numbers::pi / 6.0 * s.d_min * s.d_min * s.d_min;
 }
 
+namespace {
+
+// Spectral radius of one step of the integrator on a damped linear contact, in units of the
+// undamped frequency (h = omega0 dt, zeta the damping ratio). State (x_n, v_{n-1/2}, a_{n-1}):
+// the dashpot sees v_{n-1/2} + h/2 a_{n-1}, then the leap-frog kick and drift.
+double amplification(double h, double zeta) {
+  const Eigen::RowVector3d a(-1.0, -2.0 * zeta, -zeta * h);
+  const Eigen::RowVector3d v = Eigen::RowVector3d(0.0, 1.0, 0.0) + h * a;
+  const Eigen::RowVector3d x = Eigen::RowVector3d(1.0, 0.0, 0.0) + h * v;
+  Eigen::Matrix3d step;
+  step << x, v, a;
+  return step.eigenvalues().cwiseAbs().maxCoeff();
+}
+
+// Largest h = omega0 dt at which no mode of the damped contact grows (bisection; the radius
+// grows monotonically past the limit).
+double stable_h(double zeta) {
+  double lo = 0.0, hi = 2.0;  // 2: the undamped leap-frog limit
+  for (int k = 0; k < 60; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (amplification(mid, zeta) <= 1.0 + 1e-12 ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+}  // namespace
+
 double stable_time_step(const Scene& s) {
-  // Stiffest mode: two of the lightest particles (reduced mass m/2). With rotation the tangential
-  // spring acts on 3.5 / m_eff (solid spheres), as stiff as k_n when k_t = 2/7 k_n.
+  // Stiffest modes: two of the lightest particles (reduced mass m/2). The normal contact is
+  // damped, and its dashpot sees a predicted velocity (engine/dem/system.hpp), which lowers the
+  // limit: about 0.72 / omega0 at the paper's damping against 1.13 / omega0 for a half-step-old
+  // velocity. With rotation the undamped tangential spring acts on 3.5 / m_eff (solid spheres).
   const double m_eff = lightest_mass(s) / 2.0;
-  const double k = std::max(s.k_n, 3.5 * s.k_t);
-  const SpringDashpot sd = spring_dashpot(k, s.c_n, m_eff);
-  return 2.0 / sd.omega0 * (std::sqrt(1.0 + sd.zeta * sd.zeta) - sd.zeta);
+  const SpringDashpot normal = spring_dashpot(s.k_n, s.c_n, m_eff);
+  double dt = stable_h(normal.zeta) / normal.omega0;
+  if (s.k_t > 0.0) dt = std::min(dt, 2.0 / std::sqrt(3.5 * s.k_t / m_eff));
+  return dt;
 }
 
 void validate(const Scene& s) {
@@ -117,7 +148,7 @@ void validate(const Scene& s) {
   if (!s.force_dt)
     require(s.dt <= dt_max, "dt",
             "must not exceed the stability estimate " + format_number(dt_max) +
-                " s (damped leap-frog limit of a contact between the lightest particles); "
+                " s (limit of the integrator on a damped contact between the lightest particles); "
                 "set force_dt to run anyway");
 }
 

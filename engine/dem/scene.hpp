@@ -99,8 +99,9 @@ double auto_wall_height(const Scene& scene);
 // Mass of the lightest particle the scene can contain, kg.
 double lightest_mass(const Scene& scene);
 
-// Largest stable leap-frog step (s): the damped stability limit of the stiffest mode, a contact
-// between two of the lightest particles, (2 / omega0) (sqrt(1 + zeta^2) - zeta).
+// Largest stable step (s): the limit of the integrator as implemented (leap-frog with the
+// dashpot at the predicted velocity) on the stiffest modes of a contact between two of the
+// lightest particles, the damped normal spring and the undamped tangential one.
 double stable_time_step(const Scene& scene);
 
 }  // namespace hopperflow::dem

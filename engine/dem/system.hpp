@@ -1,6 +1,13 @@
 // The DEM system: particles, walls, the contact law and the half-step leap-frog integrator
 // (paper section 3.1). One driver loop, written once for 2D and 3D (template on the dimension)
 // and compiled with and without cohesion, so k_na = 0 costs no cohesion work.
+//
+// Leap-frog holds velocities half a step behind the positions. The dashpot needs the velocity
+// of the force time: it is predicted as v(t) = v(t - dt/2) + dt/2 a(t - dt), from the force of
+// the last step (second order; the half-step-old velocity makes e 11 % low at 1 us). The
+// tangential spring grows by the half-step velocity, which is what moved the contact over the
+// step. Torque arms reach the middle of the overlap (r_i - delta/2 and r_j - delta/2 add up to
+// the distance), so contact forces and torques conserve angular momentum exactly.
 #pragma once
 
 #include <cmath>
@@ -85,10 +92,12 @@ class System {
     dirty_ = true;
   }
 
-  // One time step of length dt (s): forces at time t from positions at t and velocities at
-  // t - dt/2, then v(t + dt/2) and x(t + dt).
+  // One time step of length dt (s): forces at time t from positions at t, velocities at
+  // t - dt/2 and, for the dashpot, the velocities predicted at t; then v(t + dt/2) and x(t + dt).
   void step(double dt) {
     if (dirty_ || !set_.shortcuts.verlet_list) rebuild(save_history());
+    predict_velocities(dt, v_force_);
+    last_dt_ = dt;
     clear_forces();
     if (set_.float_contacts) {
       if (cohesive_) pair_forces<true, true>(dt);
@@ -141,10 +150,13 @@ class System {
   std::vector<ContactRecord<Dim>> contact_records() const {
     std::vector<ContactRecord<Dim>> out;
     const Particles<Dim>& p = particles;
+    std::vector<V> v_force;
+    predict_velocities(last_dt_, v_force);
     for (const Pair<Dim>& pr : pairs_) {
       Vec<Dim> h = pr.delta_t;
       ContactGeometry<Dim> g;
-      if (!pair_geometry(pr.i, pr.j, g)) continue;
+      double arm_i, arm_j;
+      if (!pair_geometry(pr.i, pr.j, v_force, g, arm_i, arm_j)) continue;
       const ContactForce<Dim> f = contact_force<false>(set_.particle_law, g, 0.0, h);
       if (g.delta > 0.0)
         out.push_back({V(p.x[pr.i] - p.radius[pr.i] * g.n), f.without_cohesion()});
@@ -153,7 +165,7 @@ class System {
       Vec<Dim> h = hist;
       return contact_force<false>(set_.wall_law, g, 0.0, h);
     };
-    wall_pass<false>(*this, law, &out);
+    wall_pass<false>(*this, v_force, law, &out);
     return out;
   }
 
@@ -227,6 +239,15 @@ class System {
     wall_lists_[w].push_back(c);
   }
 
+  // v at the force time from the half-step velocity and the last step's force (still in force).
+  void predict_velocities(double dt, std::vector<V>& out) const {
+    const Particles<Dim>& p = particles;
+    out.resize(p.size());
+    const V gravity = -set_.g * up_vector<Dim>();
+    for (std::size_t i = 0; i < p.size(); ++i)
+      out[i] = p.v[i] + (0.5 * dt) * (p.force[i] * p.inv_mass[i] + gravity);
+  }
+
   void clear_forces() {
     for (V& f : particles.force) f.setZero();
     for (auto& t : particles.torque) t = S::zero_spin();
@@ -234,8 +255,10 @@ class System {
 
   static V lift(const Vec2& n) { return make_vec<Dim>(n.x(), 0.0, n.y()); }
 
-  // Geometry of pair (i, j) seen from i; false if beyond the cohesion reach.
-  bool pair_geometry(int i, int j, ContactGeometry<Dim>& g) const {
+  // Geometry of pair (i, j) seen from i, with the torque arms to the middle of the overlap;
+  // false if beyond the cohesion reach.
+  bool pair_geometry(int i, int j, const std::vector<V>& v_force, ContactGeometry<Dim>& g, double& arm_i,
+                     double& arm_j) const {
     const Particles<Dim>& p = particles;
     const V d = p.x[i] - p.x[j];
     const double ri = p.radius[i], rj = p.radius[j];
@@ -247,8 +270,11 @@ class System {
     g.n = d * (1.0 / dist);
     g.delta = ri + rj - dist;
     g.r_c = r_c;
-    // v_i - v_j + omega_i x (-r_i n) - omega_j x (r_j n), with one cross product.
-    g.v_rel = p.v[i] - p.v[j] - S::cross(ri * p.omega[i] + rj * p.omega[j], g.n);
+    arm_i = ri - 0.5 * g.delta;
+    arm_j = rj - 0.5 * g.delta;
+    // v_i - v_j + omega_i x (-arm_i n) - omega_j x (arm_j n), with one cross product.
+    g.v_rel = p.v[i] - p.v[j] - S::cross(arm_i * p.omega[i] + arm_j * p.omega[j], g.n);
+    g.v_n = (v_force[i] - v_force[j]).dot(g.n);
     return true;
   }
 
@@ -259,7 +285,8 @@ class System {
     int worst_i = -1;
     for (Pair<Dim>& pr : pairs_) {
       ContactGeometry<Dim> g;
-      if (!pair_geometry(pr.i, pr.j, g)) {
+      double arm_i, arm_j;
+      if (!pair_geometry(pr.i, pr.j, v_force_, g, arm_i, arm_j)) {
         pr.delta_t.setZero();
         continue;
       }
@@ -267,7 +294,8 @@ class System {
       if constexpr (Float) {
         using VF = Eigen::Matrix<float, Dim, 1>;
         const ContactGeometryT<VF> gf{g.n.template cast<float>(), static_cast<float>(g.delta),
-                                      static_cast<float>(g.r_c), g.v_rel.template cast<float>()};
+                                      static_cast<float>(g.r_c), g.v_rel.template cast<float>(),
+                                      static_cast<float>(g.v_n)};
         VF history = pr.delta_t.template cast<float>();
         const ContactForceT<VF> f = contact_force<Cohesive>(set_.particle_law, gf, static_cast<float>(dt), history);
         pr.delta_t = history.template cast<double>();
@@ -281,8 +309,8 @@ class System {
       p.force[pr.i] += total;
       p.force[pr.j] -= total;
       const auto t = S::torque(g.n, tangential);  // n x F_t
-      p.torque[pr.i] -= p.radius[pr.i] * t;
-      p.torque[pr.j] -= p.radius[pr.j] * t;
+      p.torque[pr.i] -= arm_i * t;
+      p.torque[pr.j] -= arm_j * t;
       const double r_min = std::min(p.radius[pr.i], p.radius[pr.j]);
       if (g.delta > worst * r_min) worst = g.delta / r_min, worst_i = pr.i;  // rarely divides
     }
@@ -293,13 +321,14 @@ class System {
     auto law = [&](std::size_t, const ContactGeometry<Dim>& g, Vec<Dim>& hist) {
       return contact_force<false>(set_.wall_law, g, dt, hist);
     };
-    wall_pass<true>(*this, law, nullptr);
+    wall_pass<true>(*this, v_force_, law, nullptr);
   }
 
   // One pass over every wall contact within reach. Apply = true: forces, torques, histories and
   // overlap tracking (Self = System); Apply = false: records for pictures (Self = const System).
   template <bool Apply, class Self, class Law>
-  static void wall_pass(Self& self, Law&& law, std::vector<ContactRecord<Dim>>* out) {
+  static void wall_pass(Self& self, const std::vector<V>& v_force, Law&& law,
+                        std::vector<ContactRecord<Dim>>* out) {
     auto& p = self.particles;
     double worst = 0.0;
     int worst_i = -1;
@@ -308,7 +337,7 @@ class System {
       if constexpr (Apply) {
         const ContactForce<Dim> f = law(i, g, c.delta_t);
         p.force[i] += f.total();
-        p.torque[i] -= p.radius[i] * S::torque(g.n, f.tangential);
+        p.torque[i] -= (p.radius[i] - 0.5 * g.delta) * S::torque(g.n, f.tangential);
         if (g.delta > worst * p.radius[i]) worst = g.delta / p.radius[i], worst_i = c.i;
       } else {
         if (g.delta <= 0.0) return;
@@ -319,8 +348,11 @@ class System {
     auto apart = [&](auto& c) {
       if constexpr (Apply) c.delta_t.setZero();
     };
-    auto wall_velocity_free = [&](std::size_t i, const V& n) {
-      return V(p.v[i] - S::cross(p.omega[i], p.radius[i] * n));
+    // The particle's surface velocity at the middle of the overlap over the last step, and its
+    // normal velocity at the force time, against a wall whose surface moves at u.
+    auto wall_motion = [&](std::size_t i, ContactGeometry<Dim>& g, const V& u) {
+      g.v_rel = p.v[i] - S::cross(p.omega[i], (p.radius[i] - 0.5 * g.delta) * g.n) - u;
+      g.v_n = (v_force[i] - u).dot(g.n);
     };
     std::size_t w = 0;
     for (std::size_t s = 0; s < self.segments.size(); ++s, ++w) {
@@ -339,33 +371,27 @@ class System {
         g.n = lift(d / dist);
         g.delta = p.radius[i] - dist;
         g.r_c = 0.0;
-        g.v_rel = wall_velocity_free(i, g.n);
+        wall_motion(i, g, V::Zero());
         handle(c, g);
       }
     }
     for (const Vibrator& v : self.vibrators) {
-      const double R = radius(v, self.time);
-      const double R_dot = radial_velocity(v, self.time);
+      const VibratorBody body(v, radius(v, self.time));
+      // The disc dilates: its point p moves at (dr/dt / r)(p - centre), dr/dt on the arc.
+      const double rate = radial_velocity(v, self.time) / body.radius();
       for (auto& c : self.wall_lists_[w]) {
         const std::size_t i = static_cast<std::size_t>(c.i);
         const Vec2 q(p.x[i][0], p.x[i][S::up]);
-        const Vec2 d = q - v.centre;
-        const double dist2 = d.squaredNorm();
-        const double reach = R + p.radius[i];
-        if (dist2 >= reach * reach || dist2 == 0.0) {
+        const BodyDistance b = body.distance(q);
+        if (!(b.distance < p.radius[i])) {  // also apart for an empty body (infinite distance)
           apart(c);
           continue;
         }
-        // The whole circle is a contact surface: inside the hopper the wall shields all but the
-        // part that protrudes, and a cut (at the wall line or the orifice level) would let
-        // contacts switch on deep inside the circle.
-        const double dist = std::sqrt(dist2);
-        const Vec2 n2 = d / dist;
         ContactGeometry<Dim> g;
-        g.n = lift(n2);
-        g.delta = reach - dist;
+        g.n = lift(b.normal);
+        g.delta = p.radius[i] - b.distance;
         g.r_c = 0.0;
-        g.v_rel = wall_velocity_free(i, g.n) - R_dot * g.n;  // the surface moves at dr/dt
+        wall_motion(i, g, lift(rate * (b.point - body.centre())));
         handle(c, g);
       }
       ++w;
@@ -383,7 +409,7 @@ class System {
           g.n = V(0.0, pl.facing, 0.0);
           g.delta = p.radius[i] - gap;
           g.r_c = 0.0;
-          g.v_rel = wall_velocity_free(i, g.n);
+          wall_motion(i, g, V::Zero());
           handle(c, g);
         }
         ++w;
@@ -425,6 +451,8 @@ class System {
   std::vector<Pair<Dim>> pairs_;
   std::vector<std::vector<WallContact<Dim>>> wall_lists_;
   std::vector<V> x_at_rebuild_;
+  std::vector<V> v_force_;  // velocities predicted at the force time, for the dashpot
+  double last_dt_ = 0.0;    // s
   double max_overlap_ratio_ = 0.0;
   Instability instability_;
   long rebuilds_ = 0;

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace hopperflow::dem {
@@ -67,5 +68,108 @@ inline double max_radius(const Vibrator& v) { return v.R + v.A; }
 inline bool inside_hopper(const Vibrator& v, const Vec2& q) {
   return (q - v.wall_point).dot(v.inward) >= 0.0;
 }
+
+// Where a point stands against a body: the signed distance (negative inside), the body's
+// outward normal there (unit, pointing towards the point when outside) and the body's point
+// that is nearest (outside) or where the point leaves it fastest (inside).
+struct BodyDistance {
+  double distance = 0.0;  // m
+  Vec2 normal = Vec2::Zero();
+  Vec2 point = Vec2::Zero();
+};
+
+// What particles touch of a vibrator of radius R (SPEC section 3): its disc cut by the hopper's
+// interior, the half-planes above the orifice level (z >= 0) and on the hopper side of the wall
+// line. The body is convex, so its nearest point to a particle is unique and moves continuously
+// with the particle and with R: nothing below the orifice or behind the wall is ever pushed, and
+// no contact switches on deep inside a growing circle.
+class VibratorBody {
+ public:
+  VibratorBody(const Vibrator& v, double R) : c_(v.centre), R_(R) {
+    cuts_[0] = {v.wall_point, v.inward};
+    cuts_[1] = {Vec2(0.0, 0.0), Vec2(0.0, 1.0)};  // the orifice level
+    for (int k = 0; k < 2; ++k) chords_[k] = chord(cuts_[k], cuts_[1 - k]);
+  }
+
+  const Vec2& centre() const { return c_; }
+  double radius() const { return R_; }
+
+  BodyDistance distance(const Vec2& q) const {
+    const Vec2 d = q - c_;
+    const double dc = d.norm();
+    const double depth[3] = {R_ - dc, side(cuts_[0], q), side(cuts_[1], q)};
+    if (depth[0] >= 0.0 && depth[1] >= 0.0 && depth[2] >= 0.0) {  // inside: leave by the nearest face
+      int k = 0;
+      for (int j = 1; j < 3; ++j)
+        if (depth[j] < depth[k]) k = j;
+      BodyDistance b;
+      b.distance = -depth[k];
+      if (k == 0) {
+        b.normal = dc > 0.0 ? Vec2(d / dc) : Vec2(cuts_[0].normal);
+      } else {
+        b.normal = -cuts_[k - 1].normal;
+      }
+      b.point = q + depth[k] * b.normal;
+      return b;
+    }
+    // Outside: the nearest of the nearest points of the arc and of the two flat faces.
+    BodyDistance best;
+    best.distance = std::numeric_limits<double>::infinity();
+    auto consider = [&](const Vec2& p) {
+      const double dist = (q - p).norm();
+      if (dist < best.distance) best.distance = dist, best.point = p;
+    };
+    if (dc > 0.0) {
+      const Vec2 p = c_ + (R_ / dc) * d;
+      if (side(cuts_[0], p) >= 0.0 && side(cuts_[1], p) >= 0.0) consider(p);
+    }
+    for (int k = 0; k < 2; ++k) {
+      const Chord& ch = chords_[k];
+      if (!ch.exists) continue;
+      const Vec2 u = tangent(cuts_[k]);
+      const double s = std::clamp((q - cuts_[k].point).dot(u), ch.lo, ch.hi);
+      consider(cuts_[k].point + s * u);
+    }
+    if (!std::isfinite(best.distance)) return best;  // an empty body (a circle inside its wall)
+    best.normal = best.distance > 0.0 ? Vec2((q - best.point) / best.distance) : Vec2(cuts_[0].normal);
+    return best;
+  }
+
+ private:
+  struct HalfPlane {
+    Vec2 point;   // on the boundary line
+    Vec2 normal;  // unit, into the half-plane
+  };
+  struct Chord {  // the part of a cut line that bounds the body: point + s tangent, s in [lo, hi]
+    bool exists = false;
+    double lo = 0.0, hi = 0.0;
+  };
+
+  static double side(const HalfPlane& h, const Vec2& q) { return (q - h.point).dot(h.normal); }
+  static Vec2 tangent(const HalfPlane& h) { return Vec2(-h.normal.y(), h.normal.x()); }
+
+  // The chord of the disc on the line of `cut`, clipped to the half-plane `other`.
+  Chord chord(const HalfPlane& cut, const HalfPlane& other) const {
+    Chord ch;
+    const double off = side(cut, c_);
+    if (std::abs(off) >= R_) return ch;
+    const Vec2 u = tangent(cut);
+    const double mid = (c_ - cut.point).dot(u), half = std::sqrt(R_ * R_ - off * off);
+    ch.lo = mid - half;
+    ch.hi = mid + half;
+    // Along the line, side(other, point + s u) = a + s b >= 0.
+    const double a = side(other, cut.point), b = u.dot(other.normal);
+    if (b > 0.0) ch.lo = std::max(ch.lo, -a / b);
+    else if (b < 0.0) ch.hi = std::min(ch.hi, -a / b);
+    else if (a < 0.0) return ch;
+    ch.exists = ch.lo <= ch.hi;
+    return ch;
+  }
+
+  Vec2 c_;
+  double R_;
+  HalfPlane cuts_[2];
+  Chord chords_[2];
+};
 
 }  // namespace hopperflow::dem

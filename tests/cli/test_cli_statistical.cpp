@@ -55,7 +55,9 @@ TEST_CASE("a statistical sweep ends with estimates, intervals and curves, and re
   const std::size_t runs = runs_so_far(db);
   CHECK(runs >= 6 * 6);  // every cell: 3 seeds at f = 0 and f_max at least
   CHECK(db_scalar(db, "PRAGMA user_version") == std::to_string(hopperflow::sweeps::kSchemaVersion));
-  CHECK(db_scalar(db, "SELECT COUNT(DISTINCT seed) FROM runs") == "3");  // seeds 1, 2, 3 of every cell
+  // Every frequency probed holds whole blocks of replicates: seeds 1-3, then 4-6 if probed again.
+  CHECK(db_scalar(db, "SELECT COUNT(*) FROM (SELECT MIN(seed) AS lo, MAX(seed) AS hi, COUNT(*) AS n FROM runs "
+                      "GROUP BY cell_id, f) WHERE lo != 1 OR hi != n OR n % 3 != 0") == "0");
   CHECK(db_scalar(db, "SELECT COUNT(*) FROM cells WHERE method = 'statistical' AND status = 'done'") == "6");
   CHECK(db_scalar(db, "SELECT COUNT(DISTINCT cell_id) FROM fit_curves") == "6");
   // Every cell's stored run count is what its runs table holds.

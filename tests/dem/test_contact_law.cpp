@@ -29,20 +29,7 @@ SystemSettings no_gravity(double k_na = 0.0, double c_n = 5e-5, double mu = 0.53
 Impact pair_impact(double v, double dt) { return hopperflow::dem::pair_impact(no_gravity(), kR, kRho, v, dt); }
 
 // One particle hits a flat wall (segment along z = 0) at speed v.
-Impact wall_impact(double v, double dt) {
-  System<2> sys(no_gravity());
-  sys.add_segment({Vec2(-1e-3, 0.0), Vec2(1e-3, 0.0)});
-  sys.particles.add(0, Vec<2>(0.0, kR + 1e-7), kR, kRho, 0);
-  sys.particles.v[0] = Vec<2>(0.0, -v);
-  double t_in = -1.0, t_out = -1.0;
-  for (int k = 0; k < 200000 && t_out < 0.0; ++k) {
-    sys.step(dt);
-    const double gap = sys.particles.x[0].y() - kR;
-    if (t_in < 0.0 && gap < 0.0) t_in = sys.time;
-    if (t_in >= 0.0 && gap >= 0.0) t_out = sys.time;
-  }
-  return {sys.particles.v[0].y() / v, t_out - t_in};
-}
+Impact wall_impact(double v, double dt) { return hopperflow::dem::wall_impact(no_gravity(), kR, kRho, v, dt); }
 
 }  // namespace
 
@@ -61,13 +48,18 @@ TEST_CASE("pair impact: restitution and contact time match the linear spring-das
   const Impact measured = pair_impact(0.1, 1e-8);
   CHECK(measured.restitution == Approx(oracle.restitution).epsilon(0.01));
   CHECK(measured.contact_time == Approx(oracle.contact_time).epsilon(0.01));
-  // The error shrinks with the step: leap-frog damps with the velocity half a step old, which at
-  // the production step (1 us, 17 steps per contact) lowers e by about 11 % (docs/dem.md).
-  const double err_coarse = std::abs(pair_impact(0.1, 1e-6).restitution - oracle.restitution);
-  const double err_fine = std::abs(pair_impact(0.1, 2.5e-7).restitution - oracle.restitution);
-  CHECK(err_coarse / oracle.restitution < 0.15);
-  CHECK(err_fine < 0.5 * err_coarse);
-  CHECK(pair_impact(0.1, 1e-6).contact_time == Approx(oracle.contact_time).epsilon(0.08));
+  // The production step (1 us, 17 steps per contact): the dashpot sees the velocity of the force
+  // time and only the touching part of a step, so e over the phases of contact onset is within
+  // 2 % (a half-step-old velocity made it 18 % low) and within 12 % at 2 us (37 % low before).
+  auto spread = [&](double dt) {
+    return over_phases([&](double phase) { return hopperflow::dem::pair_impact(no_gravity(), kR, kRho, 0.1, dt, phase); });
+  };
+  const ImpactSpread production = spread(1e-6);
+  CHECK(production.mean.restitution == Approx(oracle.restitution).epsilon(0.02));
+  CHECK(production.low.restitution > 0.9 * oracle.restitution);
+  CHECK(production.high.restitution < 1.1 * oracle.restitution);
+  CHECK(production.mean.contact_time == Approx(oracle.contact_time).epsilon(0.03));
+  CHECK(spread(2e-6).mean.restitution == Approx(oracle.restitution).epsilon(0.12));
 }
 
 TEST_CASE("the contact law in single precision gives the double-precision impact to float accuracy", "[dem][law][float]") {
@@ -85,12 +77,17 @@ TEST_CASE("wall impact: restitution and contact time match the linear spring-das
   const Impact measured = wall_impact(0.1, 1e-8);
   CHECK(measured.restitution == Approx(oracle.restitution).epsilon(0.01));
   CHECK(measured.contact_time == Approx(oracle.contact_time).epsilon(0.01));
+  auto spread = [&](double dt) {
+    return over_phases([&](double phase) { return hopperflow::dem::wall_impact(no_gravity(), kR, kRho, 0.1, dt, phase); });
+  };
+  CHECK(spread(1e-6).mean.restitution == Approx(oracle.restitution).epsilon(0.02));
+  CHECK(spread(2e-6).mean.restitution == Approx(oracle.restitution).epsilon(0.10));
 }
 
 TEST_CASE("cohesion: pull-off force is k_na r_c and vanishes at a gap of r_c", "[dem][law][cohesion]") {
   const ContactLaw law{10.0, 0.25, 5e-5, 20.0 / 7.0, 0.53};
   const double r_c = 0.01 * kR;
-  ContactGeometry<2> g{Vec<2>(1.0, 0.0), 0.0, r_c, Vec<2>::Zero()};
+  ContactGeometry<2> g{Vec<2>(1.0, 0.0), 0.0, r_c, Vec<2>::Zero(), 0.0};
   Vec<2> hist = Vec<2>::Zero();
   // Touching: all attraction, no spring.
   CHECK(contact_force<true>(law, g, 1e-6, hist).total().x() == Approx(-0.25 * r_c).epsilon(1e-12));
@@ -125,7 +122,7 @@ TEST_CASE("cohesion: a resting pair settles at the equilibrium overlap k_na r_c 
 TEST_CASE("tangential spring is capped at mu F_ne and its displacement rewritten to the cap", "[dem][law][friction]") {
   const ContactLaw law{10.0, 0.25, 5e-5, 20.0 / 7.0, 0.53};
   const double delta = 1e-7;
-  ContactGeometry<3> g{Vec<3>(0, 0, 1), delta, 0.01 * kR, Vec<3>(0.3, 0.0, 0.0)};
+  ContactGeometry<3> g{Vec<3>(0, 0, 1), delta, 0.01 * kR, Vec<3>(0.3, 0.0, 0.0), 0.0};
   Vec<3> hist = Vec<3>::Zero();
   // Sticking: small displacement, spring force k_t v dt.
   ContactForce<3> f = contact_force<true>(law, g, 1e-9, hist);
@@ -145,7 +142,7 @@ TEST_CASE("tangential spring is capped at mu F_ne and its displacement rewritten
 TEST_CASE("tangential history is rotated into the new tangent plane with its length kept", "[dem][law][friction]") {
   const ContactLaw law{10.0, 0.0, 0.0, 20.0 / 7.0, 100.0};
   const Vec<3> n = Vec<3>(0.0, 0.6, 0.8);
-  ContactGeometry<3> g{n, 1e-7, 0.0, Vec<3>::Zero()};
+  ContactGeometry<3> g{n, 1e-7, 0.0, Vec<3>::Zero(), 0.0};
   Vec<3> hist(1e-8, 0.0, 1e-8);  // partly along the new normal
   const double before = hist.norm();
   contact_force<false>(law, g, 1e-6, hist);
@@ -247,8 +244,17 @@ TEST_CASE("friction: a non-rotating particle sticks on an incline below atan(mu)
 TEST_CASE("a dt above the stability estimate is refused with the estimate in the message", "[dem][stability]") {
   Scene s;
   const double estimate = stable_time_step(s);
-  CHECK(estimate > 4e-6);
-  CHECK(estimate < 5e-6);
+  CHECK(estimate > 2.9e-6);  // 0.72 / omega0 for the lightest pair (linear analysis, 2.99 us)
+  CHECK(estimate < 3.1e-6);
+  // The limit is the integrator's: at it no impact of the lightest pair gains energy, well past
+  // it one does.
+  auto worst_e = [&](double dt) {
+    return over_phases([&](double phase) {
+             return hopperflow::dem::pair_impact(no_gravity(), 0.5 * s.d_min, s.rho, 0.1, dt, phase);
+           }).high.restitution;
+  };
+  CHECK(worst_e(estimate) < 1.0);
+  CHECK(worst_e(1.5 * estimate) > 1.0);
   s.dt = 2.0 * estimate;
   CHECK_THROWS_WITH(validate(s), Catch::Contains("dt") && Catch::Contains("stability estimate"));
   s.force_dt = true;

@@ -1,6 +1,7 @@
 // Wall motion and the hopper's walls.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <numbers>
 
 #include "dem/hopper.hpp"
 #include "dem/system.hpp"
@@ -54,26 +55,106 @@ TEST_CASE("the gate holds the fill, then releases it at t_open", "[dem][walls]")
   for (const auto& x : sys.particles.x) CHECK(x.y() < -0.3e-4);  // fell through after opening
 }
 
-TEST_CASE("a vibrator low on the wall pushes continuously across the orifice level", "[dem][walls]") {
-  Scene s;
-  s.B = 12e-4;
-  s.h = 0.0;  // the circle reaches below the orifice level at the corner
+namespace {
+
+constexpr double kR = 0.475e-4;  // particle radius, m
+constexpr double kD = 1e-4;      // D, m
+
+SystemSettings weightless() {
   SystemSettings set;
   set.g = 0.0;
   set.particle_law.k_na = 0.0;
-  std::vector<double> pushes;
-  for (double z : {0.02e-4, -0.02e-4}) {
-    System<2> sys(set);
-    sys.vibrators = vibrators_of(s);
-    const Vibrator& v = sys.vibrators[1];
-    // A particle overlapping the circle by 0.1 D just above, then just below, the orifice level.
-    const double L = v.R + 0.475e-4 - 0.1e-4;
-    const double dz = (z - v.centre.y()) / L;
-    const Vec2 at = v.centre + L * Vec2(-std::sqrt(1.0 - dz * dz), dz);
-    sys.particles.add(0, Vec<2>(at.x(), at.y()), 0.475e-4, 900.0, 0);
-    sys.step(1e-7);
-    pushes.push_back(sys.particles.v[0].norm());
+  return set;
+}
+
+// The force on one particle at q from the vibrators of `scene` at time t (first step from rest).
+Vec2 vibrator_force(const Scene& scene, const Vec2& q, double t = 0.0) {
+  System<2> sys(weightless());
+  sys.vibrators = vibrators_of(scene);
+  sys.time = t;
+  sys.particles.add(0, Vec<2>(q.x(), q.y()), kR, 900.0, 0);
+  sys.step(1e-7);
+  return sys.particles.force[0];
+}
+
+Scene low_vibrators() {
+  Scene s;
+  s.B = 12e-4;
+  s.h = 0.0;  // the circle reaches 1.35 D below the orifice level at rest, 1.65 D at full swing
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("a vibrator at h = 0 touches what is inside the hopper and nothing below the orifice", "[dem][walls]") {
+  const Scene s = low_vibrators();
+  const Vibrator v = vibrators_of(s)[1];  // the right one
+  // Below the orifice level, deep inside the circle: untouched.
+  for (const Vec2& q : {Vec2(0.5 * s.B + 0.2 * kD, -0.6 * kD), Vec2(0.5 * s.B - 0.1 * kD, -0.55 * kD),
+                        Vec2(0.5 * s.B + 0.6 * kD, -1.2 * kD)}) {
+    REQUIRE((q - v.centre).norm() < v.R + v.A);
+    CHECK(vibrator_force(s, q).norm() == 0.0);
+    // At full swing too (a quarter period after the start).
+    Scene moving = s;
+    moving.t_vib = 0.0;
+    CHECK(vibrator_force(moving, q, 0.25 / s.f).norm() == 0.0);
   }
-  CHECK(pushes[0] > 0.0);
-  CHECK(pushes[1] == Approx(pushes[0]).epsilon(1e-9));  // no jump at z = 0
+  // Behind the wall, inside the circle: untouched.
+  const Vec2 behind = v.wall_point + 0.3 * kD * Vec2(v.inward.y(), -v.inward.x()) - 0.6 * kD * v.inward;
+  REQUIRE((behind - v.centre).norm() < v.R);
+  CHECK(vibrator_force(s, behind).norm() == 0.0);
+  // Beside the protruding cap, 0.05 D into it along the wall normal: pushed straight out with k_n delta.
+  const Vec2 apex = v.centre + v.R * v.inward;
+  REQUIRE(apex.y() > 0.0);
+  const Vec2 f = vibrator_force(s, apex + (kR - 0.05 * kD) * v.inward);
+  CHECK(f.norm() == Approx(10.0 * 0.05 * kD).epsilon(1e-6));
+  CHECK(f.normalized().dot(v.inward) == Approx(1.0).epsilon(1e-12));
+}
+
+TEST_CASE("the vibrator's contact body is convex: circling its corner at a fixed distance, the force keeps its size", "[dem][walls]") {
+  // The corner where the arc meets the orifice level: around it the nearest point moves from the
+  // arc to the corner to the flat face, and the overlap stays what the distance says.
+  const Scene s = low_vibrators();
+  const Vibrator v = vibrators_of(s)[1];
+  const double R = v.R;
+  // The arc meets z = 0 on the hopper side at x = c_x - sqrt(R^2 - c_z^2).
+  const Vec2 corner(v.centre.x() - std::sqrt(R * R - v.centre.y() * v.centre.y()), 0.0);
+  REQUIRE(inside_hopper(v, corner));
+  const Vec2 radial = (corner - v.centre).normalized();
+  // From the arc's normal at the corner round the outside to the face's normal, straight down.
+  const double from = std::atan2(radial.y(), radial.x()), to = 1.5 * std::numbers::pi;
+  REQUIRE(from > 0.5 * std::numbers::pi);
+  const double distance = kR - 0.05 * kD;
+  double lowest = 1e9, highest = 0.0;
+  for (int k = 0; k <= 40; ++k) {
+    const double a = from + (to - from) * k / 40.0;
+    const Vec2 f = vibrator_force(s, corner + distance * Vec2(std::cos(a), std::sin(a)));
+    lowest = std::min(lowest, f.norm());
+    highest = std::max(highest, f.norm());
+  }
+  CHECK(lowest == Approx(10.0 * 0.05 * kD).epsilon(1e-6));
+  CHECK(highest == Approx(10.0 * 0.05 * kD).epsilon(1e-6));
+}
+
+TEST_CASE("a particle resting on a vibrator that starts to grow is pushed out with the surface's speed", "[dem][walls]") {
+  // The surface moves out at U = 2 pi f A when vibration starts; a particle at rest on it leaves
+  // at (1 + e) U, e the particle-wall restitution (the surface barely slows during a contact).
+  Scene s;
+  s.B = 12e-4;
+  s.h = 6e-4;
+  s.f = 150.0;
+  s.t_vib = 0.0;
+  SystemSettings set = weightless();
+  System<2> sys(set);
+  sys.vibrators = vibrators_of(s);
+  const Vibrator& v = sys.vibrators[0];
+  const Vec2 touching = v.centre + (v.R + kR) * v.inward;
+  sys.particles.add(0, Vec<2>(touching.x(), touching.y()), kR, 900.0, 0);
+  while (sys.time < 2e-4) sys.step(1e-6);
+  const double U = 2.0 * std::numbers::pi * s.f * s.A;
+  const double m = 900.0 * 4.0 / 3.0 * std::numbers::pi * kR * kR * kR;
+  const double e = spring_dashpot(set.wall_law.k_n, set.wall_law.c_n, m).restitution;
+  const Vec2 u = sys.particles.v[0];
+  CHECK(u.norm() == Approx((1.0 + e) * U).epsilon(0.04));
+  CHECK(u.normalized().dot(v.inward) == Approx(1.0).epsilon(1e-9));
 }

@@ -1,4 +1,4 @@
-// hopperflow bench accuracy | savings | scaling | stress: what the numerics cost and what they
+// hopperflow bench accuracy | impact | savings | scaling | stress: what the numerics cost and what they
 // change, measured on this machine, single thread (docs/performance.md).
 #include <algorithm>
 #include <chrono>
@@ -9,6 +9,7 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <sstream>
@@ -251,30 +252,6 @@ int accuracy(const BenchOptions& o) {
     ++ci;
   }
   md << "\n" << choice.str() << "\n";
-
-  // The one error free of chaos: what the integrator makes of a single impact.
-  {
-    const dem::Scene s = load(o, "paper-2d", {});
-    dem::SystemSettings set;
-    set.particle_law = {s.k_n, 0.0, s.c_n, s.k_t, s.mu};
-    const double r = 0.5 * s.d_mean;
-    const double m = s.rho * 4.0 / 3.0 * std::numbers::pi * r * r * r;
-    const dem::SpringDashpot exact = dem::spring_dashpot(s.k_n, s.c_n, 0.5 * m);
-    md << "## A single impact against the analytic spring-dashpot (mean particles, 0.1 m/s each)\n\n";
-    md << "Analytic: e = " << num(exact.restitution, 4) << ", contact time " << num(exact.contact_time * 1e6, 2)
-       << " µs.\n\n| dt (µs) | steps per contact | e | error of e | contact time (µs) |\n|---|---|---|---|---|\n";
-    for (double key : {0.01e-6, 0.25e-6, 0.5e-6, 1e-6, 2e-6, 4e-6, -1e-6}) {  // negative: float contacts
-      const double dt = std::abs(key);
-      dem::SystemSettings with = set;
-      with.float_contacts = key < 0.0;
-      const dem::Impact im = dem::pair_impact(with, r, s.rho, 0.1, dt);
-      md << "| " << num(dt * 1e6, 2) << (key < 0.0 ? " float" : "") << " | " << num(exact.contact_time / dt, 1) << " | " << num(im.restitution, 4) << " | "
-         << num(100.0 * (im.restitution - exact.restitution) / exact.restitution, 1) << " % | "
-         << num(im.contact_time * 1e6, 2) << " |\n";
-      raw["impact"][num(dt * 1e6, 2) + (key < 0.0 ? " float" : "")] = {{"restitution", im.restitution}, {"contact_time", im.contact_time}};
-    }
-    md << "\n";
-  }
 
   // Neighbour skin and the rebuild rule: cost, and whether the run changes at all.
   md << "## Neighbour skin and rebuild rule (2D, dt = 1 µs, seed 1; cost: median of " << o.repeat << " runs)\n\n";
@@ -694,6 +671,59 @@ int stress(const BenchOptions& o) {
   return bad == 0 ? 0 : 1;
 }
 
+// ---------------------------------------------------------------------------------------------
+// impact: the one error free of chaos, what the integrator makes of a single head-on impact
+
+int impact(const BenchOptions& o) {
+  prepare_out(o);
+  const dem::Scene s = load(o, "paper-2d", {});
+  dem::SystemSettings set;
+  set.particle_law = {s.k_n, 0.0, s.c_n, s.k_t, s.mu};
+  set.wall_law = {s.k_n, 0.0, s.c_n, s.k_t, s.mu_wall};
+  const double r = 0.5 * s.d_mean;
+  const double m = s.rho * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  constexpr int kPhases = 64;
+  std::ostringstream md;
+  json raw = json::object();
+  md << "## A single impact against the analytic spring-dashpot (mean particles, 0.1 m/s)\n\n"
+        "Head-on, no gravity, no cohesion; pair: both particles at 0.1 m/s, wall: one particle at 0.1 m/s on a "
+        "flat wall. e is the ratio of separation to approach speed. A step sees the contact begin at some "
+        "fraction of a step, and e depends on it: each row is "
+     << kPhases << " impacts whose contacts begin at evenly spread fractions, with the mean and the range.\n\n";
+  for (const bool wall : {false, true}) {
+    const dem::SpringDashpot exact = dem::spring_dashpot(s.k_n, s.c_n, wall ? m : 0.5 * m);
+    md << "### " << (wall ? "Particle-wall" : "Particle-particle") << ": analytic e = "
+       << num(exact.restitution, 4) << ", contact time " << num(exact.contact_time * 1e6, 2) << " µs\n\n"
+       << "| dt (µs) | steps per contact | mean e | error of mean e | range of e | mean contact time (µs) |\n"
+          "|---|---|---|---|---|---|\n";
+    for (double key : {0.01e-6, 0.25e-6, 0.5e-6, 1e-6, 2e-6, 4e-6, -1e-6}) {  // negative: float contacts
+      const double dt = std::abs(key);
+      dem::SystemSettings with = set;
+      with.float_contacts = key < 0.0;
+      if (wall && with.float_contacts) continue;  // walls are always double
+      const dem::ImpactSpread im = dem::over_phases(
+          [&](double phase) {
+            return wall ? dem::wall_impact(with, r, s.rho, 0.1, dt, phase)
+                        : dem::pair_impact(with, r, s.rho, 0.1, dt, phase);
+          },
+          kPhases);
+      auto err = [&](double e) { return num(100.0 * (e - exact.restitution) / exact.restitution, 1) + " %"; };
+      const std::string label = num(dt * 1e6, 2) + (key < 0.0 ? " float" : "");
+      md << "| " << label << " | " << num(exact.contact_time / dt, 1) << " | " << num(im.mean.restitution, 4)
+         << " | " << err(im.mean.restitution) << " | " << err(im.low.restitution) << " to " << err(im.high.restitution)
+         << " | " << num(im.mean.contact_time * 1e6, 2) << " |\n";
+      raw[wall ? "wall" : "pair"][label] = {{"mean_restitution", im.mean.restitution},
+                                            {"lowest_restitution", im.low.restitution},
+                                            {"highest_restitution", im.high.restitution},
+                                            {"mean_contact_time", im.mean.contact_time}};
+    }
+    md << "\n";
+  }
+  publish(o, "impact.md", md.str());
+  if (!o.out.empty()) std::ofstream(out_path(o, "impact.json")) << raw.dump(1) << "\n";
+  return 0;
+}
+
 }  // namespace
 
 void add_bench_command(CLI::App& app, Action& action) {
@@ -701,7 +731,8 @@ void add_bench_command(CLI::App& app, Action& action) {
   CLI::App* b = app.add_subcommand(
       "bench",
       "Measure the numerics on this machine, single thread (docs/performance.md): accuracy (time\n"
-      "step and neighbour skin against a fine reference), savings (each shortcut off and on),\n"
+      "step and neighbour skin against a fine reference), impact (one collision against the\n"
+      "analytic spring-dashpot), savings (each shortcut off and on),\n"
       "scaling (3D run cost against N), stress (hard scenes must end ok or unstable), fcrit (the\n"
       "statistical f_crit on synthetic cells). Tables go to\n"
       "stdout; --out DIR also writes them with PNG plots and the raw numbers as JSON.");
@@ -716,6 +747,9 @@ void add_bench_command(CLI::App& app, Action& action) {
   acc->add_option("--repeat", o.repeat, "Runs per skin for the cost (default 3)")->check(CLI::Range(1, 20));
   acc->add_flag("--quick", o.quick, "dt 0.5-4 us only (reference 0.5 us), short: a smoke test of the bench");
   acc->callback([&action] { action = [] { return accuracy(o); }; });
+  CLI::App* imp = b->add_subcommand("impact", "A single pair and wall impact at dt 0.01-4 us against the analytic spring-dashpot (seconds)");
+  common(imp);
+  imp->callback([&action] { action = [] { return impact(o); }; });
   CLI::App* sav = b->add_subcommand("savings", "Each shortcut off and on, side by side (about 10 min)");
   common(sav);
   sav->add_option("--repeat", o.repeat, "Pairs per shortcut (default 3)")->check(CLI::Range(1, 20));
