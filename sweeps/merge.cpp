@@ -45,7 +45,7 @@ struct Source {
 // Wall time, code version and timestamps may differ between identical reruns.
 const std::vector<std::string> kRunResult{"params", "status", "diagnostic", "flow",
                                           "discharged_fraction", "t10", "t50", "t90",
-                                          "max_overlap", "N", "fill_settled", "steps"};
+                                          "max_overlap", "N", "fill_settled", "steps", "escaped"};
 const std::vector<std::string> kCellResult{
     "kind",   "f_lo",    "f_hi",      "f_crit",    "slow_f", "non_monotonic", "method",
     "estimate", "ci_lo", "ci_hi",     "p_edge",    "p_edge_lo", "p_edge_hi", "n_runs",

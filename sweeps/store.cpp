@@ -94,6 +94,7 @@ std::string runs_table(const std::string& name) {
   wall_seconds  REAL NOT NULL,
   code_version  TEXT NOT NULL,
   finished_at   TEXT NOT NULL,
+  escaped       INTEGER NOT NULL DEFAULT 0,
   UNIQUE (cell_id, f, seed)
 );
 )sql";
@@ -134,7 +135,7 @@ Store::Store(const std::string& path, bool read_only, Journal journal) : path_(p
     exec(journal == Journal::wal ? "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;"
                                  : "PRAGMA journal_mode=DELETE; PRAGMA synchronous=FULL;");
     if (old) {
-      upgrade();
+      upgrade(std::max(version, 1));
       upgraded_from_ = std::max(version, 1);
     }
     exec("PRAGMA foreign_keys=ON;");
@@ -173,9 +174,17 @@ int Store::schema_version() const {
   return st.step() ? st.integer(0) : 0;
 }
 
-void Store::upgrade() {
+void Store::upgrade(int from) {
   exec("PRAGMA foreign_keys=OFF;");
   Transaction tx(db_);
+  if (from < 2) upgrade_to_2();  // builds the runs table of the current schema
+  else exec("ALTER TABLE runs ADD COLUMN escaped INTEGER NOT NULL DEFAULT 0");  // 2 -> 3
+  exec("PRAGMA user_version = " + std::to_string(kSchemaVersion) + ";");
+  tx.commit();
+}
+
+// Schema 1 -> 2: the statistical columns of the cells, and runs rebuilt with their seed.
+void Store::upgrade_to_2() {
   json def = definition();
   if (def.is_object() && def.value("mode", std::string()) == "fcrit") {
     def["fcrit"]["method"] = "bisection";
@@ -191,7 +200,9 @@ void Store::upgrade() {
   const long base_seed = def.is_object() && def["scene"].is_object() ? def["scene"].value("seed", 1L) : 1L;
   Statement cells(db_, "SELECT cell_id, params FROM cells");
   Statement copy(db_,
-                 "INSERT INTO runs_v2 SELECT run_id, cell_id, f, ?, params, status, diagnostic, flow, "
+                 "INSERT INTO runs_v2 (run_id, cell_id, f, seed, params, status, diagnostic, flow, "
+                 "discharged_fraction, t10, t50, t90, max_overlap, N, fill_settled, steps, wall_seconds, "
+                 "code_version, finished_at) SELECT run_id, cell_id, f, ?, params, status, diagnostic, flow, "
                  "discharged_fraction, t10, t50, t90, max_overlap, N, fill_settled, steps, wall_seconds, "
                  "code_version, finished_at FROM runs WHERE cell_id = ?");
   while (cells.step()) {
@@ -201,8 +212,6 @@ void Store::upgrade() {
     copy.step();
   }
   exec("DROP TABLE runs; ALTER TABLE runs_v2 RENAME TO runs;");
-  exec("PRAGMA user_version = " + std::to_string(kSchemaVersion) + ";");
-  tx.commit();
 }
 
 Store::~Store() { sqlite3_close(db_); }
@@ -374,14 +383,14 @@ void Store::add_run(int cell, double f, std::uint64_t seed, const json& params, 
   Statement s(db_,
               "INSERT OR IGNORE INTO runs (cell_id, f, seed, params, status, diagnostic, flow, "
               "discharged_fraction, t10, t50, t90, max_overlap, N, fill_settled, steps, "
-              "wall_seconds, code_version, finished_at) "
-              "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+              "wall_seconds, code_version, finished_at, escaped) "
+              "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   s.bind(1, cell).bind(2, f).bind(3, static_cast<long>(seed)).bind(4, params.dump());
   s.bind(5, r.status).bind(6, r.diagnostic);
   s.bind(7, std::string(to_string(flow))).bind(8, r.discharged_fraction);
   s.bind(9, r.t10).bind(10, r.t50).bind(11, r.t90).bind(12, r.max_overlap_ratio);
   s.bind(13, r.N).bind(14, r.fill_settled ? 1 : 0).bind(15, r.steps).bind(16, r.wall_seconds);
-  s.bind(17, code_version).bind(18, now_utc());
+  s.bind(17, code_version).bind(18, now_utc()).bind(19, r.escaped);
   s.step();
   if (sqlite3_changes(db_) == 1) {
     const long run_id = static_cast<long>(sqlite3_last_insert_rowid(db_));

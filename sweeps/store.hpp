@@ -59,10 +59,11 @@ struct FitPoint {
 // filesystem (NFS, Lustre) use the rollback journal.
 enum class Journal { wal, rollback };
 
-// The layout version of the database file (PRAGMA user_version). Files of schema 1 (no
-// user_version, before seeds were recorded) are upgraded in place by any command that writes, and
-// refused by read-only ones with the command to run.
-inline constexpr int kSchemaVersion = 2;
+// The layout version of the database file (PRAGMA user_version). Files of an older schema (1: no
+// user_version, before seeds were recorded; 2: before escaped particles were counted) are
+// upgraded in place by any command that writes, and refused by read-only ones with the command
+// to run.
+inline constexpr int kSchemaVersion = 3;
 
 // The sweep hash recorded in a file of any schema, without changing it; "" when the file cannot
 // be read or holds no sweep.
@@ -111,7 +112,8 @@ class Store {
 
  private:
   void exec(const std::string& sql) const;
-  void upgrade();  // schema 1 -> 2, in one transaction
+  void upgrade(int from);  // schema `from` -> kSchemaVersion, in one transaction
+  void upgrade_to_2();
   sqlite3* db_ = nullptr;
   std::string path_;
   int upgraded_from_ = 0;

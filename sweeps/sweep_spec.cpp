@@ -148,7 +148,8 @@ SweepSpec sweep_from_json(const json& doc, const std::string& source, const std:
   const std::vector<Cell> cells = expand(s);
   json runs_part = s.definition;
   for (const char* k : {"name", "description", "table", "arc", "paper", "scene"}) runs_part.erase(k);
-  std::string text = runs_part.dump();
+  std::string text = "physics " + std::to_string(dem::kPhysicsVersion) + "\n";
+  text.append(runs_part.dump());
   for (const Cell& c : cells) {
     text.push_back('\n');
     text.append(io::scene_to_json(c.scene).dump());

@@ -13,6 +13,11 @@ double HopperGeometry::half_width(double z, double B, double alpha) const {
   return 0.5 * B + z * std::tan(alpha);
 }
 
+bool escaped_hopper(const Scene& s, double wall_height, double x, double y, double z) {
+  if (s.dim == 3 && (y < 0.0 || y > s.W)) return true;
+  return z >= 0.0 && z <= wall_height && std::abs(x) > 0.5 * s.B + z * std::tan(s.alpha);
+}
+
 std::vector<Vibrator> vibrators_of(const Scene& s) {
   std::vector<Vibrator> out;
   if (!s.vibrators) return out;
@@ -184,14 +189,51 @@ void HopperRun<Dim>::insert_row() {
   }
 }
 
+// Escapes are counted at every count interval, from the fill on; discharge (removal below the
+// orifice, t10, t50, t90 and the stop) once the gate is open.
+template <int Dim>
+void HopperRun<Dim>::count(bool gate_open) {
+  const Scene& s = scene_;
+  const Particles<Dim>& p = sys_.particles;
+  const double floor_z = -s.remove_below;
+  auto below = [&](std::size_t i) { return gate_open && p.x[i][Space<Dim>::up] < floor_z; };
+  auto out = [&](std::size_t i) {
+    return escaped_hopper(s, geometry_.wall_height, p.x[i][0], Dim == 3 ? p.x[i][1] : 0.0, p.x[i][Space<Dim>::up]);
+  };
+  if (s.shortcuts.remove_discharged) {  // escaped particles leave too, counted apart
+    int escaped = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) escaped += out(i) ? 1 : 0;
+    if (escaped > 0) {
+      r_.escaped += escaped;
+      sys_.remove_if(out);
+    }
+    if (gate_open) r_.discharged += sys_.remove_if(below);
+  } else {  // kept, falling freely below the hopper: counted where they are
+    escaped_ids_.resize(static_cast<std::size_t>(next_id_), false);
+    int n = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const std::size_t id = static_cast<std::size_t>(p.id[i]);
+      if (!escaped_ids_[id] && out(i)) escaped_ids_[id] = true, ++r_.escaped;
+      n += below(i) && !escaped_ids_[id] ? 1 : 0;
+    }
+    if (gate_open) r_.discharged = n;
+  }
+  if (r_.escaped > 0 && first_escape_ < 0.0) first_escape_ = sys_.time;
+  if (!gate_open) return;
+  std::optional<double>* marks[3] = {&r_.t10, &r_.t50, &r_.t90};
+  const double levels[3] = {0.1, 0.5, 0.9};
+  for (int k = 0; k < 3; ++k)
+    if (!*marks[k] && r_.discharged >= levels[k] * N_ - 1e-9) *marks[k] = sys_.time;
+  // The hopper is empty, or the class can no longer change.
+  if (r_.discharged >= s.stop_fraction * N_ - 1e-9) finished_ = true;
+}
+
 template <int Dim>
 void HopperRun<Dim>::advance_to(double t, const RunHooks<Dim>& hooks) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   const long target = std::min(total_steps_, std::lround(t / scene_.dt));
   const Scene& s = scene_;
-  std::optional<double>* marks[3] = {&r_.t10, &r_.t50, &r_.t90};
-  const double levels[3] = {0.1, 0.5, 0.9};
   auto snapshots_due = [&] {
     while (hooks.on_snapshot && next_snapshot_ < hooks.snapshot_times.size() &&
            hooks.snapshot_times[next_snapshot_] <= sys_.time + 0.5 * s.dt) {
@@ -200,10 +242,18 @@ void HopperRun<Dim>::advance_to(double t, const RunHooks<Dim>& hooks) {
     }
   };
   snapshots_due();
+  // Interval k is due once the clock reaches k * interval (to half a step); then the next is the
+  // first one after the clock.
+  auto due = [&](long k, double interval) { return sys_.time >= k * interval - 0.5 * s.dt; };
+  auto following = [&](double interval) { return std::lround(std::floor((sys_.time + 0.5 * s.dt) / interval)) + 1; };
   double discharge_seconds = 0.0;
   auto discharge_start = start;
   while (!finished_ && step_ < target) {
-    if (step_ < open_step_ && next_row_ < fill_.rows.size() && step_ % 20 == 0) insert_row();
+    // Every protocol interval is a time: dt changes nothing but the integration.
+    if (due(next_fill_, s.fill_interval)) {
+      if (step_ < open_step_ && next_row_ < fill_.rows.size()) insert_row();
+      next_fill_ = following(s.fill_interval);
+    }
     if (step_ == open_step_) {
       r_.fill_complete = next_row_ == fill_.rows.size();
       r_.N = static_cast<int>(sys_.particles.size());
@@ -222,22 +272,9 @@ void HopperRun<Dim>::advance_to(double t, const RunHooks<Dim>& hooks) {
     r_.particle_steps += n_now;
     if (step_ >= open_step_) discharge_particle_steps_ += n_now;
     ++step_;
-    if (!sys_.instability().found && step_ > open_step_ &&
-        (step_ % 100 == 0 || step_ == total_steps_)) {
-      const double floor_z = -s.remove_below;
-      auto below = [&](std::size_t i) { return sys_.particles.x[i][Space<Dim>::up] < floor_z; };
-      if (s.shortcuts.remove_discharged) {
-        r_.discharged += sys_.remove_if(below);
-      } else {  // kept, falling freely below the hopper: counted where they are
-        int n = 0;
-        for (std::size_t i = 0; i < sys_.particles.size(); ++i) n += below(i) ? 1 : 0;
-        r_.discharged = n;
-      }
-      for (int k = 0; k < 3; ++k)
-        if (!*marks[k] && r_.discharged >= levels[k] * N_ - 1e-9) *marks[k] = sys_.time;
-      // The hopper is empty, or the class can no longer change.
-      if (r_.discharged >= s.stop_fraction * N_ - 1e-9) finished_ = true;
-    }
+    const bool count_due = due(next_count_, s.count_interval);
+    if (count_due) next_count_ = following(s.count_interval);
+    if (!sys_.instability().found && (count_due || step_ == total_steps_)) count(step_ > open_step_);
     if (step_ > open_step_ && sys_.particles.size() == 0) finished_ = true;
     snapshots_due();
     if (hooks.on_progress && step_ % 16384 == 0) hooks.on_progress(sys_.time, r_.discharged / N_);
@@ -276,6 +313,13 @@ RunResult HopperRun<Dim>::result() const {
   r.max_overlap_ratio = sys_.max_overlap_ratio();
   r.kinetic_energy = sys_.kinetic_energy();
   r.rebuilds = sys_.rebuilds();
+  if (r.escaped > 0 && r.status == "ok") {
+    std::ostringstream d;
+    d << r.escaped << " particle(s) left the hopper other than through the orifice, the first by t = "
+      << first_escape_ << " s";
+    r.status = "escaped";
+    r.diagnostic = d.str();
+  }
   r.wall_seconds = wall_seconds_;
   r.ns_per_particle_step = r.particle_steps > 0 ? wall_seconds_ * 1e9 / r.particle_steps : 0.0;
   r.discharge_ns_per_particle_step =

@@ -23,6 +23,11 @@ struct HopperGeometry {
   double half_width(double z, double B, double alpha) const;
 };
 
+// True if a particle centred at (x, z) in the x-z plane, or at depth y in a 3D slab of depth W,
+// has left the hopper other than through the orifice: behind a wedge wall between the orifice
+// level and the wall top (over the top, or through a wall), or out of the slab.
+bool escaped_hopper(const Scene& scene, double wall_height, double x, double y, double z);
+
 // Vibrators of the scene: centred R_vib - A outside each wall, level with the point of the wall
 // at height h above the orifice.
 std::vector<Vibrator> vibrators_of(const Scene& scene);
@@ -53,8 +58,9 @@ struct CurvePoint {
 };
 
 struct RunResult {
-  std::string status = "ok";  // ok | unstable
-  std::string diagnostic;     // for unstable runs: what, when, which particle, value
+  std::string status = "ok";  // ok | unstable | escaped (particles left other than through the orifice)
+  std::string diagnostic;     // for unstable runs: what, when, which particle, value; for escapes: how many, first when
+  int escaped = 0;            // particles that left the hopper over or through a wall (never discharged)
   int dim = 2;
   int N = 0;
   int discharged = 0;
@@ -110,6 +116,7 @@ class HopperRun {
 
  private:
   void insert_row();
+  void count(bool gate_open);  // escapes always; discharge once the gate is open
 
   Scene scene_;
   HopperGeometry geometry_;
@@ -119,10 +126,13 @@ class HopperRun {
   std::vector<bool> placed_;  // which particles of the current fill row are in
   int next_id_ = 0;
   long step_ = 0, total_steps_ = 0, open_step_ = 0;
+  long next_fill_ = 0, next_count_ = 1;  // the next fill attempt and count, in their intervals
   double N_ = 1.0;
   double next_curve_ = 0.0;
   std::size_t next_snapshot_ = 0;
   double discharge_particle_steps_ = 0.0;
+  std::vector<bool> escaped_ids_;  // by particle id, for runs that keep discharged particles
+  double first_escape_ = -1.0;     // s
   double wall_seconds_ = 0.0, discharge_seconds_ = 0.0;
   bool finished_ = false;
   RunResult r_;

@@ -144,6 +144,8 @@ void validate(const Scene& s) {
   require(s.stop_fraction > 0.0 && s.stop_fraction <= 1.0, "stop_fraction", "must be in (0, 1]");
   positive(s.remove_below, "remove_below", "D");
   positive(s.curve_interval, "curve_interval", "s");
+  positive(s.count_interval, "count_interval", "s");
+  positive(s.fill_interval, "fill_interval", "s");
   const double dt_max = stable_time_step(s);
   if (!s.force_dt)
     require(s.dt <= dt_max, "dt",

@@ -60,13 +60,16 @@ struct Scene {
   double g = 9.81;       // m/s^2
   std::uint64_t seed = 1;
 
-  // Fill (section 3.2): rows enter at the top of the hopper moving down at this speed, m/s.
+  // Fill (section 3.2): rows enter at the top of the hopper moving down at this speed, m/s; a
+  // row's sites are tried every fill_interval, s.
   double fill_speed = 0.1;
+  double fill_interval = 2e-5;
 
   // Numerics and bookkeeping.
   double skin = 0.2e-4;          // Verlet skin, m (0.2 D: the cheapest, docs/performance.md)
   double overlap_limit = 0.1;    // largest overlap / radius before a run is called unstable
   double remove_below = 5e-4;    // particles this far below the orifice are discharged, m
+  double count_interval = 1e-4;  // discharge counted (and t10, t50, t90 resolved) every, s
   double curve_interval = 1e-3;  // sampling of the discharge curve, s
   bool force_dt = false;         // run even if dt exceeds the stability estimate
   // A run ends once this fraction of the particles has discharged (1: when the hopper is
@@ -75,6 +78,11 @@ struct Scene {
   Shortcuts shortcuts;
   bool float_contacts = false;  // the pair contact law in single precision (an experiment)
 };
+
+// What the engine computes, numbered: a sweep's hash includes it, so a database written by an
+// earlier engine is recognised as another sweep. 2: the dashpot at the velocity of the force
+// time, vibrators touching only inside the hopper, the protocol in seconds, escapes counted.
+inline constexpr int kPhysicsVersion = 2;
 
 // Throws InputError (field and rule) unless the scene is physically meaningful.
 void validate(const Scene& scene);

@@ -9,6 +9,7 @@ nlohmann::json result_json(const dem::RunResult& r) {
           {"dim", r.dim},
           {"N", r.N},
           {"discharged", r.discharged},
+          {"escaped", r.escaped},
           {"discharged_fraction", r.discharged_fraction},
           {"t10", opt(r.t10)},
           {"t50", opt(r.t50)},

@@ -68,7 +68,9 @@ dem::Scene scene_from_json(const json& doc, const std::string& source) {
   num("g", s.g);
   num("overlap_limit", s.overlap_limit);
   num("curve_interval", s.curve_interval);
+  num("count_interval", s.count_interval);
   num("fill_speed", s.fill_speed);
+  num("fill_interval", s.fill_interval);
   num("stop_fraction", s.stop_fraction);
   if (doc.contains("force_dt")) s.force_dt = doc["force_dt"].get<bool>();
   // Lengths in D: default values are the struct's (in m) divided by the default D.
@@ -120,7 +122,9 @@ json scene_to_json(const dem::Scene& s) {
               {"overlap_limit", s.overlap_limit},
               {"remove_below", s.remove_below / D},
               {"curve_interval", s.curve_interval},
+              {"count_interval", s.count_interval},
               {"fill_speed", s.fill_speed},
+              {"fill_interval", s.fill_interval},
               {"stop_fraction", s.stop_fraction},
               {"force_dt", s.force_dt}};
 }

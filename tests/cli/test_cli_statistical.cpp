@@ -195,8 +195,10 @@ TEST_CASE("a database of the previous schema is refused by readers with the comm
   }
   const CommandResult up = run_hopperflow("upgrade --db " + db);
   REQUIRE(up.status == 0);
-  CHECK_THAT(up.err, Catch::Contains("upgraded to schema 2"));
-  CHECK(db_scalar(db, "PRAGMA user_version") == "2");
+  const std::string current = "schema " + std::to_string(hopperflow::sweeps::kSchemaVersion);
+  CHECK_THAT(up.err, Catch::Contains("upgraded to " + current));
+  CHECK(db_scalar(db, "SELECT COUNT(*) FROM runs WHERE escaped != 0") == "0");
+  CHECK(db_scalar(db, "PRAGMA user_version") == std::to_string(hopperflow::sweeps::kSchemaVersion));
   CHECK(db_scalar(db, "PRAGMA integrity_check") == "ok");
   CHECK(db_scalar(db, "SELECT COUNT(*) FROM runs WHERE seed = 1") == db_scalar(db, "SELECT COUNT(*) FROM runs"));
   CHECK(db_scalar(db, "SELECT COUNT(*) FROM curves c LEFT JOIN runs r USING (run_id) WHERE r.run_id IS NULL") == "0");
@@ -204,7 +206,7 @@ TEST_CASE("a database of the previous schema is refused by readers with the comm
   std::ifstream golden(sweeps_dir + "schema1.md");
   const std::string expected((std::istreambuf_iterator<char>(golden)), std::istreambuf_iterator<char>());
   CHECK(run_hopperflow("table --db " + db).out == expected);
-  CHECK_THAT(run_hopperflow("upgrade --db " + db).err, Catch::Contains("already has schema 2"));
+  CHECK_THAT(run_hopperflow("upgrade --db " + db).err, Catch::Contains("already has " + current));
   // A file from a newer hopperflow is never misread.
   {
     const hopperflow::sweeps::Store store(db);

@@ -152,3 +152,88 @@ TEST_CASE("an unstable run reports finite energies and fractions", "[dem][hopper
     CHECK(std::isfinite(c.fraction));
   }
 }
+
+TEST_CASE("the protocol runs in seconds: the same fill at dt = 0.5 and 1 us inserts the same rows at the same times", "[dem][hopper][protocol]") {
+  // The times (at the start of the step) at which the particle count grows during the fill.
+  const Scene base = small_scene();
+  auto insertions = [&](double dt) {
+    Scene s = base;
+    s.dt = dt;
+    HopperRun<2> run(s);
+    std::vector<std::pair<long, std::size_t>> grew;  // (time in ns, particles)
+    while (run.time() < 8e-3) {
+      const double t = run.time();
+      const std::size_t before = run.system().particles.size();
+      run.advance_to(t + dt);  // one step
+      if (run.system().particles.size() != before)
+        grew.emplace_back(std::lround(t * 1e9), run.system().particles.size());
+    }
+    return grew;
+  };
+  const auto coarse = insertions(1e-6), fine = insertions(0.5e-6);
+  REQUIRE(coarse.size() >= 10);
+  REQUIRE(fine.size() >= 10);
+  // Every insertion is at a multiple of fill_interval, whatever dt.
+  const long interval_ns = std::lround(base.fill_interval * 1e9);
+  for (const auto& [t, n] : coarse) CHECK(t % interval_ns == 0);
+  for (const auto& [t, n] : fine) CHECK(t % interval_ns == 0);
+  // The first rows, before the settling heap makes the two runs differ, enter at the same times
+  // with the same particles.
+  const std::vector<std::pair<long, std::size_t>> first_coarse(coarse.begin(), coarse.begin() + 6),
+      first_fine(fine.begin(), fine.begin() + 6);
+  CHECK(first_coarse == first_fine);
+}
+
+TEST_CASE("t10, t50 and t90 are resolved to the count interval at any dt", "[dem][hopper][protocol]") {
+  Scene s = small_scene();
+  s.k_na = 0.0;
+  s.t_end = 0.13;
+  for (double dt : {1e-6, 0.7e-6}) {
+    s.dt = dt;
+    const RunResult r = run_scene(s);
+    REQUIRE(r.t90.has_value());
+    for (double t : {*r.t10, *r.t50, *r.t90}) {
+      const double intervals = t / s.count_interval;
+      CHECK(std::abs(intervals - std::round(intervals)) * s.count_interval <= 0.5 * dt + 1e-12);
+    }
+  }
+}
+
+TEST_CASE("a particle behind a wall or out of the slab has escaped, one in the hopper or below the orifice has not", "[dem][hopper][escape]") {
+  Scene s;
+  s.B = 12e-4;
+  const double wall = 20e-4, edge = 0.5 * s.B + 10e-4 * std::tan(s.alpha);  // the wall at z = 10 D
+  CHECK_FALSE(escaped_hopper(s, wall, 0.0, 0.0, 10e-4));
+  CHECK_FALSE(escaped_hopper(s, wall, edge - 0.1e-4, 0.0, 10e-4));
+  CHECK(escaped_hopper(s, wall, edge + 0.1e-4, 0.0, 10e-4));
+  CHECK(escaped_hopper(s, wall, -edge - 0.1e-4, 0.0, 10e-4));
+  CHECK_FALSE(escaped_hopper(s, wall, 1e-2, 0.0, -1e-4));     // below the orifice: falling out
+  CHECK_FALSE(escaped_hopper(s, wall, 1e-2, 0.0, wall + 1e-4));  // above the top: may fall back in
+  Scene slab = s;
+  slab.dim = 3;
+  CHECK(escaped_hopper(slab, wall, 0.0, -1e-6, 10e-4));
+  CHECK(escaped_hopper(slab, wall, 0.0, slab.W + 1e-6, 10e-4));
+  CHECK_FALSE(escaped_hopper(slab, wall, 0.0, 0.5 * slab.W, 10e-4));
+}
+
+TEST_CASE("particles flung over the top of an over-filled hopper are counted as escaped, never as discharged", "[dem][hopper][escape]") {
+  // Filled to the top of a 10 D wall, with large vibrators high on the walls shaking at 150 Hz.
+  Scene s;
+  s.N = 400;
+  s.B = 4e-4;
+  s.wall_height = 10e-4;
+  s.h = 6e-4;
+  s.R_vib = 2e-4;
+  s.A = 2e-4;
+  s.f = 150.0;
+  s.t_end = 0.2;
+  for (const bool remove : {true, false}) {
+    s.shortcuts.remove_discharged = remove;
+    const RunResult r = run_scene(s);
+    CHECK(r.status == "escaped");
+    CHECK(r.escaped > 0);
+    CHECK_THAT(r.diagnostic, Catch::Contains("left the hopper other than through the orifice"));
+    CHECK(r.discharged + r.escaped <= r.N);
+    CHECK(r.discharged_fraction == Approx(static_cast<double>(r.discharged) / r.N));
+  }
+}

@@ -28,10 +28,12 @@ bool same_run(const RunResult& a, const RunResult& b) {
   return a.max_overlap_ratio == b.max_overlap_ratio;
 }
 
-// ok without a diagnostic, or unstable with one; every number finite.
+// ok without a diagnostic, or unstable or escaped with one; every number finite.
 void check_clear(const RunResult& r) {
   INFO(r.status << ": " << r.diagnostic);
-  CHECK(((r.status == "ok" && r.diagnostic.empty()) || (r.status == "unstable" && !r.diagnostic.empty())));
+  CHECK(((r.status == "ok" && r.diagnostic.empty()) ||
+         ((r.status == "unstable" || r.status == "escaped") && !r.diagnostic.empty())));
+  CHECK((r.status == "escaped") == (r.escaped > 0 && r.status != "unstable"));
   CHECK(std::isfinite(r.discharged_fraction));
   CHECK(std::isfinite(r.max_overlap_ratio));
   CHECK(std::isfinite(r.kinetic_energy));

@@ -655,7 +655,8 @@ int stress(const BenchOptions& o) {
     bool finite = std::isfinite(r.discharged_fraction) && std::isfinite(r.max_overlap_ratio) &&
                   std::isfinite(r.kinetic_energy) && std::isfinite(r.fill_kinetic_energy);
     for (const auto& p : r.curve) finite = finite && std::isfinite(p.fraction) && std::isfinite(p.kinetic_energy);
-    const bool clear = (r.status == "ok" && r.diagnostic.empty()) || (r.status == "unstable" && !r.diagnostic.empty());
+    const bool clear = (r.status == "ok" && r.diagnostic.empty()) ||
+                       ((r.status == "unstable" || r.status == "escaped") && !r.diagnostic.empty());
     if (!finite || !clear) ++bad;
     std::string note = r.diagnostic;
     if (!r.fill_complete) note += (note.empty() ? "" : "; ") + std::string("fill incomplete at t_open (") + std::to_string(r.N) + " of " + std::to_string(r.N_requested) + " in)";
