@@ -13,6 +13,7 @@ add_executable(hopperflow_tests
   cli/test_cli_sweep.cpp
   cli/test_cli_shard.cpp
   cli/test_cli_statistical.cpp
+  cli/test_cli_golden.cpp
   sweeps/test_bisection.cpp
   sweeps/test_statistical.cpp
   sweeps/test_sweep_spec.cpp
@@ -21,6 +22,7 @@ add_executable(hopperflow_tests
   dem/test_contact_law.cpp
   dem/test_neighbours.cpp
   dem/test_walls.cpp
+  dem/test_dynamics.cpp
   dem/test_hopper.cpp
   dem/test_stress_state.cpp
   dem/test_stress.cpp)

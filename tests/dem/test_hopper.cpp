@@ -1,6 +1,10 @@
 // The hopper scene end to end, on small and short runs.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
 
 #include "dem/hopper.hpp"
 
@@ -236,4 +240,52 @@ TEST_CASE("particles flung over the top of an over-filled hopper are counted as 
     CHECK(r.discharged + r.escaped <= r.N);
     CHECK(r.discharged_fraction == Approx(static_cast<double>(r.discharged) / r.N));
   }
+}
+
+TEST_CASE("golden run: positions after 20000 steps of a small vibrated cohesive scene match the stored reference", "[dem][hopper][golden]") {
+  // 60 cohesive particles fill a B = 12 D hopper, the gate opens at 10 ms, the vibrators start at
+  // 12 ms (h = 0, 150 Hz), and at 20 ms (20000 steps) every position is compared with
+  // tests/data/golden/hopper-20000.txt to 1e-9 D. Any change to the physics changes these numbers:
+  // a deliberate one regenerates the file with HOPPERFLOW_REGENERATE_GOLDEN=1 and says why.
+  Scene s;
+  s.N = 60;
+  s.B = 12e-4;
+  s.h = 0.0;
+  s.f = 150.0;
+  s.t_open = 0.01;
+  s.t_vib = 0.012;
+  s.t_end = 0.02;
+  HopperRun<2> run(s);
+  run.advance_to(s.t_end);
+  REQUIRE(run.system().time == Approx(0.02));
+  const Particles<2>& p = run.system().particles;
+  std::vector<std::pair<int, Vec<2>>> now;
+  for (std::size_t i = 0; i < p.size(); ++i) now.emplace_back(p.id[i], p.x[i]);
+  std::sort(now.begin(), now.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  const std::string path = std::string(HOPPERFLOW_TEST_DATA) + "/golden/hopper-20000.txt";
+  if (std::getenv("HOPPERFLOW_REGENERATE_GOLDEN")) {
+    std::ofstream out(path);
+    out << "# id x_m z_m after 20000 steps (tests/dem/test_hopper.cpp, golden run)\n";
+    char line[96];
+    for (const auto& [id, x] : now) {
+      std::snprintf(line, sizeof line, "%d %.17g %.17g\n", id, x.x(), x.y());
+      out << line;
+    }
+  }
+  std::ifstream in(path);
+  REQUIRE(in.good());
+  std::string header;
+  std::getline(in, header);
+  std::vector<std::pair<int, Vec<2>>> stored;
+  int id;
+  double x, z;
+  while (in >> id >> x >> z) stored.emplace_back(id, Vec<2>(x, z));
+  REQUIRE(stored.size() == now.size());
+  REQUIRE(stored.size() >= 50);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < now.size(); ++k) {
+    CHECK(stored[k].first == now[k].first);
+    worst = std::max(worst, (stored[k].second - now[k].second).norm());
+  }
+  CHECK(worst <= 1e-9 * s.d_max);
 }
