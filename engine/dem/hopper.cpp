@@ -196,17 +196,12 @@ void HopperRun<Dim>::count(bool gate_open) {
   const Scene& s = scene_;
   const Particles<Dim>& p = sys_.particles;
   const double floor_z = -s.remove_below;
-  auto below = [&](std::size_t i) { return gate_open && p.x[i][Space<Dim>::up] < floor_z; };
+  auto below = [&](std::size_t i) { return p.x[i][Space<Dim>::up] < floor_z; };
   auto out = [&](std::size_t i) {
     return escaped_hopper(s, geometry_.wall_height, p.x[i][0], Dim == 3 ? p.x[i][1] : 0.0, p.x[i][Space<Dim>::up]);
   };
   if (s.shortcuts.remove_discharged) {  // escaped particles leave too, counted apart
-    int escaped = 0;
-    for (std::size_t i = 0; i < p.size(); ++i) escaped += out(i) ? 1 : 0;
-    if (escaped > 0) {
-      r_.escaped += escaped;
-      sys_.remove_if(out);
-    }
+    r_.escaped += sys_.remove_if(out);
     if (gate_open) r_.discharged += sys_.remove_if(below);
   } else {  // kept, falling freely below the hopper: counted where they are
     escaped_ids_.resize(static_cast<std::size_t>(next_id_), false);

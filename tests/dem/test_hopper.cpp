@@ -247,9 +247,8 @@ TEST_CASE("golden run: positions after 20000 steps of a small vibrated cohesive 
   // 12 ms (h = 0, 150 Hz), and at 20 ms (20000 steps) every position is compared with
   // tests/data/golden/hopper-20000.txt to 1e-9 D. Any change to the physics changes these numbers:
   // a deliberate one regenerates the file with HOPPERFLOW_REGENERATE_GOLDEN=1 and says why.
-  Scene s;
+  Scene s = small_scene();
   s.N = 60;
-  s.B = 12e-4;
   s.h = 0.0;
   s.f = 150.0;
   s.t_open = 0.01;
