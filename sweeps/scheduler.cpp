@@ -31,9 +31,10 @@ struct Checkpoint {
   int uses = 0;
 };
 
-// Grid mode: one run at the cell's own frequency.
+// Grid and probability modes: the cell's replicates at its own frequency, in one round.
 struct GridSearch {
   double f = 0.0;
+  int replicates = 1;
   bool asked = false;
 };
 
@@ -87,6 +88,7 @@ class Scheduler {
  private:
   int runs_per_cell() const {
     if (spec_.mode == Mode::grid) return 1;
+    if (spec_.mode == Mode::probability) return spec_.probability.replicates;
     return spec_.method == FcritMethod::bisection ? max_probes(spec_.fcrit) : max_runs_of(spec_.statistical);
   }
 
@@ -100,8 +102,9 @@ class Scheduler {
       auto work = std::make_unique<CellWork>();
       work->cell = pending_.front();
       pending_.pop_front();
-      if (spec_.mode == Mode::grid) {
-        work->search.emplace<GridSearch>(GridSearch{work->cell->scene.f, false});
+      if (spec_.mode != Mode::fcrit) {
+        const int n = spec_.mode == Mode::probability ? spec_.probability.replicates : 1;
+        work->search.emplace<GridSearch>(GridSearch{work->cell->scene.f, n, false});
       } else {
         if (spec_.method == FcritMethod::bisection) {
           FcritSettings settings = spec_.fcrit;
@@ -140,7 +143,8 @@ class Scheduler {
     for (;;) {
       std::vector<RunRequest> requests;
       if (auto* g = std::get_if<GridSearch>(&w.search)) {
-        if (!g->asked) requests.push_back({g->f, 0});
+        if (!g->asked)
+          for (int r = 0; r < g->replicates; ++r) requests.push_back({g->f, r});
         g->asked = true;
       } else if (auto* b = std::get_if<BisectionSearch>(&w.search)) {
         if (const std::optional<double> f = b->next()) requests.push_back({*f, 0});
@@ -173,7 +177,7 @@ class Scheduler {
 
   void settle(CellWork& w) {
     const Cell& cell = *w.cell;
-    int requested = 1;  // runs the cell asked for, stored or new
+    int requested = runs_per_cell();  // runs the cell asked for, stored or new
     if (auto* b = std::get_if<BisectionSearch>(&w.search)) {
       const FcritResult fc = b->result();
       store_.finish_cell(cell.index, &fc, spec_.fcrit.f_max);
@@ -214,8 +218,10 @@ class Scheduler {
   template <int Dim>
   dem::RunResult simulate(Task& t, double f) {
     const dem::Scene& scene = t.work->cell->scene;
-    if (spec_.mode == Mode::grid) {
-      dem::HopperRun<Dim> run(scene);
+    if (spec_.mode != Mode::fcrit) {  // every replicate its own fill, at the cell's frequency
+      dem::Scene s = scene;
+      s.seed = seed_of(*t.work, t.replicate);
+      dem::HopperRun<Dim> run(s);
       run.advance_to(scene.t_end);
       return run.result();
     }

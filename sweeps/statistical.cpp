@@ -10,6 +10,44 @@
 #include "dem/random.hpp"
 
 namespace hopperflow::sweeps {
+
+namespace {
+
+// P(X <= k) for X ~ Binomial(n, p), 0 < p < 1, by summing the terms in log space.
+double binomial_cdf(int k, int n, double p) {
+  if (k < 0) return 0.0;
+  if (k >= n) return 1.0;
+  double sum = 0.0;
+  for (int j = 0; j <= k; ++j)
+    sum += std::exp(std::lgamma(n + 1.0) - std::lgamma(j + 1.0) - std::lgamma(n - j + 1.0) + j * std::log(p) +
+                    (n - j) * std::log1p(-p));
+  return std::min(1.0, sum);
+}
+
+// The p in (0, 1) where the decreasing function g(p) = target, by bisection.
+template <class G>
+double solve_decreasing(G&& g, double target) {
+  double lo = 0.0, hi = 1.0;
+  for (int it = 0; it < 200 && hi - lo > 1e-12; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (g(mid) > target ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+BinomialEstimate clopper_pearson(int k, int n, double confidence) {
+  if (n <= 0) return {std::nan(""), std::nan(""), std::nan("")};
+  const double tail = 0.5 * (1.0 - confidence);
+  BinomialEstimate e;
+  e.p = static_cast<double>(k) / n;
+  // lo: P(X >= k | lo) = tail; hi: P(X <= k | hi) = tail. Both tails fall as p falls / rises.
+  e.lo = k == 0 ? 0.0 : solve_decreasing([&](double p) { return binomial_cdf(k - 1, n, p); }, 1.0 - tail);
+  e.hi = k == n ? 1.0 : solve_decreasing([&](double p) { return binomial_cdf(k, n, p); }, tail);
+  return e;
+}
+
 namespace {
 
 constexpr int kGridFc = 241;  // f_c nodes over [-f_max/2, 3 f_max/2]: 0.83 % of f_max apart

@@ -19,6 +19,13 @@ struct StatisticalSettings {
   int max_runs = 64;        // budget of runs per cell, the first 2 x replicates at 0 and f_max
 };
 
+// P(total) of a cell from k total runs of n: k / n and its exact (Clopper-Pearson) central
+// interval of the given confidence; every bound NaN when n = 0.
+struct BinomialEstimate {
+  double p = 0.0, lo = 0.0, hi = 0.0;
+};
+BinomialEstimate clopper_pearson(int k, int n, double confidence);
+
 // Runs of a cell at one frequency: n that count (unstable ones excluded), k of them total.
 struct FrequencyCount {
   double f = 0.0;  // Hz

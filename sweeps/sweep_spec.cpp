@@ -57,7 +57,7 @@ SweepSpec sweep_from_json(const json& doc, const std::string& source, const std:
   const json set = doc.value("set", json::object());
   for (const auto& [k, v] : set.items()) scene[k] = v;
   s.base_scene = scene;
-  s.mode = doc["mode"] == "grid" ? Mode::grid : Mode::fcrit;
+  s.mode = doc["mode"] == "grid" ? Mode::grid : doc["mode"] == "probability" ? Mode::probability : Mode::fcrit;
   for (const auto& [name, spec] : doc["axes"].items()) {
     Axis a;
     a.name = name;
@@ -102,6 +102,13 @@ SweepSpec sweep_from_json(const json& doc, const std::string& source, const std:
                                                        std::to_string(2 * st.replicates) +
                                                        "): f = 0 and f_max take replicates runs each");
   }
+  const json pr = doc.value("probability", json::object());
+  if (!pr.empty() && s.mode != Mode::probability)
+    throw InputError(source + "/probability", "is a setting of mode probability");
+  if (doc.contains("fcrit") && s.mode == Mode::probability)
+    throw InputError(source + "/fcrit", "is a setting of mode fcrit, not probability");
+  s.probability.replicates = pr.value("replicates", s.probability.replicates);
+  s.probability.confidence = pr.value("confidence", s.probability.confidence);
   const json th = doc.value("thresholds", json::object());
   s.thresholds.none = th.value("none", s.thresholds.none);
   s.thresholds.total = th.value("total", s.thresholds.total);
@@ -140,6 +147,9 @@ SweepSpec sweep_from_json(const json& doc, const std::string& source, const std:
       f["ci_width"] = st.ci_width, f["max_runs"] = st.max_runs;
     }
   }
+  if (s.mode == Mode::probability)
+    s.definition["probability"] = {{"replicates", s.probability.replicates},
+                                   {"confidence", s.probability.confidence}};
   s.definition["thresholds"] = {{"none", s.thresholds.none}, {"total", s.thresholds.total}};
   // Validate every cell now, so a bad sweep fails before anything runs. The hash covers what
   // defines the runs: the resolved settings and every cell's resolved scene (so a changed default

@@ -14,7 +14,14 @@
 
 namespace hopperflow::sweeps {
 
-enum class Mode { fcrit, grid };
+// fcrit: the critical frequency of each cell; grid: one run per cell; probability: P(total) of
+// each cell at its own frequency over replicate seeds.
+enum class Mode { fcrit, grid, probability };
+
+struct ProbabilitySettings {
+  int replicates = 16;      // seeds per cell (replicate r uses seed base + r, its own fill)
+  double confidence = 0.9;  // of the Clopper-Pearson interval of P(total)
+};
 
 // How fcrit mode finds f_crit (SPEC section 4): one seed bisected in the paper's notation, or
 // replicate seeds, P(total | f) and an interval (docs/statistics.md).
@@ -44,6 +51,7 @@ struct SweepSpec {
   FcritSettings fcrit;
   FcritMethod method = FcritMethod::statistical;
   StatisticalSettings statistical;  // method statistical
+  ProbabilitySettings probability;  // mode probability
   Thresholds thresholds;
   std::string rows = "B", columns = "h";
   ArcSettings arc;

@@ -1,6 +1,7 @@
 #include "sweeps/table.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -84,6 +85,8 @@ Tables build_tables(const Store& store) {
   t.column_axis = spec.columns;
   t.statistical = spec.mode == Mode::fcrit && spec.method == FcritMethod::statistical;
   t.settings = spec.statistical;
+  t.probability = spec.mode == Mode::probability;
+  t.probability_settings = spec.probability;
   t.f_max = spec.fcrit.f_max;
   t.arc_note = "stress-arc: T calibrated so the unvibrated critical outlet is " +
                value_key(json(spec.arc.B_crit)) +
@@ -98,7 +101,18 @@ Tables build_tables(const Store& store) {
   std::map<int, StoredCell> stored;
   for (StoredCell& c : store.cells()) stored[c.cell] = c;
   std::map<int, double> grid_fraction;
-  for (const StoredRun& r : store.runs()) grid_fraction[r.cell] = r.fraction;
+  std::map<int, std::array<int, 3>> tally;  // probability: total, counted, left out
+  std::map<int, double> fraction_sum;       // probability: over the counted runs
+  for (const StoredRun& r : store.runs()) {
+    grid_fraction[r.cell] = r.fraction;
+    auto& [k, n, out] = tally[r.cell];
+    if (r.status != "ok") {
+      ++out;
+      continue;
+    }
+    ++n, k += r.flow == "total" ? 1 : 0;
+    fraction_sum[r.cell] += r.fraction;
+  }
   std::map<std::string, std::size_t> groups;
   for (const Cell& cell : cells) {
     std::string group;
@@ -115,6 +129,7 @@ Tables build_tables(const Store& store) {
       m.dem = m.arc = m.paper = m.kind = std::vector<std::vector<std::string>>(row_keys.size(), blank);
       m.stored.assign(row_keys.size(), std::vector<StoredCell>(col_keys.size()));
       m.mean_p.assign(row_keys.size(), std::vector<double>(col_keys.size(), std::nan("")));
+      m.p_total.assign(row_keys.size(), std::vector<BinomialEstimate>(col_keys.size()));
       t.matrices.push_back(std::move(m));
     }
     Matrix& m = t.matrices[groups[group]];
@@ -130,6 +145,17 @@ Tables build_tables(const Store& store) {
       m.kind[r][c] = it->second.kind;
       m.stored[r][c] = it->second;
       if (t.statistical) m.mean_p[r][c] = mean_probability(store.fit_curve(cell.index), t.f_max);
+    } else if (t.probability) {
+      const auto [k, n, out] = tally[cell.index];
+      const BinomialEstimate e = clopper_pearson(k, n, spec.probability.confidence);
+      m.p_total[r][c] = e;
+      m.mean_p[r][c] = e.p;
+      m.kind[r][c] = "probability";
+      m.dem[r][c] = n == 0 ? std::string("no run counts")
+                           : fraction_text(e.p) + " [" + fraction_text(e.lo) + "\u2013" + fraction_text(e.hi) + "] " +
+                                 std::to_string(k) + "/" + std::to_string(n) + "; fraction " +
+                                 fraction_text(fraction_sum[cell.index] / n);
+      if (out > 0) m.dem[r][c] += " (" + std::to_string(out) + " left out)";
     } else {
       m.dem[r][c] = fraction_text(grid_fraction[cell.index]);
       m.kind[r][c] = "grid";
@@ -146,9 +172,19 @@ Tables build_tables(const Store& store) {
 
 namespace {
 
+// Whether an axis is a length, given in D (io/scene_json.cpp).
+bool in_D(const std::string& axis) {
+  for (const char* n : {"B", "h", "A", "R_vib", "W", "wall_height", "skin", "remove_below"})
+    if (axis == n) return true;
+  return false;
+}
+
 void md_matrix(std::ostringstream& o, const Tables& t, const Matrix& m,
                const std::vector<std::vector<std::string>>& cells, const std::string& title) {
-  o << "**" << title << "**\n\n| " << t.row_axis << " \\ " << t.column_axis << " (D) |";
+  // Lengths are in D: one "(D)" for a pair of lengths, else on the axis that is one.
+  const bool both = in_D(t.row_axis) && in_D(t.column_axis);
+  o << "**" << title << "**\n\n| " << t.row_axis << (!both && in_D(t.row_axis) ? " (D)" : "") << " \\ "
+    << t.column_axis << (in_D(t.column_axis) ? " (D)" : "") << " |";
   for (const std::string& c : m.columns) o << " " << c << " |";
   o << "\n|---|";
   for (std::size_t c = 0; c < m.columns.size(); ++c) o << "---|";
@@ -251,6 +287,9 @@ std::string render(const Tables& t, TableFormat format) {
     if (!m.group.empty()) o << "#### " << m.group << "\n\n";
     md_matrix(o, t, m, m.dem,
               t.grid ? "DEM (this database): discharged fraction at the end of the run"
+              : t.probability ? "DEM (this database): P(total) [" +
+                                    format_number(100.0 * t.probability_settings.confidence) +
+                                    " % interval] k/n; mean discharged fraction"
               : t.statistical ? "DEM (this database): critical frequency f_crit, Hz, where P(total | f) reaches " +
                                     format_number(t.settings.level) + ", [" +
                                     format_number(100.0 * t.settings.confidence) + " % interval]"
@@ -260,6 +299,12 @@ std::string render(const Tables& t, TableFormat format) {
   }
   if (t.grid)
     o << "Cells: the discharged fraction at the end of each run; ... = not yet run. ";
+  else if (t.probability)
+    o << "Cells: P(total) = k/n, the share of the cell's " << t.probability_settings.replicates
+      << " seeds (each its own fill) that discharged totally, with its exact (Clopper\u2013Pearson) "
+      << format_number(100.0 * t.probability_settings.confidence)
+      << " % interval; fraction = their mean discharged fraction at the end (a sweep stops a run at "
+         "max(0.9, thresholds.total)); (n left out) = runs that ended unstable or escaped, not counted; ... = not yet run. ";
   else if (t.statistical)
     o << "Notation: f [lo\u2013hi] = the frequency where the fitted P(total | f) reaches "
       << format_number(t.settings.level) << ", with its " << format_number(100.0 * t.settings.confidence)
@@ -297,9 +342,9 @@ void write_heatmaps(const Tables& t, const std::string& path) {
     const Matrix& m = t.matrices[k];
     render::HeatMap h;
     h.title = t.name + (m.group.empty() ? "" : " (" + m.group + ")") +
-              (t.grid ? ": discharged fraction" : ": f_crit (Hz)");
-    h.row_label = t.row_axis + " (D)";
-    h.column_label = t.column_axis + " (D)";
+              (t.grid ? ": discharged fraction" : t.probability ? ": P(total)" : ": f_crit (Hz)");
+    h.row_label = t.row_axis + (in_D(t.row_axis) ? " (D)" : "");
+    h.column_label = t.column_axis + (in_D(t.column_axis) ? " (D)" : "");
     h.columns = m.columns;
     for (std::size_t r = m.rows.size(); r-- > 0;) {
       h.rows.push_back(m.rows[r]);
@@ -312,7 +357,8 @@ void write_heatmaps(const Tables& t, const std::string& path) {
         else if (kind == "bracket") col = {0.98, 0.85, 0.45};
         else if (kind == "infinite") col = {0.93, 0.55, 0.50};
         else if (kind == "pending") col = {0.85, 0.85, 0.85};
-        if (t.statistical && kind != "pending" && std::isfinite(m.mean_p[r][c])) col = probability_colour(m.mean_p[r][c]);
+        if ((t.statistical || t.probability) && kind != "pending" && std::isfinite(m.mean_p[r][c]))
+          col = probability_colour(m.mean_p[r][c]);
         if (kind == "grid") {
           const double f = std::atof(m.dem[r][c].c_str());
           col = {1.0 - 0.45 * f, 0.55 + 0.3 * f, 0.5};
@@ -321,7 +367,12 @@ void write_heatmaps(const Tables& t, const std::string& path) {
       }
       h.rgb.push_back(colours);
     }
-    if (t.statistical)
+    if (t.probability)
+      h.legend = {{"P(total) 1", probability_colour(1.0)},
+                  {"0.5", probability_colour(0.5)},
+                  {"0", probability_colour(0.0)},
+                  {"pending", {0.85, 0.85, 0.85}}};
+    else if (t.statistical)
       h.legend = {{"mean P(total | f), 0 to f_max: 1", probability_colour(1.0)},
                   {"0.5", probability_colour(0.5)},
                   {"0: never total", probability_colour(0.0)},
@@ -344,11 +395,56 @@ void write_heatmaps(const Tables& t, const std::string& path) {
   }
 }
 
+namespace {
+
+// Probability sweeps: P(total) against the row axis, one line per column value.
+int write_probability_curves(const Tables& t, const std::string& dir) {
+  int written = 0;
+  for (std::size_t g = 0; g < t.matrices.size(); ++g) {
+    const Matrix& m = t.matrices[g];
+    render::LinePlot plot;
+    plot.title = t.name + (m.group.empty() ? "" : " (" + m.group + ")") + ": P(total), " +
+                 format_number(100.0 * t.probability_settings.confidence) + " % interval dashed";
+    plot.x_label = t.row_axis + (in_D(t.row_axis) ? " (D)" : "");
+    plot.y_label = "P(total)";
+    for (std::size_t c = 0; c < m.columns.size(); ++c) {
+      const auto colour = render::palette(c);
+      render::Series mid{t.column_axis + " = " + m.columns[c], {}, {}, colour};
+      render::Series lo{"", {}, {}, colour, true}, hi{"", {}, {}, colour, true};
+      render::Series dots{"", {}, {}, colour, false, 4.0};
+      for (std::size_t r = 0; r < m.rows.size(); ++r) {
+        const BinomialEstimate& e = m.p_total[r][c];
+        if (m.kind[r][c] != "probability" || !std::isfinite(e.p)) continue;
+        const double x = std::atof(m.rows[r].c_str());
+        mid.x.push_back(x), mid.y.push_back(e.p);
+        dots.x.push_back(x), dots.y.push_back(e.p);
+        lo.x.push_back(x), lo.y.push_back(e.lo);
+        hi.x.push_back(x), hi.y.push_back(e.hi);
+      }
+      if (mid.x.empty()) continue;
+      plot.series.insert(plot.series.end(), {mid, lo, hi, dots});
+    }
+    if (plot.series.empty()) continue;
+    const std::string name = t.matrices.size() > 1 ? "p_total-" + std::to_string(g + 1) + ".png" : "p_total.png";
+    try {
+      render::write_png(plot, (std::filesystem::path(dir) / name).string());
+    } catch (const std::runtime_error& e) {
+      throw InputError("--curves", e.what());
+    }
+    ++written;
+  }
+  return written;
+}
+
+}  // namespace
+
 int write_curves(const Store& store, const Tables& t, const std::string& dir) {
-  if (!t.statistical) throw InputError("--curves", "the sweep is not statistical: it has no P(total | f)");
+  if (!t.statistical && !t.probability)
+    throw InputError("--curves", "the sweep is neither statistical nor probability: it has no P(total)");
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir)) throw InputError("--curves", "cannot create folder '" + dir + "'");
+  if (t.probability) return write_probability_curves(t, dir);
   std::map<int, std::vector<StoredRun>> runs;
   for (StoredRun& r : store.runs()) runs[r.cell].push_back(std::move(r));
   const std::uint64_t base_seed = store.definition()["scene"].value("seed", std::uint64_t{1});

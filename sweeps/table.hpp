@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "sweeps/store.hpp"
+#include "sweeps/sweep_spec.hpp"
 
 namespace hopperflow::sweeps {
 
@@ -19,7 +20,9 @@ struct Matrix {
   std::vector<std::vector<std::string>> kind;   // zero | bracket | infinite | estimate | grid |
                                                 // pending | ""
   std::vector<std::vector<StoredCell>> stored;  // the cell's record (statistical numbers)
-  std::vector<std::vector<double>> mean_p;      // statistical: mean of P(total | f) over [0, f_max]
+  std::vector<std::vector<double>> mean_p;      // statistical: mean of P(total | f) over [0, f_max];
+                                                // probability: k / n
+  std::vector<std::vector<BinomialEstimate>> p_total;  // probability: P(total) and its interval
 };
 
 struct Tables {
@@ -28,6 +31,8 @@ struct Tables {
   std::string arc_note;  // how the stress-arc column was made
   bool grid = false;     // grid mode: cells hold discharged fractions, not f_crit
   bool statistical = false;  // fcrit mode, statistical method: estimate [interval]
+  bool probability = false;  // probability mode: P(total) [interval], k/n
+  ProbabilitySettings probability_settings;
   StatisticalSettings settings;
   double f_max = 0.0;  // Hz
   std::vector<Matrix> matrices;
@@ -44,7 +49,8 @@ void write_heatmaps(const Tables& t, const std::string& path);
 
 // Statistical sweeps: one PNG per settled cell in `dir` (created if missing), P(total | f) with
 // its band and every run as a point (total at 1, otherwise at 0, spread a little by seed) and the
-// observed fraction per frequency. Returns the number of pictures.
+// observed fraction per frequency. Probability sweeps: one PNG per matrix, P(total) against the
+// row axis, a line per column value with its interval dashed. Returns the number of pictures.
 int write_curves(const Store& store, const Tables& t, const std::string& dir);
 
 }  // namespace hopperflow::sweeps

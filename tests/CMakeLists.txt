@@ -13,6 +13,7 @@ add_executable(hopperflow_tests
   cli/test_cli_sweep.cpp
   cli/test_cli_shard.cpp
   cli/test_cli_statistical.cpp
+  cli/test_cli_probability.cpp
   cli/test_cli_golden.cpp
   sweeps/test_bisection.cpp
   sweeps/test_statistical.cpp

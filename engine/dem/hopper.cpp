@@ -47,15 +47,52 @@ HopperGeometry hopper_geometry(const Scene& s, double wall_height) {
   return g;
 }
 
+namespace {
+
+// Geometry of the fill's rows: centre spacing within a row and between rows, the jitter of a
+// site, and the least distance of a centre from a wall.
+struct RowGeometry {
+  double spacing, jitter, clearance;
+  explicit RowGeometry(double D) : spacing(1.1 * D), jitter(0.04 * D), clearance(0.5 * D + 0.02 * D + 0.04 * D) {}
+};
+
+// Half the span of the row centres at height z: the wedge's half width less the clearance.
+double row_half_span(const Scene& s, const RowGeometry& g, double z) {
+  return 0.5 * s.B + z * std::tan(s.alpha) - g.clearance / std::cos(s.alpha);
+}
+
+// Sites across the depth: y = 0 in 2D, evenly spaced in the slab in 3D.
+std::vector<double> row_depth_sites(const Scene& s, const RowGeometry& g) {
+  if (s.dim != 3) return {0.0};
+  const double usable = s.W - 2.0 * g.clearance;
+  if (usable < 0.0) throw InputError("W", "the slab must be deeper than one particle");
+  const int ny = static_cast<int>(usable / g.spacing) + 1;
+  const double y0 = g.clearance + 0.5 * (usable - (ny - 1) * g.spacing);
+  std::vector<double> ys;
+  for (int k = 0; k < ny; ++k) ys.push_back(y0 + k * g.spacing);
+  return ys;
+}
+
+bool blocked_by_vibrator(const std::vector<Vibrator>& vibs, const RowGeometry& g, double x, double z) {
+  for (const Vibrator& v : vibs) {
+    const double reach = max_radius(v) + g.clearance;
+    if ((Vec2(x, z) - v.centre).squaredNorm() < reach * reach) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 Fill plan_fill(const Scene& s) {
   Random rng(s.seed);
   const double D = s.d_max;
+  const RowGeometry rg(D);
   Fill fill;
-  fill.row_spacing = 1.1 * D;
+  fill.row_spacing = rg.spacing;
   fill.insert_speed = s.fill_speed;
-  const double spacing = 1.1 * D;  // centre spacing within a row
-  const double jitter = 0.04 * D;
-  const double clearance = 0.5 * D + 0.02 * D + jitter;  // centre to wall
+  const double spacing = rg.spacing;  // centre spacing within a row
+  const double jitter = rg.jitter;
+  const double clearance = rg.clearance;  // centre to wall
   if (s.wall_height > 0.0) {
     fill.wall_height = s.wall_height;
   } else {
@@ -64,17 +101,8 @@ Fill plan_fill(const Scene& s) {
   fill.insert_z = fill.wall_height - clearance;
   const std::vector<Vibrator> vibs = vibrators_of(s);
   // Sites of a row: across the width at the insertion height, and across the depth in 3D.
-  std::vector<double> ys{0.0};
-  if (s.dim == 3) {
-    ys.clear();
-    const double usable = s.W - 2.0 * clearance;
-    if (usable < 0.0) throw InputError("W", "the slab must be deeper than one particle");
-    const int ny = static_cast<int>(usable / spacing) + 1;
-    const double y0 = clearance + 0.5 * (usable - (ny - 1) * spacing);
-    for (int k = 0; k < ny; ++k) ys.push_back(y0 + k * spacing);
-  }
-  const double usable =
-      0.5 * s.B + fill.insert_z * std::tan(s.alpha) - clearance / std::cos(s.alpha);
+  const std::vector<double> ys = row_depth_sites(s, rg);
+  const double usable = row_half_span(s, rg, fill.insert_z);
   const int nx = static_cast<int>(2.0 * usable / spacing) + 1;
   const double leftover = 2.0 * usable - (nx - 1) * spacing;
   std::size_t placed = 0;
@@ -89,12 +117,7 @@ Fill plan_fill(const Scene& s) {
         const double y = s.dim == 3 ? y0 + rng.uniform(-jitter, jitter) : 0.0;
         const double d = rng.truncated_normal(s.d_mean, s.d_sigma, s.d_min, s.d_max);
         const std::uint8_t colour = rng.uniform() < 0.5 ? 0 : 1;
-        bool blocked = false;
-        for (const Vibrator& v : vibs) {
-          const double reach = max_radius(v) + clearance;
-          blocked = blocked || (Vec2(x, fill.insert_z) - v.centre).squaredNorm() < reach * reach;
-        }
-        if (blocked) continue;
+        if (blocked_by_vibrator(vibs, rg, x, fill.insert_z)) continue;
         row.x.push_back(x);
         row.y.push_back(y);
         row.radius.push_back(0.5 * d);
@@ -135,7 +158,7 @@ System<Dim> build_system(const Scene& s, HopperGeometry& geometry) {
 template <int Dim>
 HopperRun<Dim>::HopperRun(const Scene& scene)
     : scene_((validate(scene), scene)), sys_(build_system<Dim>(scene_, geometry_)),
-      fill_(plan_fill(scene_)) {
+      fill_(plan_fill(scene_)), heap_rng_(scene_.seed ^ 0x6a09e667f3bcc909ull) {
   if (scene_.dim != Dim) throw std::logic_error("HopperRun: scene dimension mismatch");
   total_steps_ = std::lround(scene_.t_end / scene_.dt);
   open_step_ = std::lround(scene_.t_open / scene_.dt);
@@ -160,6 +183,10 @@ void HopperRun<Dim>::set_frequency(double f) {
 // the sites it covers.
 template <int Dim>
 void HopperRun<Dim>::insert_row() {
+  if (scene_.fill_placement == FillPlacement::heap) {
+    insert_heap_row();
+    return;
+  }
   const FillRow& row = fill_.rows[next_row_];
   if (placed_.empty()) placed_.assign(row.x.size(), false);
   const double clear_z = fill_.insert_z - fill_.row_spacing;
@@ -187,6 +214,45 @@ void HopperRun<Dim>::insert_row() {
     ++next_row_;
     placed_.clear();
   }
+}
+
+// Placement heap: the next row one row spacing above the highest particle (at most at the
+// insertion height), its sites across the wedge's width at that height, 1.1 D apart, jittered and
+// offset at random (a stream of its own), clear of the vibrators. The particles are the plan's,
+// in its order. Rows stack as fast as the fill interval allows, so the fill is a loose lattice
+// that settles from about 0.1 D per row; once the heap reaches the insertion height a row waits
+// until its height is clear.
+template <int Dim>
+void HopperRun<Dim>::insert_heap_row() {
+  const Scene& s = scene_;
+  const Particles<Dim>& p = sys_.particles;
+  const RowGeometry rg(s.d_max);
+  double top = -std::numeric_limits<double>::infinity();
+  for (const auto& x : p.x) top = std::max(top, x[Space<Dim>::up]);
+  if (top > fill_.insert_z - fill_.row_spacing) return;  // the heap has reached the top
+  const double z = std::min(fill_.insert_z, std::max(rg.clearance, top + fill_.row_spacing));
+  const std::vector<double> ys = row_depth_sites(s, rg);
+  const double usable = row_half_span(s, rg, z);
+  const int nx = static_cast<int>(2.0 * usable / rg.spacing) + 1;
+  const double leftover = 2.0 * usable - (nx - 1) * rg.spacing;
+  const double x0 = -usable + heap_rng_.uniform(0.0, leftover);
+  bool any = false;
+  for (int k = 0; k < nx && next_row_ < fill_.rows.size(); ++k)
+    for (double y0 : ys) {
+      if (next_row_ >= fill_.rows.size()) break;
+      const double x = x0 + k * rg.spacing + heap_rng_.uniform(-rg.jitter, rg.jitter);
+      const double y = s.dim == 3 ? y0 + heap_rng_.uniform(-rg.jitter, rg.jitter) : 0.0;
+      if (blocked_by_vibrator(geometry_.vibrators, rg, x, z)) continue;
+      const FillRow& row = fill_.rows[next_row_];
+      sys_.particles.add(next_id_++, make_vec<Dim>(x, y, z), row.radius[heap_k_], s.rho, row.colour[heap_k_]);
+      sys_.particles.v.back()[Space<Dim>::up] = -fill_.insert_speed;
+      any = true;
+      if (++heap_k_ == row.radius.size()) {
+        heap_k_ = 0;
+        ++next_row_;
+      }
+    }
+  if (any) sys_.invalidate();
 }
 
 // Escapes are counted at every count interval, from the fill on; discharge (removal below the

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "dem/random.hpp"
 #include "dem/scene.hpp"
 #include "dem/system.hpp"
 #include "dem/walls.hpp"
@@ -116,6 +117,7 @@ class HopperRun {
 
  private:
   void insert_row();
+  void insert_heap_row();
   void count(bool gate_open);  // escapes always; discharge once the gate is open
 
   Scene scene_;
@@ -124,6 +126,8 @@ class HopperRun {
   Fill fill_;
   std::size_t next_row_ = 0;
   std::vector<bool> placed_;  // which particles of the current fill row are in
+  std::size_t heap_k_ = 0;    // placement heap: the next particle of the current plan row
+  Random heap_rng_;           // placement heap: the rows' offsets and jitter
   int next_id_ = 0;
   long step_ = 0, total_steps_ = 0, open_step_ = 0;
   long next_fill_ = 0, next_count_ = 1;  // the next fill attempt and count, in their intervals

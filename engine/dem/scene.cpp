@@ -38,6 +38,8 @@ SpringDashpot spring_dashpot(double k_n, double c_n, double m_eff) {
   return s;
 }
 
+const char* to_string(FillPlacement p) { return p == FillPlacement::heap ? "heap" : "top"; }
+
 double estimated_fill_height(const Scene& s) {
   const double d = s.d_mean;
   const double packing = s.dim == 2 ? 0.55 : 0.40;

@@ -18,6 +18,11 @@ struct Shortcuts {
   bool cohesion_off = true;       // k_na = 0: the kernel without cohesion, pair cutoff at touching
 };
 
+// Where the fill's sites enter: at the top of the hopper (the paper's rows falling under
+// gravity), or one row spacing above the highest particle within a diameter of the site.
+enum class FillPlacement { top, heap };
+const char* to_string(FillPlacement p);
+
 struct Scene {
   int dim = 2;  // 2: spheres in the x-z plane rotating about y; 3: a slab of depth W
 
@@ -61,9 +66,11 @@ struct Scene {
   std::uint64_t seed = 1;
 
   // Fill (section 3.2): rows enter at the top of the hopper moving down at this speed, m/s; a
-  // row's sites are tried every fill_interval, s.
+  // row's sites are tried every fill_interval, s. Placement heap puts each site just above the
+  // particles beneath it instead of at the top (a gentle fill, docs/dem.md).
   double fill_speed = 0.1;
   double fill_interval = 2e-5;
+  FillPlacement fill_placement = FillPlacement::top;
 
   // Numerics and bookkeeping.
   double skin = 0.2e-4;          // Verlet skin, m (0.2 D: the cheapest, docs/performance.md)

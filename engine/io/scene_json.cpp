@@ -72,6 +72,8 @@ dem::Scene scene_from_json(const json& doc, const std::string& source) {
   num("fill_speed", s.fill_speed);
   num("fill_interval", s.fill_interval);
   num("stop_fraction", s.stop_fraction);
+  if (doc.contains("fill_placement"))
+    s.fill_placement = doc["fill_placement"] == "heap" ? dem::FillPlacement::heap : dem::FillPlacement::top;
   if (doc.contains("force_dt")) s.force_dt = doc["force_dt"].get<bool>();
   // Lengths in D: default values are the struct's (in m) divided by the default D.
   const double D = s.d_max;
@@ -125,6 +127,7 @@ json scene_to_json(const dem::Scene& s) {
               {"count_interval", s.count_interval},
               {"fill_speed", s.fill_speed},
               {"fill_interval", s.fill_interval},
+              {"fill_placement", dem::to_string(s.fill_placement)},
               {"stop_fraction", s.stop_fraction},
               {"force_dt", s.force_dt}};
 }

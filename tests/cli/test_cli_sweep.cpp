@@ -51,6 +51,7 @@ TEST_CASE("sweep refuses bad sweep files with exit 2, a clear message and no dat
       {"bad-missing-scene.json", "cannot open"},
       {"bad-not-json.json", "not valid JSON"},
       {"bad-mode.json", "/mode"},
+      {"bad-probability-fcrit.json", "/fcrit"},
       {"no-such-file.json", "cannot open"},
   };
   for (const Case& c : cases) {

@@ -55,6 +55,55 @@ TEST_CASE("fill enters in rows, settles on the gate, and cohesionless material d
   CHECK(r.max_overlap_ratio < 0.1);
 }
 
+namespace {
+// The fill of the paper scene (500 particles, B = 12 D) up to the gate's opening: the largest
+// speed sampled every 50 us, the height of the first particle, and the state at t_open.
+struct FillWatch {
+  double max_speed = 0.0, first_z = 0.0;
+  RunResult at_open;
+  std::vector<Vec2> positions;
+};
+FillWatch watch_fill(FillPlacement placement, double fill_speed) {
+  Scene s;
+  s.B = 12e-4;
+  s.fill_placement = placement;
+  s.fill_speed = fill_speed;
+  HopperRun<2> run(s);
+  FillWatch w;
+  for (double t = 5e-5; t < s.t_open - 1e-9; t += 5e-5) {
+    run.advance_to(t);
+    const auto& p = run.system().particles;
+    if (w.first_z == 0.0 && p.size() > 0) w.first_z = p.x[0].y();
+    w.max_speed = std::max(w.max_speed, run.system().max_speed());
+  }
+  run.advance_to(s.t_open + s.dt);  // the fill is judged at the gate's opening
+  w.at_open = run.result();
+  for (const auto& x : run.system().particles.x) w.positions.push_back(x);
+  return w;
+}
+}  // namespace
+
+TEST_CASE("the heap placement fills gently: rows enter just above the heap, land slowly and settle inside the hopper",
+          "[dem][hopper][fill]") {
+  const FillWatch top = watch_fill(FillPlacement::top, 0.1);
+  const FillWatch heap = watch_fill(FillPlacement::heap, 0.0);
+  const double D = Scene{}.d_max;
+  // The paper's rows enter at the top and fall about 25 D; heap rows start on the gate.
+  CHECK(top.first_z > 20.0 * D);
+  CHECK(heap.first_z < 1.0 * D);
+  // m/s: rows landing from the top (about 0.28) against a loose lattice collapsing (about 0.11).
+  CHECK(top.max_speed > 0.2);
+  CHECK(heap.max_speed < 0.15);
+  CHECK(heap.at_open.fill_complete);
+  CHECK(heap.at_open.fill_settled);
+  CHECK(heap.positions.size() == 500);
+  const Scene s;
+  for (const Vec2& x : heap.positions) {  // above the gate and inside the wedge's walls
+    CHECK(x.y() > 0.0);
+    CHECK(std::abs(x.x()) < 0.5 * 12e-4 + x.y() * std::tan(s.alpha));
+  }
+}
+
 TEST_CASE("2D motion equals 3D motion restricted to one plane", "[dem][hopper][dimension]") {
   // A 3D slab whose particles all sit at the same depth moves exactly like the 2D system.
   SystemSettings set;

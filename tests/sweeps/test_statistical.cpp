@@ -220,3 +220,26 @@ TEST_CASE("the lowest flowing frequency is flagged c when it empties much slower
   CHECK_THAT(slow.text(150), Catch::Contains(", c"));
   CHECK_FALSE(run(0.06).first.slow_f.has_value());  // 1.2 x the faster ones: not "significantly"
 }
+
+TEST_CASE("the Clopper-Pearson interval of P(total) has its textbook values and edges", "[sweeps][probability]") {
+  // 5 of 10 at 95 %: [0.1871, 0.8129] (Clopper & Pearson 1934; e.g. Agresti & Coull 1998).
+  const BinomialEstimate half = clopper_pearson(5, 10, 0.95);
+  CHECK(half.p == 0.5);
+  CHECK(half.lo == Approx(0.18709).margin(5e-5));
+  CHECK(half.hi == Approx(0.81291).margin(5e-5));
+  // 0 of 16 and 16 of 16 at 90 %: the one-sided bound (0.05)^(1/16) in closed form.
+  const double edge = std::pow(0.05, 1.0 / 16.0);
+  const BinomialEstimate none = clopper_pearson(0, 16, 0.9), all = clopper_pearson(16, 16, 0.9);
+  CHECK(none.lo == 0.0);
+  CHECK(none.hi == Approx(1.0 - edge).epsilon(1e-9));
+  CHECK(all.hi == 1.0);
+  CHECK(all.lo == Approx(edge).epsilon(1e-9));
+  // Mirror symmetry, and a wider interval at a higher confidence.
+  const BinomialEstimate three = clopper_pearson(3, 16, 0.9), thirteen = clopper_pearson(13, 16, 0.9);
+  CHECK(three.lo == Approx(1.0 - thirteen.hi).epsilon(1e-9));
+  CHECK(three.hi == Approx(1.0 - thirteen.lo).epsilon(1e-9));
+  const BinomialEstimate wide = clopper_pearson(3, 16, 0.99);
+  CHECK(wide.lo < three.lo);
+  CHECK(wide.hi > three.hi);
+  CHECK(std::isnan(clopper_pearson(0, 0, 0.9).p));
+}
