@@ -71,6 +71,21 @@ std::size_t index_of(const std::vector<T>& v, const T& x) {
   return v.size();
 }
 
+// Whether the paper's value of a cell agrees with a statistical cell (SPEC section 5): a bracket
+// "lo–hi" when it overlaps our f_crit interval, "0" when our interval reaches 0, "∞(F)" when it
+// reaches past F. "yes" | "no" | "" (no paper value, or not a value this rule reads).
+std::string agreement(const std::string& paper, const StoredCell& ours) {
+  if (paper.empty() || !ours.ci_lo || !ours.ci_hi) return "";
+  const double lo = *ours.ci_lo, hi = *ours.ci_hi;
+  if (paper == "0") return lo <= 0.0 ? "yes" : "no";
+  const std::string inf = "\u221e(";
+  if (paper.rfind(inf, 0) == 0) return hi >= std::atof(paper.c_str() + inf.size()) ? "yes" : "no";
+  const std::size_t dash = paper.find("\u2013");
+  if (dash == std::string::npos) return "";
+  const double p_lo = std::atof(paper.c_str()), p_hi = std::atof(paper.c_str() + dash + 3);
+  return lo <= p_hi && hi >= p_lo ? "yes" : "no";
+}
+
 }  // namespace
 
 Tables build_tables(const Store& store) {
@@ -126,7 +141,7 @@ Tables build_tables(const Store& store) {
       m.rows = row_keys;
       m.columns = col_keys;
       const std::vector<std::string> blank(col_keys.size());
-      m.dem = m.arc = m.paper = m.kind = std::vector<std::vector<std::string>>(row_keys.size(), blank);
+      m.dem = m.arc = m.paper = m.kind = m.agree = std::vector<std::vector<std::string>>(row_keys.size(), blank);
       m.stored.assign(row_keys.size(), std::vector<StoredCell>(col_keys.size()));
       m.mean_p.assign(row_keys.size(), std::vector<double>(col_keys.size(), std::nan("")));
       m.p_total.assign(row_keys.size(), std::vector<BinomialEstimate>(col_keys.size()));
@@ -165,6 +180,10 @@ Tables build_tables(const Store& store) {
     if (pr != spec.paper.end()) {
       const auto pc = pr->second.find(ck);
       if (pc != pr->second.end()) m.paper[r][c] = pc->second;
+    }
+    if (t.statistical && done) {
+      m.agree[r][c] = agreement(m.paper[r][c], it->second);
+      if (!m.agree[r][c].empty()) ++t.compared, t.agreed += m.agree[r][c] == "yes" ? 1 : 0;
     }
   }
   return t;
@@ -296,7 +315,12 @@ std::string render(const Tables& t, TableFormat format) {
                               : "DEM (this database): critical frequency f_crit, Hz");
     md_matrix(o, t, m, m.arc, "Stress-arc model");
     if (any(m.paper)) md_matrix(o, t, m, m.paper, "Paper (Table 4)");
+    if (any(m.agree)) md_matrix(o, t, m, m.agree, "Agreement with the paper");
   }
+  if (t.compared > 0)
+    o << "**" << t.agreed << " of " << t.compared
+      << " paper cells agree**: a paper bracket lo\u2013hi agrees when it overlaps our interval of f_crit, 0 when our "
+         "interval reaches 0 Hz, \u221e(F) when it reaches past F Hz (SPEC section 5).\n\n";
   if (t.grid)
     o << "Cells: the discharged fraction at the end of each run; ... = not yet run. ";
   else if (t.probability)

@@ -17,6 +17,7 @@ struct Matrix {
   std::vector<std::vector<std::string>> dem;    // [row][column]; "" where no cell, "..." pending
   std::vector<std::vector<std::string>> arc;    // "flow" | "arch" | "" (no prediction)
   std::vector<std::vector<std::string>> paper;  // "" where the paper has no value
+  std::vector<std::vector<std::string>> agree;  // statistical: "yes" | "no" against the paper, or ""
   std::vector<std::vector<std::string>> kind;   // zero | bracket | infinite | estimate | grid |
                                                 // pending | ""
   std::vector<std::vector<StoredCell>> stored;  // the cell's record (statistical numbers)
@@ -35,6 +36,7 @@ struct Tables {
   ProbabilitySettings probability_settings;
   StatisticalSettings settings;
   double f_max = 0.0;  // Hz
+  int compared = 0, agreed = 0;  // statistical: paper cells compared, and agreeing
   std::vector<Matrix> matrices;
 };
 

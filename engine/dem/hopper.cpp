@@ -220,8 +220,9 @@ void HopperRun<Dim>::insert_row() {
 // insertion height), its sites across the wedge's width at that height, 1.1 D apart, jittered and
 // offset at random (a stream of its own), clear of the vibrators. The particles are the plan's,
 // in its order. Rows stack as fast as the fill interval allows, so the fill is a loose lattice
-// that settles from about 0.1 D per row; once the heap reaches the insertion height a row waits
-// until its height is clear.
+// that collapses into the heap (largest speed about 0.11 m/s at B = 12 D, against 0.28 m/s for
+// rows falling from the top); once the heap reaches the insertion height a row waits until the
+// top is clear.
 template <int Dim>
 void HopperRun<Dim>::insert_heap_row() {
   const Scene& s = scene_;

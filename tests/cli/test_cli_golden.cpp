@@ -28,3 +28,15 @@ TEST_CASE("every committed results table regenerates byte for byte from its data
   }
   CHECK(compared >= 9);
 }
+
+TEST_CASE("the agreement with the paper is counted cell by cell as the rule says", "[cli][golden][agreement]") {
+  // The statistical Table 4 of physics version 1, counted by hand in its day: the paper's bracket
+  // overlaps our interval, 0 reached by our interval, infinity(F) reached past F. Six of 14:
+  // B = 18 D at h = 0; B = 14 D at h = 3, 6, 9 D; B = 12 D at h = 12 D; B = 10 D at h = 9 D.
+  const std::string db = std::string(HOPPERFLOW_SOURCE_DIR) + "/results/v1/table4-2d.sqlite";
+  const CommandResult table = run_hopperflow("table --db " + db);
+  REQUIRE(table.status == 0);
+  CHECK_THAT(table.out, Catch::Contains("**6 of 14 paper cells agree**"));
+  CHECK_THAT(table.out, Catch::Contains("| 18 | yes |  |  |  |  |\n| 14 | no | yes | yes | yes |  |\n"
+                                        "| 12 | no | no | no | no | yes |\n| 10 | no | no | no | yes |  |\n"));
+}
