@@ -172,7 +172,8 @@ int table(const std::string& db, sweeps::TableFormat format, const std::string& 
   }
   if (!curves.empty()) {
     const int n = sweeps::write_curves(store, t, curves);
-    std::fprintf(stderr, "table: %d P(total | f) picture%s in %s\n", n, n == 1 ? "" : "s", curves.c_str());
+    std::fprintf(stderr, "table: %d %s picture%s in %s\n", n, t.probability ? "P(total)" : "P(total | f)",
+                 n == 1 ? "" : "s", curves.c_str());
   }
   if (!heatmap.empty()) {
     try {
@@ -335,7 +336,8 @@ void add_sweep_commands(CLI::App& app, Action& action) {
                  "P(total | f) over 0..f_max)");
   tb->add_option("--curves", tcurves,
                  "Statistical sweeps: draw every settled cell's P(total | f) with its band and its runs\n"
-                 "as points, one PNG per cell, into this folder");
+                 "as points, one PNG per cell, into this folder; probability sweeps: P(total) against\n"
+                 "the row axis, a line per column value with its interval (p_total.png)");
   tb->callback([&action] { action = [] { return table(tdb, tformat, tout, theat, tcurves); }; });
 
   static std::string udb;
