@@ -103,8 +103,7 @@ class Scheduler {
       work->cell = pending_.front();
       pending_.pop_front();
       if (spec_.mode != Mode::fcrit) {
-        const int n = spec_.mode == Mode::probability ? spec_.probability.replicates : 1;
-        work->search.emplace<GridSearch>(GridSearch{work->cell->scene.f, n, false});
+        work->search.emplace<GridSearch>(GridSearch{work->cell->scene.f, runs_per_cell(), false});
       } else {
         if (spec_.method == FcritMethod::bisection) {
           FcritSettings settings = spec_.fcrit;

@@ -13,6 +13,7 @@
 #include "arc/dem_mapping.hpp"
 #include "common/format.hpp"
 #include "common/input_error.hpp"
+#include "io/scene_json.hpp"
 #include "render/heatmap.hpp"
 #include "render/line_plot.hpp"
 
@@ -191,12 +192,7 @@ Tables build_tables(const Store& store) {
 
 namespace {
 
-// Whether an axis is a length, given in D (io/scene_json.cpp).
-bool in_D(const std::string& axis) {
-  for (const char* n : {"B", "h", "A", "R_vib", "W", "wall_height", "skin", "remove_below"})
-    if (axis == n) return true;
-  return false;
-}
+bool in_D(const std::string& axis) { return io::is_length_in_D(axis); }
 
 void md_matrix(std::ostringstream& o, const Tables& t, const Matrix& m,
                const std::vector<std::vector<std::string>>& cells, const std::string& title) {

@@ -18,6 +18,12 @@ const char* const kLengthsInD[] = {"B", "W", "wall_height", "R_vib", "A", "h", "
 
 }  // namespace
 
+bool is_length_in_D(const std::string& field) {
+  for (const char* n : kLengthsInD)
+    if (field == n) return true;
+  return false;
+}
+
 json apply_overrides(json doc, const std::vector<std::string>& sets) {
   for (const std::string& s : sets) {
     const auto eq = s.find('=');

@@ -21,4 +21,7 @@ dem::Scene scene_from_json(const nlohmann::json& doc, const std::string& source)
 // The scene as JSON in the schema's units (D for lengths): every field, defaults filled in.
 nlohmann::json scene_to_json(const dem::Scene& scene);
 
+// Whether a scene field is a length given in D in JSON (B, h, A, R_vib, W, ...).
+bool is_length_in_D(const std::string& field);
+
 }  // namespace hopperflow::io
