@@ -31,6 +31,7 @@ std::vector<Vibrator> vibrators_of(const Scene& s) {
     v.A = s.A;
     v.f = s.f;
     v.t_start = s.t_vib;
+    v.flush_at_rest = s.vibrator_rest == VibratorRest::flush;
     out.push_back(v);
   }
   return out;

@@ -40,6 +40,8 @@ SpringDashpot spring_dashpot(double k_n, double c_n, double m_eff) {
 
 const char* to_string(FillPlacement p) { return p == FillPlacement::heap ? "heap" : "top"; }
 
+const char* to_string(VibratorRest r) { return r == VibratorRest::flush ? "flush" : "protruding"; }
+
 double estimated_fill_height(const Scene& s) {
   const double d = s.d_mean;
   const double packing = s.dim == 2 ? 0.55 : 0.40;

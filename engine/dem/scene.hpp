@@ -23,6 +23,12 @@ struct Shortcuts {
 enum class FillPlacement { top, heap };
 const char* to_string(FillPlacement p);
 
+// Where a vibrator's surface stands before it starts, and so how it starts (walls.hpp):
+// protruding A into the hopper, then r = R_vib + A sin (SPEC section 3); or flush with the wall,
+// then r = R_vib - A cos, the same oscillation entered from its innermost point at rest.
+enum class VibratorRest { protruding, flush };
+const char* to_string(VibratorRest r);
+
 struct Scene {
   int dim = 2;  // 2: spheres in the x-z plane rotating about y; 3: a slab of depth W
 
@@ -54,8 +60,9 @@ struct Scene {
   bool vibrators = true;  // false: no vibrator bodies at all
   double R_vib = 1e-4;    // radius at rest, m
   double A = 0.3e-4;      // amplitude, m
-  double f = 70.0;        // frequency, Hz; 0: the vibrators stay at rest (protruding A)
+  double f = 70.0;        // frequency, Hz; 0: the vibrators stay at rest
   double h = 6e-4;        // height above the orifice, m
+  VibratorRest vibrator_rest = VibratorRest::protruding;
 
   // Protocol (section 3.2): fill and settle, open the gate, start vibration, end.
   double t_open = 0.05;  // s

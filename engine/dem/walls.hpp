@@ -34,7 +34,9 @@ struct PlaneWallY {
 };
 
 // An oscillating circle (a cylinder along y in 3D), paper section 3.2:
-// r(t) = R + A sin(2 pi f (t - t_start)) for t >= t_start, R before.
+// r(t) = R + A sin(2 pi f (t - t_start)) for t >= t_start, R before (protruding at rest); or,
+// flush at rest, R - A before and R - A cos(2 pi f (t - t_start)) after: the same oscillation
+// about R entered at its innermost point, so that radius and velocity are continuous at t_start.
 struct Vibrator {
   Vec2 centre;           // m
   double R = 0.0;        // radius at rest, m
@@ -43,20 +45,23 @@ struct Vibrator {
   double t_start = 0.0;  // s
   Vec2 inward;           // unit normal of its wall pointing into the hopper
   Vec2 wall_point;       // a point of its wall line (for "inside the hopper" tests)
+  bool flush_at_rest = false;
 };
 
 inline bool oscillating(const Vibrator& v, double t) { return v.f > 0.0 && v.A > 0.0 && t >= v.t_start; }
 
 inline double radius(const Vibrator& v, double t) {
-  if (!oscillating(v, t)) return v.R;
-  return v.R + v.A * std::sin(2.0 * std::numbers::pi * v.f * (t - v.t_start));
+  if (!oscillating(v, t)) return v.flush_at_rest ? v.R - v.A : v.R;
+  const double phase = 2.0 * std::numbers::pi * v.f * (t - v.t_start);
+  return v.flush_at_rest ? v.R - v.A * std::cos(phase) : v.R + v.A * std::sin(phase);
 }
 
 // dr/dt, m/s: the surface's radial velocity, which the contact law sees.
 inline double radial_velocity(const Vibrator& v, double t) {
   if (!oscillating(v, t)) return 0.0;
   const double w = 2.0 * std::numbers::pi * v.f;
-  return v.A * w * std::cos(w * (t - v.t_start));
+  const double phase = w * (t - v.t_start);
+  return v.A * w * (v.flush_at_rest ? std::sin(phase) : std::cos(phase));
 }
 
 // Largest radius the vibrator can reach, m: R + A whatever f, so that contact lists and the fill

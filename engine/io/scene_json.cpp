@@ -80,6 +80,8 @@ dem::Scene scene_from_json(const json& doc, const std::string& source) {
   num("stop_fraction", s.stop_fraction);
   if (doc.contains("fill_placement"))
     s.fill_placement = doc["fill_placement"] == "heap" ? dem::FillPlacement::heap : dem::FillPlacement::top;
+  if (doc.contains("vibrator_rest"))
+    s.vibrator_rest = doc["vibrator_rest"] == "flush" ? dem::VibratorRest::flush : dem::VibratorRest::protruding;
   if (doc.contains("force_dt")) s.force_dt = doc["force_dt"].get<bool>();
   // Lengths in D: default values are the struct's (in m) divided by the default D.
   const double D = s.d_max;
@@ -134,6 +136,7 @@ json scene_to_json(const dem::Scene& s) {
               {"fill_speed", s.fill_speed},
               {"fill_interval", s.fill_interval},
               {"fill_placement", dem::to_string(s.fill_placement)},
+              {"vibrator_rest", dem::to_string(s.vibrator_rest)},
               {"stop_fraction", s.stop_fraction},
               {"force_dt", s.force_dt}};
 }

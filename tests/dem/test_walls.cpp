@@ -40,6 +40,49 @@ TEST_CASE("vibrators sit R_vib - A outside the wall at height h and protrude A a
   }
 }
 
+TEST_CASE("a vibrator flush at rest starts from its innermost point, continuously", "[dem][walls]") {
+  Vibrator v;
+  v.R = 1e-4;
+  v.A = 0.3e-4;
+  v.f = 70.0;
+  v.t_start = 0.1;
+  v.flush_at_rest = true;
+  CHECK(radius(v, 0.05) == v.R - v.A);
+  CHECK(radial_velocity(v, 0.05) == 0.0);
+  CHECK(radius(v, 0.1) == Approx(v.R - v.A));  // no jump at the start
+  CHECK(radial_velocity(v, 0.1) == Approx(0.0).margin(1e-12));
+  const double period = 1.0 / 70.0;
+  CHECK(radius(v, 0.1 + 0.25 * period) == Approx(v.R));         // crosses the mean outwards
+  CHECK(radial_velocity(v, 0.1 + 0.25 * period) > 0.0);
+  CHECK(radius(v, 0.1 + 0.5 * period) == Approx(v.R + v.A));    // outermost half a period in
+  const double h = 1e-9;
+  for (double t : {0.1003, 0.1071, 0.2345, 0.39}) {
+    const double numeric = (radius(v, t + h) - radius(v, t - h)) / (2 * h);
+    CHECK(radial_velocity(v, t) == Approx(numeric).epsilon(1e-5));
+  }
+  v.f = 0.0;  // unvibrated: flush throughout
+  CHECK(radius(v, 0.3) == v.R - v.A);
+}
+
+TEST_CASE("the scene's vibrator_rest reaches the vibrators: flush touches the wall, no protrusion", "[dem][walls]") {
+  Scene s;
+  s.B = 12e-4;
+  s.h = 6e-4;
+  s.vibrator_rest = VibratorRest::flush;
+  const HopperGeometry g = hopper_geometry(s, 30e-4);
+  REQUIRE(g.vibrators.size() == 2);
+  for (const Vibrator& v : g.vibrators) {
+    CHECK(v.flush_at_rest);
+    const SegmentWall& wall = v.centre.x() > 0 ? g.right : g.left;
+    const Vec2 foot = closest_point(wall, v.centre);
+    CHECK(radius(v, 0.0) - (foot - v.centre).norm() == Approx(0.0).margin(1e-15));
+    // A particle resting on the wall at the vibrator's foot feels no vibrator at rest.
+    const VibratorBody body(v, radius(v, 0.0));
+    const Vec2 resting = foot + 0.5e-4 * v.inward;
+    CHECK(body.distance(resting).distance >= 0.5e-4 * (1.0 - 1e-9));
+  }
+}
+
 TEST_CASE("the gate holds the fill, then releases it at t_open", "[dem][walls]") {
   SystemSettings set;
   System<2> sys(set);
