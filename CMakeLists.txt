@@ -33,13 +33,6 @@ if(HOPPERFLOW_SANITIZE)
   target_link_options(hopperflow_options INTERFACE -fsanitize=address,undefined)
 endif()
 
-execute_process(COMMAND git describe --always --dirty --tags
-                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE HOPPERFLOW_GIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT HOPPERFLOW_GIT)
-  set(HOPPERFLOW_GIT "unknown")
-endif()
-
 add_subdirectory(engine)
 add_subdirectory(sweeps)
 add_subdirectory(tools/hopperflow)

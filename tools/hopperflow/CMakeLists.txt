@@ -1,4 +1,11 @@
-configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.hpp @ONLY)
+# The version source is written at every build (tools/hopperflow/version.cmake), so that the
+# version a run records is the commit built, not the one configured.
+set(HOPPERFLOW_VERSION_CPP ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
+add_custom_target(hopperflow_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${HOPPERFLOW_VERSION_CPP}
+          -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/version.cmake
+  BYPRODUCTS ${HOPPERFLOW_VERSION_CPP}
+  COMMENT "hopperflow version from git describe")
 add_executable(hopperflow
   main.cpp
   common.cpp
@@ -6,8 +13,10 @@ add_executable(hopperflow
   cmd_run.cpp
   cmd_sweep.cpp
   cmd_bench.cpp
-  cmd_bench_fcrit.cpp)
-target_include_directories(hopperflow PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  cmd_bench_fcrit.cpp
+  ${HOPPERFLOW_VERSION_CPP})
+add_dependencies(hopperflow hopperflow_version)
+target_include_directories(hopperflow PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hopperflow PRIVATE hopperflow_options hopperflow_arc hopperflow_render hopperflow_io hopperflow_dem hopperflow_sweeps SQLite::SQLite3 OpenMP::OpenMP_CXX
                       CLI11::CLI11 nlohmann_json::nlohmann_json)
 # The program is build/hopperflow.

@@ -104,7 +104,7 @@ int sweep(const SweepOptions& o) {
       throw InputError("--db", "'" + o.db + "' holds another sweep (hash " + held + "; this sweep's is " +
                                    spec.hash + "): use a new database file for a changed definition");
   sweeps::Store store(o.db, false, o.journal);
-  const std::string version = HOPPERFLOW_VERSION " (" HOPPERFLOW_GIT ")";
+  const std::string version = kVersion;
   store.attach(spec, cells, version, shard);
   if (!shard.whole())
     std::fprintf(stderr, "sweep: shard %s: %zu of the sweep's %zu cells%s\n", shard.text().c_str(),

@@ -11,14 +11,13 @@
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "hopperflow " HOPPERFLOW_VERSION
-      " - where, at what frequency and amplitude, must a vibrator sit on a wedge hopper to\n"
+      "hopperflow - where, at what frequency and amplitude, must a vibrator sit on a wedge hopper to\n"
       "make a cohesive powder flow? A stress-arc continuum model (Enstad/Matchett) and a DEM\n"
       "of cohesive spheres (Langston, Matchett et al., Granular Matter 2009).\n\n"
       "Exit status: 0 success, 2 bad input (the message names the field and the rule),\n"
       "1 internal failure.",
       "hopperflow"};
-  app.set_version_flag("--version", std::string(HOPPERFLOW_VERSION " (" HOPPERFLOW_GIT ")"));
+  app.set_version_flag("--version", std::string(hopperflow::cli::kVersion));
   app.require_subcommand(1);
   hopperflow::cli::Action action;
   hopperflow::cli::add_arc_commands(app, action);
