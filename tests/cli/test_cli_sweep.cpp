@@ -65,6 +65,15 @@ TEST_CASE("sweep refuses bad sweep files with exit 2, a clear message and no dat
   const CommandResult ro = run_hopperflow("sweep " + sweeps_dir + "tiny.json --db /proc/hopperflow.sqlite --quiet");
   CHECK(ro.status == 2);
   CHECK_THAT(ro.err, Catch::Contains("--db"));
+  for (const char* threads : {"0", "-3"}) {
+    const std::string db = fresh_db("bad");
+    const CommandResult t =
+        run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + db + " --threads " + threads + " --quiet");
+    INFO("--threads " << threads << "\n" << t.all());
+    CHECK(t.status == 2);
+    CHECK_THAT(t.err, Catch::Contains("--threads: must be >= 1"));
+    CHECK_FALSE(fs::exists(db));
+  }
 }
 
 TEST_CASE("sweep runs, resumes without rerunning, and refuses another sweep's database", "[cli][sweep]") {

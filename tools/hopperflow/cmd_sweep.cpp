@@ -1,5 +1,6 @@
 // hopperflow sweep | merge | table | status: batches of DEM runs into SQLite (whole or by shard),
 // merging shard databases, and the tables from them.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -8,6 +9,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <thread>
 #include <cerrno>
 #include <cstring>
 #include <fcntl.h>
@@ -38,7 +40,7 @@ extern "C" void on_interrupt(int) {
 
 struct SweepOptions {
   std::string file, db, shard;
-  int threads = 0;
+  int threads = -1;  // -1: not given, one per hardware thread
   bool quiet = false;
   bool plan = false;
   sweeps::Journal journal = sweeps::Journal::wal;
@@ -82,7 +84,7 @@ int sweep(const SweepOptions& o) {
   const sweeps::Shard shard = o.shard.empty() ? sweeps::Shard{} : sweeps::parse_shard(o.shard);
   const std::vector<sweeps::Cell> all = sweeps::expand(spec);
   const std::vector<sweeps::Cell> cells = sweeps::cells_of(all, shard, spec.hash);
-  if (o.threads < 0) throw InputError("--threads", "must be >= 1");
+  if (o.threads == 0 || o.threads < -1) throw InputError("--threads", "must be >= 1");
   if (o.plan) {
     std::cout << "sweep " << spec.name << " (hash " << spec.hash << "): " << all.size() << " cells";
     if (!shard.whole()) std::cout << "; shard " << shard.text() << ": " << cells.size();
@@ -113,7 +115,7 @@ int sweep(const SweepOptions& o) {
     std::fprintf(stderr, "sweep: note: the database was started by %s; new runs come from %s\n",
                  made_by.c_str(), version.c_str());
   sweeps::SweepOptions options;
-  options.threads = o.threads > 0 ? o.threads : 2;
+  options.threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   options.code_version = version;
   const auto start = std::chrono::steady_clock::now();
   double last_print = -1.0;
@@ -302,7 +304,7 @@ void add_sweep_commands(CLI::App& app, Action& action) {
       "definition is refused. Exit 130 if interrupted (Ctrl-C or SIGTERM).");
   sw->add_option("SWEEP", so.file, "Sweep file, e.g. sweeps/table4-2d-quick.json")->required();
   sw->add_option("--db", so.db, "SQLite database to create or resume (required unless --plan)");
-  sw->add_option("--threads", so.threads, "Worker threads (default 2)");
+  sw->add_option("--threads", so.threads, "Worker threads (default: one per hardware thread)");
   sw->add_option("--shard", so.shard,
                  "Run only shard I of N (I/N, 0 <= I < N): every N-th cell of a fixed shuffle of the\n"
                  "cells (--plan lists them), each bisection whole; one database per shard, merged\n"
