@@ -82,3 +82,15 @@ TEST_CASE("arc predict refuses bad input with exit 2 and the field named", "[cli
     CHECK_THAT(r.err, Catch::Contains(c.expect));
   }
 }
+
+TEST_CASE("an output folder that cannot be made is bad input for every command that writes one", "[cli][errors]") {
+  // /proc refuses new folders even to root: every command must say so with exit 2, not fail.
+  const std::string scene = HOPPERFLOW_SOURCE_DIR "/sweeps/scenes/paper-2d.json";
+  for (const std::string& args : {std::string("arc profile --out /proc/hopperflow-out"),
+                                  "run " + scene + " --set N=60 --set t_end=0.06 --out /proc/hopperflow-out"}) {
+    const CommandResult r = run_hopperflow(args);
+    INFO(args << "\n" << r.all());
+    CHECK(r.status == 2);
+    CHECK_THAT(r.err, Catch::Contains("--out: cannot create folder '/proc/hopperflow-out'"));
+  }
+}

@@ -86,7 +86,7 @@ int table1(Format format) {
 
 int profile(const std::string& out_dir, int points) {
   if (points < 10) throw InputError("--points", "must be >= 10");
-  std::filesystem::create_directories(out_dir);
+  make_out_dir(out_dir);
   const arc::Table1Result fit = arc::reproduce_table1();
   std::vector<arc::Table1Case> cases;
   for (const arc::Table1Case& c : arc::table1_cases())

@@ -98,11 +98,7 @@ void publish(const BenchOptions& o, const std::string& name, const std::string& 
 }
 
 void prepare_out(const BenchOptions& o) {
-  if (o.out.empty()) return;
-  std::error_code ec;
-  std::filesystem::create_directories(o.out, ec);
-  if (ec || !std::filesystem::is_directory(o.out))
-    throw InputError("--out", "cannot create folder '" + o.out + "'");
+  if (!o.out.empty()) make_out_dir(o.out);
 }
 
 std::string out_path(const BenchOptions& o, const std::string& name) {

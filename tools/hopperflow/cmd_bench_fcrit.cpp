@@ -65,8 +65,7 @@ int bench_fcrit(const FcritBenchOptions& o) {
   md << "\n";
   std::cout << md.str();
   if (!o.out.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(o.out, ec);
+    make_out_dir(o.out);
     const std::string path = (std::filesystem::path(o.out) / "fcrit.md").string();
     std::ofstream f(path);
     if (!(f << md.str())) throw InputError("--out", "cannot write '" + path + "'");

@@ -127,11 +127,7 @@ int run(const RunOptions& o) {
   for (double t : o.snapshots)
     if (!(t >= 0.0 && t <= s.t_end))
       throw InputError("--snapshots", "times must lie in [0, t_end = " + std::to_string(s.t_end) + "] s");
-  if (!o.out.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(o.out, ec);
-    if (ec) throw InputError("--out", "cannot create '" + o.out + "': " + ec.message());
-  }
+  if (!o.out.empty()) make_out_dir(o.out);
   const dem::RunResult r = s.dim == 3 ? run_with_output<3>(s, o) : run_with_output<2>(s, o);
   if (!r.fill_complete)
     std::fprintf(stderr, "run: warning: only %d of %d particles were filled by t_open\n", r.N, r.N_requested);

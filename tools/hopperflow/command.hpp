@@ -21,6 +21,10 @@ void add_bench_fcrit_command(CLI::App& bench, Action& action);  // under `bench`
 enum class Format { md, csv, json };
 void add_format_option(CLI::App& cmd, Format& format, const std::string& allowed = "md|csv|json");
 
+// Creates the output folder `dir` (and its parents) or throws InputError naming `option`: a folder
+// that cannot be made is bad input (exit 2), the same for every command.
+void make_out_dir(const std::string& dir, const std::string& option = "--out");
+
 // Fixed-point number for tables.
 std::string fixed(double v, int digits);
 

@@ -1,7 +1,9 @@
 #include <cstdio>
+#include <filesystem>
 #include <map>
 
 #include "command.hpp"
+#include "common/input_error.hpp"
 
 namespace hopperflow::cli {
 
@@ -13,6 +15,13 @@ void add_format_option(CLI::App& cmd, Format& format, const std::string& allowed
   cmd.add_option("--format", format, "Output format: " + allowed)
       ->transform(CLI::CheckedTransformer(names, CLI::ignore_case))
       ->default_str("md");
+}
+
+void make_out_dir(const std::string& dir, const std::string& option) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir))
+    throw InputError(option, "cannot create folder '" + dir + "'" + (ec ? ": " + ec.message() : ""));
 }
 
 std::string fixed(double v, int digits) {
