@@ -40,7 +40,8 @@ extern "C" void on_interrupt(int) {
 
 struct SweepOptions {
   std::string file, db, shard;
-  int threads = -1;  // -1: not given, one per hardware thread
+  int threads = 0;  // 0: not given, one per hardware thread
+  bool threads_given = false;
   bool quiet = false;
   bool plan = false;
   sweeps::Journal journal = sweeps::Journal::wal;
@@ -84,7 +85,7 @@ int sweep(const SweepOptions& o) {
   const sweeps::Shard shard = o.shard.empty() ? sweeps::Shard{} : sweeps::parse_shard(o.shard);
   const std::vector<sweeps::Cell> all = sweeps::expand(spec);
   const std::vector<sweeps::Cell> cells = sweeps::cells_of(all, shard, spec.hash);
-  if (o.threads == 0 || o.threads < -1) throw InputError("--threads", "must be >= 1");
+  if (o.threads_given && o.threads < 1) throw InputError("--threads", "must be >= 1");
   if (o.plan) {
     std::cout << "sweep " << spec.name << " (hash " << spec.hash << "): " << all.size() << " cells";
     if (!shard.whole()) std::cout << "; shard " << shard.text() << ": " << cells.size();
@@ -304,7 +305,8 @@ void add_sweep_commands(CLI::App& app, Action& action) {
       "definition is refused. Exit 130 if interrupted (Ctrl-C or SIGTERM).");
   sw->add_option("SWEEP", so.file, "Sweep file, e.g. sweeps/table4-2d-quick.json")->required();
   sw->add_option("--db", so.db, "SQLite database to create or resume (required unless --plan)");
-  sw->add_option("--threads", so.threads, "Worker threads (default: one per hardware thread)");
+  sw->add_option("--threads", so.threads, "Worker threads (default: one per hardware thread)")
+      ->each([](const std::string&) { so.threads_given = true; });
   sw->add_option("--shard", so.shard,
                  "Run only shard I of N (I/N, 0 <= I < N): every N-th cell of a fixed shuffle of the\n"
                  "cells (--plan lists them), each bisection whole; one database per shard, merged\n"
