@@ -8,19 +8,35 @@
 
 using namespace hopperflow::dem;
 
-TEST_CASE("vibrator radial velocity is the derivative of its radius", "[dem][walls]") {
+namespace {
+
+// The paper's vibrator (R_vib = 1 D, A = 0.3 D, 70 Hz) starting at t = 0.1 s.
+Vibrator paper_vibrator(bool flush_at_rest) {
   Vibrator v;
   v.R = 1e-4;
   v.A = 0.3e-4;
   v.f = 70.0;
   v.t_start = 0.1;
-  CHECK(radius(v, 0.05) == v.R);
-  CHECK(radial_velocity(v, 0.05) == 0.0);
+  v.flush_at_rest = flush_at_rest;
+  return v;
+}
+
+// dr/dt against a central difference of r(t), at times across several periods.
+void check_velocity_is_derivative(const Vibrator& v) {
   const double h = 1e-9;
   for (double t : {0.1003, 0.1071, 0.2345, 0.39}) {
     const double numeric = (radius(v, t + h) - radius(v, t - h)) / (2 * h);
     CHECK(radial_velocity(v, t) == Approx(numeric).epsilon(1e-5));
   }
+}
+
+}  // namespace
+
+TEST_CASE("vibrator radial velocity is the derivative of its radius", "[dem][walls]") {
+  const Vibrator v = paper_vibrator(false);
+  CHECK(radius(v, 0.05) == v.R);
+  CHECK(radial_velocity(v, 0.05) == 0.0);
+  check_velocity_is_derivative(v);
   CHECK(radius(v, 0.1 + 0.25 / 70.0) == Approx(v.R + v.A));  // quarter period
 }
 
@@ -41,12 +57,7 @@ TEST_CASE("vibrators sit R_vib - A outside the wall at height h and protrude A a
 }
 
 TEST_CASE("a vibrator flush at rest starts from its innermost point, continuously", "[dem][walls]") {
-  Vibrator v;
-  v.R = 1e-4;
-  v.A = 0.3e-4;
-  v.f = 70.0;
-  v.t_start = 0.1;
-  v.flush_at_rest = true;
+  Vibrator v = paper_vibrator(true);
   CHECK(radius(v, 0.05) == v.R - v.A);
   CHECK(radial_velocity(v, 0.05) == 0.0);
   CHECK(radius(v, 0.1) == Approx(v.R - v.A));  // no jump at the start
@@ -55,11 +66,7 @@ TEST_CASE("a vibrator flush at rest starts from its innermost point, continuousl
   CHECK(radius(v, 0.1 + 0.25 * period) == Approx(v.R));         // crosses the mean outwards
   CHECK(radial_velocity(v, 0.1 + 0.25 * period) > 0.0);
   CHECK(radius(v, 0.1 + 0.5 * period) == Approx(v.R + v.A));    // outermost half a period in
-  const double h = 1e-9;
-  for (double t : {0.1003, 0.1071, 0.2345, 0.39}) {
-    const double numeric = (radius(v, t + h) - radius(v, t - h)) / (2 * h);
-    CHECK(radial_velocity(v, t) == Approx(numeric).epsilon(1e-5));
-  }
+  check_velocity_is_derivative(v);
   v.f = 0.0;  // unvibrated: flush throughout
   CHECK(radius(v, 0.3) == v.R - v.A);
 }
