@@ -58,7 +58,7 @@ struct Scene {
   // Vibrators (section 3.2): two circles (cylinders along y in 3D), one outside each wall,
   // centred R_vib - A from it at height h above the orifice; r(t) = R_vib + A sin(2 pi f (t - t_vib)).
   bool vibrators = true;  // false: no vibrator bodies at all
-  double R_vib = 1e-4;    // radius at rest, m
+  double R_vib = 1e-4;    // mean radius (at rest, protruding), m
   double A = 0.3e-4;      // amplitude, m
   double f = 70.0;        // frequency, Hz; 0: the vibrators stay at rest
   double h = 6e-4;        // height above the orifice, m

@@ -378,7 +378,8 @@ class System {
     for (const Vibrator& v : self.vibrators) {
       const VibratorBody body(v, radius(v, self.time));
       // The disc dilates: its point p moves at (dr/dt / r)(p - centre), dr/dt on the arc.
-      const double rate = radial_velocity(v, self.time) / body.radius();
+      // (a radius of 0, reached when A = R_vib, is a point that does not dilate)
+      const double rate = body.radius() > 0.0 ? radial_velocity(v, self.time) / body.radius() : 0.0;
       for (auto& c : self.wall_lists_[w]) {
         const std::size_t i = static_cast<std::size_t>(c.i);
         const Vec2 q(p.x[i][0], p.x[i][S::up]);

@@ -39,7 +39,7 @@ struct PlaneWallY {
 // about R entered at its innermost point, so that radius and velocity are continuous at t_start.
 struct Vibrator {
   Vec2 centre;           // m
-  double R = 0.0;        // radius at rest, m
+  double R = 0.0;        // mean radius, m (the radius at rest unless flush_at_rest: R - A)
   double A = 0.0;        // amplitude, m
   double f = 0.0;        // frequency, Hz
   double t_start = 0.0;  // s

@@ -5,6 +5,7 @@ add_custom_target(hopperflow_version
   COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${HOPPERFLOW_VERSION_CPP}
           -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/version.cmake
   BYPRODUCTS ${HOPPERFLOW_VERSION_CPP}
+  VERBATIM
   COMMENT "hopperflow version from git describe")
 add_executable(hopperflow
   main.cpp

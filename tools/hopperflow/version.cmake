@@ -7,7 +7,7 @@ execute_process(COMMAND git describe --always --dirty --tags
 if(NOT git)
   set(git "unknown")
 endif()
-set(text "// Written at build time by tools/hopperflow/version.cmake.\n#include \"version.hpp\"\n\nnamespace hopperflow::cli {\nconst char* const kVersion = \"${VERSION} (${git})\";\n}\n")
+set(text "// Written at build time by tools/hopperflow/version.cmake.\n#include \"version.hpp\"\n\nnamespace hopperflow::cli {\nextern const char* const kVersion = \"${VERSION} (${git})\";\n}\n")
 if(EXISTS ${OUT})
   file(READ ${OUT} old)
 endif()
