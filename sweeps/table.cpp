@@ -192,14 +192,17 @@ Tables build_tables(const Store& store) {
 
 namespace {
 
-bool in_D(const std::string& axis) { return io::is_length_in_D(axis); }
+// An axis as a label: with " (D)" when it is a length given in D.
+std::string axis_label(const std::string& axis) {
+  return io::is_length_in_D(axis) ? axis + " (D)" : axis;
+}
 
 void md_matrix(std::ostringstream& o, const Tables& t, const Matrix& m,
                const std::vector<std::vector<std::string>>& cells, const std::string& title) {
   // Lengths are in D: one "(D)" for a pair of lengths, else on the axis that is one.
-  const bool both = in_D(t.row_axis) && in_D(t.column_axis);
-  o << "**" << title << "**\n\n| " << t.row_axis << (!both && in_D(t.row_axis) ? " (D)" : "") << " \\ "
-    << t.column_axis << (in_D(t.column_axis) ? " (D)" : "") << " |";
+  const bool both = io::is_length_in_D(t.row_axis) && io::is_length_in_D(t.column_axis);
+  o << "**" << title << "**\n\n| " << (both ? t.row_axis : axis_label(t.row_axis)) << " \\ "
+    << axis_label(t.column_axis) << " |";
   for (const std::string& c : m.columns) o << " " << c << " |";
   o << "\n|---|";
   for (std::size_t c = 0; c < m.columns.size(); ++c) o << "---|";
@@ -363,8 +366,8 @@ void write_heatmaps(const Tables& t, const std::string& path) {
     render::HeatMap h;
     h.title = t.name + (m.group.empty() ? "" : " (" + m.group + ")") +
               (t.grid ? ": discharged fraction" : t.probability ? ": P(total)" : ": f_crit (Hz)");
-    h.row_label = t.row_axis + (in_D(t.row_axis) ? " (D)" : "");
-    h.column_label = t.column_axis + (in_D(t.column_axis) ? " (D)" : "");
+    h.row_label = axis_label(t.row_axis);
+    h.column_label = axis_label(t.column_axis);
     h.columns = m.columns;
     for (std::size_t r = m.rows.size(); r-- > 0;) {
       h.rows.push_back(m.rows[r]);
@@ -425,7 +428,7 @@ int write_probability_curves(const Tables& t, const std::string& dir) {
     render::LinePlot plot;
     plot.title = t.name + (m.group.empty() ? "" : " (" + m.group + ")") + ": P(total), " +
                  format_number(100.0 * t.probability_settings.confidence) + " % interval dashed";
-    plot.x_label = t.row_axis + (in_D(t.row_axis) ? " (D)" : "");
+    plot.x_label = axis_label(t.row_axis);
     plot.y_label = "P(total)";
     for (std::size_t c = 0; c < m.columns.size(); ++c) {
       const auto colour = render::palette(c);

@@ -18,7 +18,9 @@ nlohmann::json apply_overrides(nlohmann::json doc, const std::vector<std::string
 // then dem::validate checks what a schema cannot (d_min <= d_mean <= d_max, A < R_vib, dt, ...).
 dem::Scene scene_from_json(const nlohmann::json& doc, const std::string& source);
 
-// The scene as JSON in the schema's units (D for lengths): every field, defaults filled in.
+// The scene as JSON in the schema's units (D for lengths): every field, defaults filled in, except
+// vibrator_rest, written only when it is not SPEC's "protruding" (so that scenes, and the sweep
+// hashes made of them, read as they did before the field existed).
 nlohmann::json scene_to_json(const dem::Scene& scene);
 
 // Whether a scene field is a length given in D in JSON (B, h, A, R_vib, W, ...).

@@ -116,7 +116,8 @@ int sweep(const SweepOptions& o) {
     std::fprintf(stderr, "sweep: note: the database was started by %s; new runs come from %s\n",
                  made_by.c_str(), version.c_str());
   sweeps::SweepOptions options;
-  options.threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  options.threads =
+      o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   options.code_version = version;
   const auto start = std::chrono::steady_clock::now();
   double last_print = -1.0;
