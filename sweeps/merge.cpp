@@ -21,13 +21,13 @@ struct Row {
   const Value& at(const std::string& name) const { return col.at(name); }
 };
 
-struct CurvePoint {
+struct StoredCurvePoint {  // a curves row, every column
   double t, fraction, kinetic_energy;
 };
 
 struct Run {
   Row row;
-  std::vector<CurvePoint> curve;
+  std::vector<StoredCurvePoint> curve;
 };
 
 struct Source {
@@ -246,7 +246,7 @@ MergeSummary merge_databases(const std::string& into, const std::vector<std::str
           for (const auto& [name, value] : run->row.col) bind(ins, i++, value);
           ins.step();
           const long run_id = static_cast<long>(sqlite3_last_insert_rowid(db));
-          for (const CurvePoint& p : run->curve) {
+          for (const StoredCurvePoint& p : run->curve) {
             cur.reset();
             cur.bind(1, run_id).bind(2, p.t).bind(3, p.fraction).bind(4, p.kinetic_energy);
             cur.step();

@@ -237,6 +237,12 @@ std::string Store::code_version() const {
   return st.step() ? st.text(0) : "";
 }
 
+std::string Store::created_at() const {
+  if (!has_table("sweep")) return "";
+  Statement st(db_, "SELECT created_at FROM sweep WHERE id = 1");
+  return st.step() ? st.text(0) : "";
+}
+
 std::string Store::hash() const {
   if (!has_table("sweep")) return "";
   Statement st(db_, "SELECT hash FROM sweep WHERE id = 1");
@@ -344,6 +350,23 @@ std::vector<FitPoint> Store::fit_curve(int cell) const {
   return out;
 }
 
+std::map<long, std::vector<CurvePoint>> Store::curves(std::size_t max_points) const {
+  std::map<long, std::vector<CurvePoint>> all;
+  Statement st(db_, "SELECT run_id, t, fraction FROM curves ORDER BY run_id, t");
+  while (st.step())
+    all[static_cast<long>(sqlite3_column_int64(st.raw(), 0))].push_back({st.real(1), st.real(2)});
+  if (max_points < 2) max_points = 2;
+  for (auto& [id, points] : all) {
+    if (points.size() <= max_points) continue;
+    std::vector<CurvePoint> thin;
+    thin.reserve(max_points);
+    const std::size_t last = points.size() - 1;
+    for (std::size_t k = 0; k < max_points; ++k) thin.push_back(points[k * last / (max_points - 1)]);
+    points = std::move(thin);
+  }
+  return all;
+}
+
 namespace {
 StoredRun read_run(const Statement& st) {
   StoredRun r;
@@ -357,10 +380,15 @@ StoredRun read_run(const Statement& st) {
   r.max_overlap = st.real(7);
   r.wall_seconds = st.real(8);
   r.seed = static_cast<std::uint64_t>(sqlite3_column_int64(st.raw(), 9));
+  r.run_id = static_cast<long>(sqlite3_column_int64(st.raw(), 10));
+  r.t10 = st.opt(11);
+  r.N = st.integer(12);
+  r.finished_at = st.text(13);
   return r;
 }
 constexpr const char* kRunColumns =
-    "SELECT cell_id, f, discharged_fraction, t50, t90, status, flow, max_overlap, wall_seconds, seed FROM runs";
+    "SELECT cell_id, f, discharged_fraction, t50, t90, status, flow, max_overlap, wall_seconds, seed, run_id, t10, N, "
+    "finished_at FROM runs";
 }  // namespace
 
 std::vector<StoredRun> Store::runs() const {

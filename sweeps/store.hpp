@@ -20,15 +20,23 @@ struct sqlite3;
 namespace hopperflow::sweeps {
 
 struct StoredRun {
+  long run_id = 0;
   int cell = 0;
   double f = 0.0;
   std::uint64_t seed = 1;
   double fraction = 0.0;
-  std::optional<double> t50, t90;
+  std::optional<double> t10, t50, t90;  // s
   std::string status;
   std::string flow;  // none | partial | total
   double max_overlap = 0.0;
   double wall_seconds = 0.0;
+  int N = 0;                // particles filled
+  std::string finished_at;  // UTC, ISO 8601
+};
+
+// A run's discharge curve: simulation time (s) and the fraction discharged by then.
+struct CurvePoint {
+  double t = 0.0, fraction = 0.0;
 };
 
 struct StoredCell {
@@ -96,6 +104,10 @@ class Store {
   std::vector<StoredRun> runs() const;
   std::optional<StoredRun> find_run(int cell, double f, std::uint64_t seed) const;
   std::vector<FitPoint> fit_curve(int cell) const;  // statistical cells: P(total | f) and band
+  // Every run's discharge curve by run_id, thinned to at most `max_points` points a run (the
+  // first and the last kept, the rest evenly spaced in the stored rows).
+  std::map<long, std::vector<CurvePoint>> curves(std::size_t max_points) const;
+  std::string created_at() const;  // UTC, ISO 8601, when the database was made
 
   // Commits one finished run with its curve (one transaction; a run already stored is kept).
   void add_run(int cell, double f, std::uint64_t seed, const nlohmann::json& params,

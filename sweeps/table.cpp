@@ -144,6 +144,7 @@ Tables build_tables(const Store& store) {
       const std::vector<std::string> blank(col_keys.size());
       m.dem = m.arc = m.paper = m.kind = m.agree = std::vector<std::vector<std::string>>(row_keys.size(), blank);
       m.stored.assign(row_keys.size(), std::vector<StoredCell>(col_keys.size()));
+      m.cell_id.assign(row_keys.size(), std::vector<int>(col_keys.size(), -1));
       m.mean_p.assign(row_keys.size(), std::vector<double>(col_keys.size(), std::nan("")));
       m.p_total.assign(row_keys.size(), std::vector<BinomialEstimate>(col_keys.size()));
       t.matrices.push_back(std::move(m));
@@ -151,6 +152,7 @@ Tables build_tables(const Store& store) {
     Matrix& m = t.matrices[groups[group]];
     const std::string rk = value_key(cell.params[spec.rows]), ck = value_key(cell.params[spec.columns]);
     const std::size_t r = index_of(row_keys, rk), c = index_of(col_keys, ck);
+    m.cell_id[r][c] = cell.index;
     const auto it = stored.find(cell.index);
     const bool done = it != stored.end() && it->second.done;
     if (!done) {

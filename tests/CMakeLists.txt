@@ -15,6 +15,7 @@ add_executable(hopperflow_tests
   cli/test_cli_statistical.cpp
   cli/test_cli_probability.cpp
   cli/test_cli_golden.cpp
+  cli/test_cli_report.cpp
   sweeps/test_bisection.cpp
   sweeps/test_statistical.cpp
   sweeps/test_sweep_spec.cpp
@@ -47,3 +48,14 @@ add_test(NAME slurm.local_cluster COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/loca
 set_tests_properties(slurm.submit_dry_run slurm.local_cluster PROPERTIES
   ENVIRONMENT "HOPPERFLOW_BINARY=$<TARGET_FILE:hopperflow>")
 set_tests_properties(slurm.local_cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 1800 RUN_SERIAL TRUE)
+
+# The report page in headless Chromium (tests/report/browser_test.py; Debian's python3, where
+# python3-websocket installs). Skipped, exit 77, with the reason printed when the browser or the
+# module is missing; ./tools/test installs both.
+find_program(HOPPERFLOW_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(HOPPERFLOW_DEBIAN_PYTHON)
+  add_test(NAME report.browser
+           COMMAND ${HOPPERFLOW_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/report/browser_test.py
+                   $<TARGET_FILE:hopperflow> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/report-test)
+  set_tests_properties(report.browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()

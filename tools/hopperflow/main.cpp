@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   hopperflow::cli::add_arc_commands(app, action);
   hopperflow::cli::add_run_command(app, action);
   hopperflow::cli::add_sweep_commands(app, action);
+  hopperflow::cli::add_report_command(app, action);
   hopperflow::cli::add_bench_command(app, action);
   try {
     app.parse(argc, argv);
