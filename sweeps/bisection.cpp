@@ -92,8 +92,8 @@ BisectionSearch::State BisectionSearch::replay() const {
   return st;
 }
 
-FcritResult find_fcrit(const FcritSettings& s, const std::function<Probe(double)>& probe) {
-  BisectionSearch search(s);
+FcritResult find_fcrit(const FcritSettings& s, double t_vib, const std::function<Probe(double)>& probe) {
+  BisectionSearch search(s, t_vib);
   while (const std::optional<double> f = search.next()) search.add(probe(*f));
   return search.result();
 }
@@ -118,10 +118,10 @@ FcritResult BisectionSearch::result() const {
   // "c": a total discharge much slower than the fastest total probe of the cell (Table 4).
   double fastest = 1e300;
   for (const Probe& p : r.probes)
-    if (p.flow == FlowClass::total && p.t90 && p.f > 0.0) fastest = std::min(fastest, *p.t90 - s.t_vib);
+    if (p.flow == FlowClass::total && p.t90 && p.f > 0.0) fastest = std::min(fastest, *p.t90 - t_vib_);
   for (const Probe& p : r.probes)
     if (p.flow == FlowClass::total && p.t90 && p.f > 0.0 &&
-        *p.t90 - s.t_vib > s.slow_factor * std::max(fastest, 1e-9) &&
+        *p.t90 - t_vib_ > s.slow_factor * std::max(fastest, 1e-9) &&
         (!r.slow_f || p.f < *r.slow_f))
       r.slow_f = p.f;
   return r;

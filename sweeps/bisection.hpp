@@ -34,7 +34,6 @@ struct FcritSettings {
   double tolerance = 5.0;   // Hz: final bracket width and probe grid
   bool check_above = true;  // probe one tolerance above the bracket to test monotonicity
   double slow_factor = 1.5; // a total probe slower than this times the fastest is "c" (circa)
-  double t_vib = 0.1;       // s, for the discharge times of the "c" flag
 };
 
 struct FcritResult {
@@ -49,9 +48,10 @@ struct FcritResult {
 
 // The bisection as a state machine fed one probe at a time: next() is the frequency to probe
 // (none once the search is over), add() its answer. A scheduler runs many at once.
+// t_vib (s) is the scene's: the "c" flag compares discharge times counted from it.
 class BisectionSearch {
  public:
-  explicit BisectionSearch(const FcritSettings& s) : s_(s) {}
+  BisectionSearch(const FcritSettings& s, double t_vib) : s_(s), t_vib_(t_vib) {}
   std::optional<double> next() const { return replay().next; }
   void add(const Probe& p) { probes_.push_back(p); }
   FcritResult result() const;
@@ -65,11 +65,12 @@ class BisectionSearch {
   State replay() const;  // the search's path through the probes made so far
   const Probe* find(double f) const;
   FcritSettings s_;
+  double t_vib_ = 0.0;         // s
   std::vector<Probe> probes_;  // in the order they were made
 };
 
-// probe(f) runs (or looks up) the cell at frequency f.
-FcritResult find_fcrit(const FcritSettings& s, const std::function<Probe(double)>& probe);
+// probe(f) runs (or looks up) the cell at frequency f; the cell's vibration starts at t_vib (s).
+FcritResult find_fcrit(const FcritSettings& s, double t_vib, const std::function<Probe(double)>& probe);
 
 // The frequencies find_fcrit would probe if every probe said "not total" below hi: an upper bound
 // of the probes a cell needs (for progress estimates).

@@ -106,9 +106,7 @@ class Scheduler {
         work->search.emplace<GridSearch>(GridSearch{work->cell->scene.f, runs_per_cell(), false});
       } else {
         if (spec_.method == FcritMethod::bisection) {
-          FcritSettings settings = spec_.fcrit;
-          settings.t_vib = work->cell->scene.t_vib;
-          work->search.emplace<BisectionSearch>(settings);
+          work->search.emplace<BisectionSearch>(spec_.fcrit, work->cell->scene.t_vib);
         } else {
           work->search.emplace<StatisticalSearch>(spec_.statistical, spec_.fcrit.f_max, spec_.fcrit.tolerance,
                                                   spec_.fcrit.slow_factor);

@@ -193,7 +193,8 @@ std::vector<Cell> expand(const SweepSpec& s) {
     std::string where = "cell";
     for (const auto& [n, v] : c.params.items()) where += " " + n + "=" + value_key(v);
     const std::string source = "axes (" + where + "): scene";
-    if (s.mode == Mode::fcrit && scene.value("t_vib", 0.10) >= scene.value("t_end", 0.40))
+    if (const dem::Scene defaults; s.mode == Mode::fcrit && scene.value("t_vib", defaults.t_vib) >=
+                                                                scene.value("t_end", defaults.t_end))
       throw InputError(source + "/t_vib", "must be below t_end in fcrit mode: vibration must start");
     try {
       c.scene = io::scene_from_json(scene, source);

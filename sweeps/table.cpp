@@ -43,7 +43,7 @@ std::string arc_prediction(const dem::Scene& s, const ArcSettings& a) {
   g.A = s.A / D;
   arc::DemMaterial m;
   m.phi = std::atan(s.mu);
-  m.phi_w = a.phi_w_deg ? *a.phi_w_deg * std::numbers::pi / 180.0 : std::atan(s.mu_wall);
+  m.phi_w = a.phi_w_deg ? *a.phi_w_deg * std::numbers::pi / 180.0 : std::atan(s.wall_friction());
   if (m.phi_w > m.phi) return "n/a";  // the model needs phi_w <= phi (docs/continuum.md)
   m.rho_b = arc::bulk_density(s.rho, g.packing, s.dim);
   m.D = D;

@@ -24,13 +24,7 @@ void check(const DemHopperGeometry& g, double B) {
 
 double fill_height(const DemHopperGeometry& g, double B) {
   check(g, B);
-  // Solid area (2D: sphere cross-sections in the x-z plane) or volume per unit of fill.
-  const double solid = g.dim == 2
-                           ? g.N * std::numbers::pi * g.d_mean * g.d_mean / 4.0
-                           : g.N * std::numbers::pi * std::pow(g.d_mean, 3) / 6.0 / g.W;
-  const double area = solid / g.packing;  // = B z + z^2 tan(alpha)
-  const double t = std::tan(g.alpha);
-  return (-B + std::sqrt(B * B + 4.0 * t * area)) / (2.0 * t);
+  return wedge_fill_height(g.dim, g.N, g.d_mean, g.W, g.packing, B, g.alpha);
 }
 
 double orifice_x(const DemHopperGeometry& g, double B) {

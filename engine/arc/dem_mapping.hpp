@@ -6,18 +6,21 @@
 #include <vector>
 
 #include "arc/stress_arc.hpp"
+#include "common/wedge_fill.hpp"
 
 namespace hopperflow::arc {
 
 struct DemHopperGeometry {
+  // No defaults of its own: the callers fill every field from a dem::Scene (sweeps/table.cpp,
+  // `arc predict --dem`), whose defaults are the only ones.
   double alpha = 0.0;        // wedge half-angle from the vertical, rad
   int dim = 2;               // 2: one layer of spheres; 3: a slab of depth W
-  int N = 500;               // particles in the fill
-  double d_mean = 0.95;      // mean particle diameter, D
-  double W = 5.0;            // slab depth in 3D, D (unused in 2D)
-  double packing = 0.80;     // solid fraction of the fill: area fraction (2D), volume (3D)
-  double R_vib = 1.0;        // vibrator radius at rest, D
-  double A = 0.3;            // vibration amplitude, D
+  int N = 0;                 // particles in the fill
+  double d_mean = 0.0;       // mean particle diameter, D
+  double W = 0.0;            // slab depth in 3D, D (unused in 2D)
+  double packing = 0.0;      // solid fraction of the fill: area fraction (2D), volume (3D)
+  double R_vib = 0.0;        // vibrator radius at rest, D
+  double A = 0.0;            // vibration amplitude, D
 };
 
 // Height of the settled fill above the orifice, D: N particles at the given packing in the
@@ -53,7 +56,7 @@ Hopper dem_hopper(const DemHopperGeometry& g, const DemMaterial& m, double T, do
                   const std::vector<VibratedSection>& vibrated_D);
 
 // Solid fraction of a settled fill when none is given: 0.80 (area, 2D), 0.60 (volume, 3D).
-inline double default_packing(int dim) { return dim == 2 ? 0.80 : 0.60; }
+inline double default_packing(int dim) { return settled_packing(dim); }
 
 // Bulk density of the fill, kg/m^3: particle density times solid fraction; in 2D one layer of
 // spheres of diameter d fills 2/3 of the slab of depth d it occupies.

@@ -14,12 +14,13 @@
 
 namespace hopperflow::dem {
 
+// The parameters of one law; no defaults here: they come from a Scene (dem::system_settings).
 struct ContactLaw {
-  double k_n = 10.0;    // normal stiffness, N/m
-  double k_na = 0.25;   // cohesive stiffness, N/m (0 for walls)
-  double c_n = 5e-5;    // normal damping, N s/m
-  double k_t = 20.0 / 7.0;  // tangential stiffness, N/m
-  double mu = 0.53;     // Coulomb friction coefficient
+  double k_n = 0.0;   // normal stiffness, N/m
+  double k_na = 0.0;  // cohesive stiffness, N/m (0 for walls)
+  double c_n = 0.0;   // normal damping, N s/m
+  double k_t = 0.0;   // tangential stiffness, N/m
+  double mu = 0.0;    // Coulomb friction coefficient
 };
 
 // The law is written once for any vector type V (Eigen, double or float): double is the

@@ -131,18 +131,22 @@ Fill plan_fill(const Scene& s) {
   return fill;
 }
 
-template <int Dim>
-System<Dim> build_system(const Scene& s, HopperGeometry& geometry) {
+SystemSettings system_settings(const Scene& s) {
   SystemSettings set;
-  set.particle_law = {s.k_n, s.k_na, s.c_n, s.k_t, s.mu};
-  set.wall_law = {s.k_n, 0.0, s.c_n, s.k_t, s.mu_wall};
+  set.particle_law = {s.k_n, s.k_na, s.c_n, s.tangential_stiffness(), s.mu};
+  set.wall_law = {s.k_n, 0.0, s.c_n, s.tangential_stiffness(), s.wall_friction()};
   set.cohesion_range = s.cohesion_range;
   set.skin = s.skin;
   set.g = s.g;
   set.overlap_limit = s.overlap_limit;
   set.shortcuts = s.shortcuts;
   set.float_contacts = s.float_contacts;
-  System<Dim> sys(set);
+  return set;
+}
+
+template <int Dim>
+System<Dim> build_system(const Scene& s, HopperGeometry& geometry) {
+  System<Dim> sys(system_settings(s));
   geometry = hopper_geometry(s, plan_fill(s).wall_height);
   sys.add_segment(geometry.left);
   sys.add_segment(geometry.right);

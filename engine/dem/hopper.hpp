@@ -97,6 +97,11 @@ struct RunHooks {
 };
 
 // Builds the system of a scene at t = 0: walls, gate closed, no particles yet.
+// The settings of the scene's System: its two contact laws (k_t and mu_wall derived as
+// Scene says), cohesion range, skin, gravity, overlap bound and economy switches. The one way
+// from a Scene to SystemSettings, for the run, the benchmarks and the tests.
+SystemSettings system_settings(const Scene& scene);
+
 template <int Dim>
 System<Dim> build_system(const Scene& scene, HopperGeometry& geometry);
 

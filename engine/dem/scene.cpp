@@ -7,6 +7,7 @@
 
 #include "common/format.hpp"
 #include "common/input_error.hpp"
+#include "common/wedge_fill.hpp"
 
 namespace hopperflow::dem {
 namespace {
@@ -43,13 +44,7 @@ const char* to_string(FillPlacement p) { return p == FillPlacement::heap ? "heap
 const char* to_string(VibratorRest r) { return r == VibratorRest::flush ? "flush" : "protruding"; }
 
 double estimated_fill_height(const Scene& s) {
-  const double d = s.d_mean;
-  const double packing = s.dim == 2 ? 0.55 : 0.40;
-  const double solid = s.dim == 2 ? s.N * std::numbers::pi * d * d / 4.0
-                                  : s.N * std::numbers::pi * d * d * d / 6.0 / s.W;
-  const double area = solid / packing;  // = B z + z^2 tan(alpha)
-  const double t = std::tan(s.alpha);
-  return (-s.B + std::sqrt(s.B * s.B + 4.0 * t * area)) / (2.0 * t);
+  return wedge_fill_height(s.dim, s.N, s.d_mean, s.W, loose_packing(s.dim), s.B, s.alpha);
 }
 
 double auto_wall_height(const Scene& s) { return estimated_fill_height(s) + 3.0 * s.d_max; }
@@ -93,7 +88,7 @@ double stable_time_step(const Scene& s) {
   const double m_eff = lightest_mass(s) / 2.0;
   const SpringDashpot normal = spring_dashpot(s.k_n, s.c_n, m_eff);
   double dt = stable_h(normal.zeta) / normal.omega0;
-  if (s.k_t > 0.0) dt = std::min(dt, 2.0 / std::sqrt(3.5 * s.k_t / m_eff));
+  if (const double k_t = s.tangential_stiffness(); k_t > 0.0) dt = std::min(dt, 2.0 / std::sqrt(3.5 * k_t / m_eff));
   return dt;
 }
 
@@ -120,9 +115,9 @@ void validate(const Scene& s) {
   non_negative(s.cohesion_range, "cohesion_range", "(fraction of the radius)");
   require(s.cohesion_range < 0.5, "cohesion_range", "must be < 0.5 of the radius");
   non_negative(s.c_n, "c_n", "N s/m");
-  non_negative(s.k_t, "k_t", "N/m");
+  non_negative(s.tangential_stiffness(), "k_t", "N/m");
   non_negative(s.mu, "mu", "");
-  non_negative(s.mu_wall, "mu_wall", "");
+  non_negative(s.wall_friction(), "mu_wall", "");
   if (s.vibrators) {
     positive(s.R_vib, "R_vib", "D");
     non_negative(s.A, "A", "D");

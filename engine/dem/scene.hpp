@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <numbers>
 #include <string>
 
@@ -51,9 +52,14 @@ struct Scene {
   double k_na = 0.25;           // cohesive stiffness, N/m (particle-particle only)
   double cohesion_range = 0.01; // r_c as a fraction of the pair's mean radius
   double c_n = 5e-5;            // normal damping, N s/m (particles and walls)
-  double k_t = 20.0 / 7.0;      // tangential stiffness, N/m (default 2/7 k_n)
+  std::optional<double> k_t;    // tangential stiffness, N/m; unset: tangential_stiffness()
   double mu = 0.53;             // particle-particle friction
-  double mu_wall = 0.53;        // particle-wall friction (default mu)
+  std::optional<double> mu_wall;  // particle-wall friction; unset: wall_friction()
+
+  // The derived defaults, in their one home: k_t = 2/7 k_n (the ratio of a Hertz-Mindlin pair
+  // of equal Poisson ratio 0 and of the paper's choice), mu_wall = mu (Table 2).
+  double tangential_stiffness() const { return k_t.value_or(2.0 / 7.0 * k_n); }
+  double wall_friction() const { return mu_wall.value_or(mu); }
 
   // Vibrators (section 3.2): two circles (cylinders along y in 3D), one outside each wall,
   // centred R_vib - A from it at height h above the orifice; r(t) = R_vib + A sin(2 pi f (t - t_vib)).

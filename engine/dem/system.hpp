@@ -49,13 +49,15 @@ struct ContactRecord {
   Vec<Dim> force;  // on the particle (or on i of a pair), N
 };
 
+// What a System needs to know of its scene. No defaults of its own: dem::system_settings(Scene)
+// (engine/dem/hopper.hpp) makes it from a Scene, whose defaults are the only ones.
 struct SystemSettings {
   ContactLaw particle_law;  // particle-particle, with cohesion
   ContactLaw wall_law;      // particle-wall; k_na is ignored (no wall adhesion)
-  double cohesion_range = 0.01;  // r_c / mean pair radius
-  double skin = 1e-5;            // m
-  double g = 9.81;               // m/s^2, along -z
-  double overlap_limit = 0.1;    // largest overlap / radius before the run is unstable
+  double cohesion_range = 0.0;  // r_c / mean pair radius
+  double skin = 0.0;            // m
+  double g = 0.0;               // m/s^2, along -z
+  double overlap_limit = 0.0;   // largest overlap / radius before the run is unstable
   Shortcuts shortcuts;
   // The particle-particle contact law in single precision (positions, geometry, walls and the
   // force sums stay double): the precision experiment of `hopperflow bench accuracy`.

@@ -60,11 +60,9 @@ dem::Scene scene_from_json(const json& doc, const std::string& source) {
   num("k_na", s.k_na);
   num("cohesion_range", s.cohesion_range);
   num("c_n", s.c_n);
-  s.k_t = 2.0 / 7.0 * s.k_n;
-  num("k_t", s.k_t);
+  if (doc.contains("k_t") && !doc["k_t"].is_null()) s.k_t = doc["k_t"].get<double>();
   num("mu", s.mu);
-  s.mu_wall = s.mu;
-  num("mu_wall", s.mu_wall);
+  if (doc.contains("mu_wall") && !doc["mu_wall"].is_null()) s.mu_wall = doc["mu_wall"].get<double>();
   if (doc.contains("vibrators")) s.vibrators = doc["vibrators"].get<bool>();
   num("f", s.f);
   num("t_open", s.t_open);
@@ -115,9 +113,9 @@ json scene_to_json(const dem::Scene& s) {
            {"k_na", s.k_na},
            {"cohesion_range", s.cohesion_range},
            {"c_n", s.c_n},
-           {"k_t", s.k_t},
+           {"k_t", s.tangential_stiffness()},
            {"mu", s.mu},
-           {"mu_wall", s.mu_wall},
+           {"mu_wall", s.wall_friction()},
            {"vibrators", s.vibrators},
            {"R_vib", s.R_vib / D},
            {"A", s.A / D},

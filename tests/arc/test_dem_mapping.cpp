@@ -8,9 +8,17 @@
 using namespace hopperflow::arc;
 
 namespace {
+// The paper's 2D DEM hopper (Table 2), in D.
 DemHopperGeometry paper_2d() {
   DemHopperGeometry g;
   g.alpha = 30.0 * std::numbers::pi / 180.0;
+  g.dim = 2;
+  g.N = 500;
+  g.d_mean = 0.95;
+  g.W = 5.0;
+  g.packing = 0.80;
+  g.R_vib = 1.0;
+  g.A = 0.3;
   return g;
 }
 DemMaterial paper_material() {

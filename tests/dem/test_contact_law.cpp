@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "dem/hopper.hpp"
 #include "dem/contact_law.hpp"
 #include "dem/impact.hpp"
 #include "dem/scene.hpp"
@@ -18,7 +19,7 @@ constexpr double kRho = 900.0;
 double sphere_mass(double r) { return kRho * 4.0 / 3.0 * std::numbers::pi * r * r * r; }
 
 SystemSettings no_gravity(double k_na = 0.0, double c_n = 5e-5, double mu = 0.53) {
-  SystemSettings s;
+  SystemSettings s = system_settings(Scene{});
   s.particle_law = {10.0, k_na, c_n, 20.0 / 7.0, mu};
   s.wall_law = {10.0, 0.0, c_n, 20.0 / 7.0, mu};
   s.g = 0.0;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "dem/hopper.hpp"
 #include "dem/random.hpp"
 #include "dem/system.hpp"
 
@@ -25,7 +26,7 @@ typename Space<Dim>::Spin angular_momentum(const Particles<Dim>& p) {
 
 template <int Dim>
 double along_slope_acceleration(double theta) {
-  SystemSettings set;  // the paper's law: k_n 10, k_t 2/7 k_n, mu 0.53, c_n 5e-5
+  SystemSettings set = system_settings(Scene{});  // the paper's law: k_n 10, k_t 2/7 k_n, mu 0.53
   System<Dim> sys(set);
   // An incline through the origin falling towards +x; the sphere rests on it, touching.
   const Vec2 down_slope(std::cos(theta), -std::sin(theta)), normal(std::sin(theta), std::cos(theta));
@@ -52,7 +53,7 @@ TEMPLATE_TEST_CASE_SIG("a sphere rolling without slipping down an incline accele
 
 TEMPLATE_TEST_CASE_SIG("contact forces and torques conserve the angular momentum of a free cohesive cluster",
                        "[dem][dynamics]", ((int Dim), Dim), 2, 3) {
-  SystemSettings set;
+  SystemSettings set = system_settings(Scene{});
   set.g = 0.0;
   System<Dim> sys(set);
   // Seven spheres in touch, away from the origin, tumbling and spinning: friction, damping and

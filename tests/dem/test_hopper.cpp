@@ -106,7 +106,7 @@ TEST_CASE("the heap placement fills gently: rows enter just above the heap, land
 
 TEST_CASE("2D motion equals 3D motion restricted to one plane", "[dem][hopper][dimension]") {
   // A 3D slab whose particles all sit at the same depth moves exactly like the 2D system.
-  SystemSettings set;
+  SystemSettings set = system_settings(Scene{});
   System<2> flat(set);
   System<3> slab(set);
   const SegmentWall floor{Vec2(-1e-3, 0.0), Vec2(1e-3, 0.0)};

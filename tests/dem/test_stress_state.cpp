@@ -1,12 +1,13 @@
 // The force-orientation measure of the stress state on arrangements with known force directions.
 #include <catch2/catch.hpp>
 
+#include "dem/hopper.hpp"
 #include "dem/stress_state.hpp"
 
 using namespace hopperflow::dem;
 
 TEST_CASE("a column resting on a floor carries vertical forces: active, 90 deg", "[dem][stress]") {
-  SystemSettings set;
+  SystemSettings set = system_settings(Scene{});
   set.particle_law.k_na = 0.0;
   System<2> sys(set);
   sys.add_segment({Vec2(-1e-3, 0.0), Vec2(1e-3, 0.0)});
@@ -22,7 +23,7 @@ TEST_CASE("a column resting on a floor carries vertical forces: active, 90 deg",
 }
 
 TEST_CASE("a row squeezed between two walls carries horizontal forces: passive, 0 deg", "[dem][stress]") {
-  SystemSettings set;
+  SystemSettings set = system_settings(Scene{});
   set.particle_law.k_na = 0.0;
   set.g = 0.0;
   System<2> sys(set);

@@ -91,7 +91,7 @@ TEST_CASE("the scene's vibrator_rest reaches the vibrators: flush touches the wa
 }
 
 TEST_CASE("the gate holds the fill, then releases it at t_open", "[dem][walls]") {
-  SystemSettings set;
+  SystemSettings set = system_settings(Scene{});
   System<2> sys(set);
   sys.add_segment({Vec2(-5e-4, 0.0), Vec2(5e-4, 0.0)}, 0.02);
   for (int i = 0; i < 5; ++i) sys.particles.add(i, Vec<2>((i - 2) * 1.2e-4, 0.6e-4), 0.475e-4, 900.0, 0);
@@ -111,7 +111,7 @@ constexpr double kR = 0.475e-4;  // particle radius, m
 constexpr double kD = 1e-4;      // D, m
 
 SystemSettings weightless() {
-  SystemSettings set;
+  SystemSettings set = system_settings(Scene{});
   set.g = 0.0;
   set.particle_law.k_na = 0.0;
   return set;

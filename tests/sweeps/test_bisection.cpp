@@ -25,7 +25,7 @@ TEST_CASE("bisection brackets a monotone threshold to the tolerance", "[sweeps][
       int calls = 0;
       FcritSettings s;
       s.tolerance = tol;
-      const FcritResult r = find_fcrit(s, model([=](double f) { return f >= threshold; }, &calls));
+      const FcritResult r = find_fcrit(s, 0.1, model([=](double f) { return f >= threshold; }, &calls));
       INFO("threshold " << threshold << " tolerance " << tol);
       REQUIRE(r.kind == FcritResult::bracket);
       CHECK(r.lo < threshold);
@@ -41,7 +41,7 @@ TEST_CASE("bisection brackets a monotone threshold to the tolerance", "[sweeps][
 TEST_CASE("bisection probes sit on the tolerance grid", "[sweeps][bisection]") {
   int calls = 0;
   FcritSettings s;
-  const FcritResult r = find_fcrit(s, model([](double f) { return f >= 63.0; }, &calls));
+  const FcritResult r = find_fcrit(s, 0.1, model([](double f) { return f >= 63.0; }, &calls));
   for (const Probe& p : r.probes) CHECK(std::fmod(p.f, 5.0) == Approx(0.0).margin(1e-9));
   CHECK(r.lo == 60.0);
   CHECK(r.hi == 65.0);
@@ -50,7 +50,7 @@ TEST_CASE("bisection probes sit on the tolerance grid", "[sweeps][bisection]") {
 
 TEST_CASE("a cell that flows unvibrated has f_crit = 0 after one probe", "[sweeps][bisection]") {
   int calls = 0;
-  const FcritResult r = find_fcrit(FcritSettings{}, model([](double) { return true; }, &calls));
+  const FcritResult r = find_fcrit(FcritSettings{}, 0.1, model([](double) { return true; }, &calls));
   CHECK(r.kind == FcritResult::zero);
   CHECK(calls == 1);
   CHECK(r.text(150) == "0");
@@ -58,7 +58,7 @@ TEST_CASE("a cell that flows unvibrated has f_crit = 0 after one probe", "[sweep
 
 TEST_CASE("a cell that never flows is infinity(f_max) after two probes", "[sweeps][bisection]") {
   int calls = 0;
-  const FcritResult r = find_fcrit(FcritSettings{}, model([](double) { return false; }, &calls));
+  const FcritResult r = find_fcrit(FcritSettings{}, 0.1, model([](double) { return false; }, &calls));
   CHECK(r.kind == FcritResult::infinite);
   CHECK(calls == 2);
   CHECK(r.text(150) == "\u221e(150)");
@@ -67,7 +67,7 @@ TEST_CASE("a cell that never flows is infinity(f_max) after two probes", "[sweep
 TEST_CASE("a probe above the bracket that fails marks the cell non-monotonic", "[sweeps][bisection]") {
   int calls = 0;
   // Total from 50 Hz on, except at 55 Hz (B = 14 D in the paper is of this kind).
-  const FcritResult r = find_fcrit(FcritSettings{}, model([](double f) { return f >= 50 && f != 55; }, &calls));
+  const FcritResult r = find_fcrit(FcritSettings{}, 0.1, model([](double f) { return f >= 50 && f != 55; }, &calls));
   CHECK(r.kind == FcritResult::bracket);
   CHECK(r.lo == 45.0);
   CHECK(r.hi == 50.0);
@@ -76,19 +76,18 @@ TEST_CASE("a probe above the bracket that fails marks the cell non-monotonic", "
   // Without the check the same model looks monotone.
   FcritSettings no_check;
   no_check.check_above = false;
-  CHECK_FALSE(find_fcrit(no_check, model([](double f) { return f >= 50 && f != 55; }, &calls)).non_monotonic);
+  CHECK_FALSE(find_fcrit(no_check, 0.1, model([](double f) { return f >= 50 && f != 55; }, &calls)).non_monotonic);
 }
 
 TEST_CASE("a total but much slower discharge is flagged c", "[sweeps][bisection]") {
   FcritSettings s;
-  s.t_vib = 0.1;
   auto slow_near = [](double f) {
     const bool total = f >= 63;
     const double t90 = f < 70 ? 0.1 + 0.25 : 0.1 + 0.1;  // 65 Hz: 2.5 times slower than 70+
     return Probe{f, total ? 1.0 : 0.0, total ? std::optional<double>(t90) : std::nullopt,
                  total ? FlowClass::total : FlowClass::none};
   };
-  const FcritResult r = find_fcrit(s, slow_near);
+  const FcritResult r = find_fcrit(s, 0.1, slow_near);
   REQUIRE(r.slow_f.has_value());
   CHECK(*r.slow_f == 65.0);
   CHECK(r.text(150) == "60\u201365, c65");

@@ -12,8 +12,12 @@
 #include "arc/stress_arc.hpp"
 #include "arc/table1.hpp"
 #include "command.hpp"
+#include "common/format.hpp"
+#include "common/wedge_fill.hpp"
+#include "dem/scene.hpp"
 #include "io/schemas.hpp"
 #include "render/line_plot.hpp"
+#include "sweeps/sweep_spec.hpp"
 
 namespace hopperflow::cli {
 namespace {
@@ -137,6 +141,9 @@ int profile(const std::string& out_dir, int points) {
 
 // ---------------------------------------------------------------- arc predict
 
+// DEM mode's defaults are the DEM scene's (dem::Scene, the paper's Table 2), lengths in its D.
+const dem::Scene kDemScene{};
+
 struct PredictOptions {
   // General wedge.
   double alpha_deg = 30.0;
@@ -148,9 +155,11 @@ struct PredictOptions {
   std::string input;  // JSON file (schemas/arc-hopper.schema.json) instead of the options above
   // DEM mapping.
   bool dem = false;
-  int dim = 2;
-  int N = 500;
-  double W = 5.0, B_crit = 18.0, R_vib = 1.0, A = 0.3, D = 1e-4, rho_p = 900.0;
+  int dim = kDemScene.dim;
+  int N = kDemScene.N;
+  double W = kDemScene.W / kDemScene.d_max, B_crit = sweeps::ArcSettings{}.B_crit;
+  double R_vib = kDemScene.R_vib / kDemScene.d_max, A = kDemScene.A / kDemScene.d_max;
+  double D = kDemScene.d_max, rho_p = kDemScene.rho;
   std::optional<double> packing;
   std::vector<double> B{10, 12, 14, 18}, h{0, 3, 6, 9, 12};
   Format format = Format::md;
@@ -163,7 +172,7 @@ void friction_angles(const PredictOptions& o, double& phi, double& phi_w) {
     throw InputError("--phi-w", "give either --phi-w or --mu-wall, not both");
   if (o.mu && !(*o.mu > 0.0)) throw InputError("--mu", "must be > 0");
   if (o.mu_wall && !(*o.mu_wall >= 0.0)) throw InputError("--mu-wall", "must be >= 0");
-  phi = o.phi_deg ? *o.phi_deg * kDeg : std::atan(o.mu.value_or(0.53));
+  phi = o.phi_deg ? *o.phi_deg * kDeg : std::atan(o.mu.value_or(kDemScene.mu));
   phi_w = o.phi_w_deg ? *o.phi_w_deg * kDeg : o.mu_wall ? std::atan(*o.mu_wall) : phi;
 }
 
@@ -264,6 +273,7 @@ int predict_dem(const PredictOptions& o) {
   g.alpha = o.alpha_deg * kDeg;
   g.dim = o.dim;
   g.N = o.N;
+  g.d_mean = kDemScene.d_mean / kDemScene.d_max;
   g.W = o.W;
   g.packing = o.packing.value_or(arc::default_packing(o.dim));
   g.R_vib = o.R_vib;
@@ -372,7 +382,8 @@ void add_arc_commands(CLI::App& app, Action& action) {
   pred->add_option("--alpha", o.alpha_deg, "Wedge half-angle from the vertical, deg")
       ->default_val(30.0);
   pred->add_option("--phi", o.phi_deg, "Angle of the yield locus, deg (default atan(mu))");
-  pred->add_option("--mu", o.mu, "Friction coefficient; phi = atan(mu) (default 0.53)");
+  pred->add_option("--mu", o.mu,
+                  "Friction coefficient; phi = atan(mu) (default " + format_number(kDemScene.mu) + ", the DEM's)");
   pred->add_option("--phi-w", o.phi_w_deg, "Wall friction angle, deg (default phi)");
   pred->add_option("--mu-wall", o.mu_wall, "Wall friction coefficient; phi_w = atan(mu_wall)");
   pred->add_option("--T", o.T, "Cohesive stress T = c / tan(phi), Pa");
@@ -385,22 +396,23 @@ void add_arc_commands(CLI::App& app, Action& action) {
   pred->add_option("--input", o.input,
                    "Wedge mode: read the hopper from a JSON file (schemas/arc-hopper.schema.json)")
       ->excludes(dem);
-  pred->add_option("--dim", o.dim, "DEM mode: 2 or 3")->default_val(2);
-  pred->add_option("--N", o.N, "DEM mode: particles in the fill")->default_val(500);
-  pred->add_option("--W", o.W, "DEM mode: slab depth in 3D, D")->default_val(5.0);
+  pred->add_option("--dim", o.dim, "DEM mode: 2 or 3")->capture_default_str();
+  pred->add_option("--N", o.N, "DEM mode: particles in the fill")->capture_default_str();
+  pred->add_option("--W", o.W, "DEM mode: slab depth in 3D, D")->capture_default_str();
   pred->add_option("--B-crit", o.B_crit,
                    "DEM mode: measured unvibrated critical outlet, D (calibrates T)")
-      ->default_val(18.0);
+      ->capture_default_str();
   pred->add_option("--B", o.B, "DEM mode: orifices, D")->delimiter(',')->default_str("10,12,14,18");
   pred->add_option("--h", o.h, "DEM mode: vibrator heights, D")
       ->delimiter(',')
       ->default_str("0,3,6,9,12");
-  pred->add_option("--R-vib", o.R_vib, "DEM mode: vibrator radius, D")->default_val(1.0);
-  pred->add_option("--A", o.A, "DEM mode: vibration amplitude, D")->default_val(0.3);
-  pred->add_option("--D", o.D, "DEM mode: particle diameter unit D, m")->default_val(1e-4);
-  pred->add_option("--rho", o.rho_p, "DEM mode: particle density, kg/m^3")->default_val(900.0);
+  pred->add_option("--R-vib", o.R_vib, "DEM mode: vibrator radius, D")->capture_default_str();
+  pred->add_option("--A", o.A, "DEM mode: vibration amplitude, D")->capture_default_str();
+  pred->add_option("--D", o.D, "DEM mode: particle diameter unit D, m")->capture_default_str();
+  pred->add_option("--rho", o.rho_p, "DEM mode: particle density, kg/m^3")->capture_default_str();
   pred->add_option("--packing", o.packing,
-                   "DEM mode: solid fraction of the fill (default 0.80 in 2D, 0.60 in 3D)");
+                   "DEM mode: solid fraction of the fill (default " + format_number(settled_packing(2)) + " in 2D, " +
+                      format_number(settled_packing(3)) + " in 3D)");
   add_format_option(*pred, o.format, "md|json");
   pred->callback([&action] {
     action = [] {

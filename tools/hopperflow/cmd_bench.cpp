@@ -674,9 +674,8 @@ int stress(const BenchOptions& o) {
 int impact(const BenchOptions& o) {
   prepare_out(o);
   const dem::Scene s = load(o, "paper-2d", {});
-  dem::SystemSettings set;
-  set.particle_law = {s.k_n, 0.0, s.c_n, s.k_t, s.mu};
-  set.wall_law = {s.k_n, 0.0, s.c_n, s.k_t, s.mu_wall};
+  dem::SystemSettings set = dem::system_settings(s);
+  set.particle_law.k_na = 0.0;
   const double r = 0.5 * s.d_mean;
   const double m = s.rho * 4.0 / 3.0 * std::numbers::pi * r * r * r;
   constexpr int kPhases = 64;
