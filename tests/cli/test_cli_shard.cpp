@@ -165,3 +165,27 @@ TEST_CASE("merge refuses conflicts, other sweeps and shards as targets, writing 
   CHECK(run_hopperflow("sweep " + sweeps_dir + "tiny.json --quiet --shard 3/3 --db " + fresh("bad")).status == 2);
   CHECK(contents(all) == before);
 }
+
+TEST_CASE("sweep --plan --format json gives the name, hash and cells that the text plan gives", "[cli][sweep][plan]") {
+  const CommandResult text = run_hopperflow("sweep " + sweeps_dir + "tiny.json --plan --shard 1/3");
+  const CommandResult js = run_hopperflow("sweep " + sweeps_dir + "tiny.json --plan --shard 1/3 --format json");
+  INFO(text.all() << js.all());
+  REQUIRE(text.status == 0);
+  REQUIRE(js.status == 0);
+  const nlohmann::json plan = nlohmann::json::parse(js.out);
+  CHECK(plan["name"] == "tiny");
+  CHECK(plan["cells"] == 6);
+  CHECK(plan["shard"] == "1/3");
+  const std::string first = text.out.substr(0, text.out.find('\n'));
+  CHECK(first == "sweep tiny (hash " + plan["hash"].get<std::string>() + "): 6 cells; shard 1/3: " +
+                     std::to_string(plan["listed"].size()));
+  for (const nlohmann::json& c : plan["listed"])
+    CHECK_THAT(text.out, Catch::Contains("  cell " + std::to_string(c["index"].get<int>()) + " " + c["params"].dump()));
+  const CommandResult whole = run_hopperflow("sweep " + sweeps_dir + "tiny.json --plan --format json");
+  CHECK(nlohmann::json::parse(whole.out)["shard"].is_null());
+  CHECK(nlohmann::json::parse(whole.out)["listed"].size() == 6);
+  // --format is for --plan only, and takes text or json.
+  CHECK(run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + fresh_temp_db("plan_format") + " --format json")
+            .status == 2);
+  CHECK(run_hopperflow("sweep " + sweeps_dir + "tiny.json --plan --format csv").status == 2);
+}

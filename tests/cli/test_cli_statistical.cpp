@@ -74,7 +74,7 @@ TEST_CASE("a statistical sweep ends with estimates, intervals and curves, and re
   const std::string table = csv(db);
   CHECK_THAT(table, Catch::StartsWith("group,B,h,kind,f_crit,ci_lo,ci_hi,p_edge,p_edge_lo,p_edge_hi,mean_p,runs"));
   CHECK(std::count(table.begin(), table.end(), '\n') == 7);
-  const std::string pictures = (fs::temp_directory_path() / "hopperflow_stat_curves").string();
+  const std::string pictures = (fs::temp_directory_path() / (std::string("hopperflow_stat_curves") + "_" + std::to_string(getpid()))).string();
   fs::remove_all(pictures);
   const CommandResult curves = run_hopperflow("table --db " + db + " --curves " + pictures + " --heatmap " +
                                               pictures + "/heat.png");

@@ -103,8 +103,7 @@ int profile(const std::string& out_dir, int points) {
                                   x_min));
 
   const std::string csv_path = out_dir + "/fig3_profiles.csv";
-  std::ofstream csv(csv_path);
-  if (!csv) throw InputError("--out", "cannot write '" + csv_path + "'");
+  std::ostringstream csv;
   csv << "# Stress-arc S(x) for Fig 3 / Table 1: alpha 45 deg, phi 28 deg, phi_w 17 deg, "
          "T 2500 Pa, H 1 m, rho g H / T = "
       << fit.rho_g_H_over_T << "\nx_m";
@@ -116,6 +115,7 @@ int profile(const std::string& out_dir, int points) {
     for (const auto& curve : curves) csv << "," << curve[i].S;
     csv << "\n";
   }
+  write_file(csv_path, csv.str());
 
   render::LinePlot plot;
   plot.title = "Stress-arc model, Fig 3: 45 deg wedge, phi 28, phi_w 17, T 2500 Pa";

@@ -92,9 +92,7 @@ bool same_curve(const dem::RunResult& a, const dem::RunResult& b) {
 void publish(const BenchOptions& o, const std::string& name, const std::string& text) {
   std::cout << text << std::flush;
   if (o.out.empty()) return;
-  std::ofstream f(std::filesystem::path(o.out) / name);
-  if (!f) throw InputError("--out", "cannot write '" + o.out + "/" + name + "'");
-  f << text;
+  write_file((std::filesystem::path(o.out) / name).string(), text);
 }
 
 void prepare_out(const BenchOptions& o) {
@@ -315,7 +313,7 @@ int accuracy(const BenchOptions& o) {
                         out_path(o, "accuracy-curves-" + accuracy_cases()[k].tag + ".png"));
     render::write_png({"Cost against neighbour skin (2D, dt = 1 µs)", "skin, D", "ns per particle-step", skin_series},
                       out_path(o, "accuracy-skin.png"));
-    std::ofstream(out_path(o, "accuracy.json")) << raw.dump(1) << "\n";
+    write_file(out_path(o, "accuracy.json"), raw.dump(1) + "\n");
   }
   return 0;
 }
@@ -550,7 +548,7 @@ int savings(const BenchOptions& o) {
   }
   md << "\n";
   publish(o, "savings.md", md.str());
-  if (!o.out.empty()) std::ofstream(out_path(o, "savings.json")) << raw.dump(1) << "\n";
+  if (!o.out.empty()) write_file(out_path(o, "savings.json"), raw.dump(1) + "\n");
   return 0;
 }
 
@@ -608,7 +606,7 @@ int scaling(const BenchOptions& o) {
     render::write_png({"Cost of a step against N (3D), fitted exponent " + num(exponent, 3), "N", "µs per step",
                        {per_step, linear}},
                       out_path(o, "scaling.png"));
-    std::ofstream(out_path(o, "scaling.json")) << json{{"exponent", exponent}, {"runs", raw}}.dump(1) << "\n";
+    write_file(out_path(o, "scaling.json"), json{{"exponent", exponent}, {"runs", raw}}.dump(1) + "\n");
   }
   return 0;
 }
@@ -716,7 +714,7 @@ int impact(const BenchOptions& o) {
     md << "\n";
   }
   publish(o, "impact.md", md.str());
-  if (!o.out.empty()) std::ofstream(out_path(o, "impact.json")) << raw.dump(1) << "\n";
+  if (!o.out.empty()) write_file(out_path(o, "impact.json"), raw.dump(1) + "\n");
   return 0;
 }
 

@@ -67,8 +67,7 @@ int bench_fcrit(const FcritBenchOptions& o) {
   if (!o.out.empty()) {
     make_out_dir(o.out);
     const std::string path = (std::filesystem::path(o.out) / "fcrit.md").string();
-    std::ofstream f(path);
-    if (!(f << md.str())) throw InputError("--out", "cannot write '" + path + "'");
+    write_file(path, md.str());
   }
   return 0;
 }

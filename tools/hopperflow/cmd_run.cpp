@@ -107,11 +107,12 @@ dem::RunResult run_with_output(const dem::Scene& s, const RunOptions& o) {
       render::write_snapshot_png(snapshot_of(sys, g, s), o.out + stem + ".png");
       io::write_vtk(vtk_of(sys), o.out + stem + ".vtk");
       // The stress state in 2 D bands: orientation of the strongest quarter of contact forces.
-      std::ofstream bands(o.out + stem + "_force_bands.csv");
+      std::ostringstream bands;
       bands << "z_lo_D,z_hi_D,strong_contacts,major_direction_from_horizontal_deg,anisotropy\n";
       for (const dem::ForceBand& b : dem::force_orientation_bands(sys, 2.0 * s.d_max, g.wall_height))
         bands << b.z_lo / s.d_max << "," << b.z_hi / s.d_max << "," << b.contacts << ","
               << b.angle_deg << "," << b.anisotropy << "\n";
+      write_file(o.out + stem + "_force_bands.csv", bands.str());
     };
   }
   dem::RunResult r = dem::run_hopper<Dim>(s, hooks);
@@ -137,12 +138,13 @@ int run(const RunOptions& o) {
   if (r.status != "ok") std::fprintf(stderr, "run: %s: %s\n", r.status.c_str(), r.diagnostic.c_str());
   const json result = io::result_json(r);
   if (!o.out.empty()) {
-    std::ofstream curve(o.out + "/discharge.csv");
+    std::ostringstream curve;
     curve << "t_s,discharged_fraction,kinetic_energy_J\n";
     curve.precision(9);
     for (const dem::CurvePoint& c : r.curve)
       curve << c.t << "," << c.fraction << "," << c.kinetic_energy << "\n";
-    std::ofstream(o.out + "/result.json") << json{{"scene", io::scene_to_json(s)}, {"result", result}}.dump(2) << "\n";
+    write_file(o.out + "/discharge.csv", curve.str());
+    write_file(o.out + "/result.json", json{{"scene", io::scene_to_json(s)}, {"result", result}}.dump(2) + "\n");
   }
   std::cout << result.dump() << "\n";
   return 0;

@@ -44,6 +44,7 @@ struct SweepOptions {
   bool threads_given = false;
   bool quiet = false;
   bool plan = false;
+  Format plan_format = Format::md;  // of --plan: md (text lines) or json
   sweeps::Journal journal = sweeps::Journal::wal;
 };
 
@@ -86,6 +87,18 @@ int sweep(const SweepOptions& o) {
   const std::vector<sweeps::Cell> all = sweeps::expand(spec);
   const std::vector<sweeps::Cell> cells = sweeps::cells_of(all, shard, spec.hash);
   if (o.threads_given && o.threads < 1) throw InputError("--threads", "must be >= 1");
+  if (o.plan && o.plan_format == Format::json) {
+    nlohmann::json listed = nlohmann::json::array();
+    for (const sweeps::Cell& c : cells) listed.push_back({{"index", c.index}, {"params", c.params}});
+    std::cout << nlohmann::json{{"name", spec.name},
+                                {"hash", spec.hash},
+                                {"cells", all.size()},
+                                {"shard", shard.whole() ? nlohmann::json(nullptr) : nlohmann::json(shard.text())},
+                                {"listed", std::move(listed)}}
+                     .dump(2)
+              << "\n";
+    return 0;
+  }
   if (o.plan) {
     std::cout << "sweep " << spec.name << " (hash " << spec.hash << "): " << all.size() << " cells";
     if (!shard.whole()) std::cout << "; shard " << shard.text() << ": " << cells.size();
@@ -93,6 +106,7 @@ int sweep(const SweepOptions& o) {
     for (const sweeps::Cell& c : cells) std::cout << "  cell " << c.index << " " << c.params.dump() << "\n";
     return 0;
   }
+  if (o.plan_format != Format::md) throw InputError("--format", "is for --plan");
   if (o.db.empty()) throw InputError("--db", "is required (unless --plan)");
   {
     const auto dir = std::filesystem::path(o.db).parent_path();
@@ -170,9 +184,7 @@ int table(const std::string& db, sweeps::TableFormat format, const std::string& 
   if (out.empty()) {
     std::cout << text;
   } else {
-    std::ofstream f(out);
-    if (!f) throw InputError("--out", "cannot write '" + out + "'");
-    f << text;
+    write_file(out, text);
   }
   if (!curves.empty()) {
     const int n = sweeps::write_curves(store, t, curves);
@@ -297,81 +309,86 @@ int merge(const std::string& into, const std::vector<std::string>& shards) {
 }  // namespace
 
 void add_sweep_commands(CLI::App& app, Action& action) {
-  static SweepOptions so;
+  static SweepOptions sweep_options;
   CLI::App* sw = app.add_subcommand(
       "sweep",
       "Run a JSON sweep (schemas/sweep.schema.json) into an SQLite database: independent DEM\n"
       "runs in parallel threads, bisection on f for f_crit, every run committed as it finishes.\n"
       "Run the same command again after an interruption to finish; a database made by another\n"
       "definition is refused. Exit 130 if interrupted (Ctrl-C or SIGTERM).");
-  sw->add_option("SWEEP", so.file, "Sweep file, e.g. sweeps/table4-2d-quick.json")->required();
-  sw->add_option("--db", so.db, "SQLite database to create or resume (required unless --plan)");
-  sw->add_option("--threads", so.threads, "Worker threads (default: one per hardware thread)")
-      ->each([](const std::string&) { so.threads_given = true; });
-  sw->add_option("--shard", so.shard,
+  sw->add_option("SWEEP", sweep_options.file, "Sweep file, e.g. sweeps/table4-2d-quick.json")->required();
+  sw->add_option("--db", sweep_options.db, "SQLite database to create or resume (required unless --plan)");
+  sw->add_option("--threads", sweep_options.threads, "Worker threads (default: one per hardware thread)")
+      ->each([](const std::string&) { sweep_options.threads_given = true; });
+  sw->add_option("--shard", sweep_options.shard,
                  "Run only shard I of N (I/N, 0 <= I < N): every N-th cell of a fixed shuffle of the\n"
                  "cells (--plan lists them), each bisection whole; one database per shard, merged\n"
                  "later with `hopperflow merge`");
-  sw->add_option("--journal", so.journal,
+  sw->add_option("--journal", sweep_options.journal,
                  "wal (default: status and table can read while the sweep writes) or rollback\n"
                  "(for a database on a network filesystem such as NFS or Lustre, where WAL's\n"
                  "shared memory does not work; tools/slurm/submit uses it)")
       ->transform(CLI::CheckedTransformer(std::map<std::string, sweeps::Journal>{
           {"wal", sweeps::Journal::wal}, {"rollback", sweeps::Journal::rollback}}))
       ->default_str("wal");
-  sw->add_flag("--quiet", so.quiet, "No progress line");
-  sw->add_flag("--plan", so.plan,
+  sw->add_flag("--quiet", sweep_options.quiet, "No progress line");
+  sw->add_flag("--plan", sweep_options.plan,
                "Validate the sweep and list its cells (with --shard, the shard's) without running\n"
                "anything or touching a database");
-  sw->callback([&action] { action = [] { return sweep(so); }; });
+  sw->add_option("--format", sweep_options.plan_format,
+                 "With --plan: text (default: a line for the sweep, one per cell) or json (name,\n"
+                 "hash, cells, shard, and the cells listed, for scripts such as tools/slurm/submit)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, Format>{{"text", Format::md}, {"json", Format::json}}))
+      ->default_str("text");
+  sw->callback([&action] { action = [] { return sweep(sweep_options); }; });
 
-  static std::string tdb, tout, theat, tcurves;
-  static sweeps::TableFormat tformat = sweeps::TableFormat::md;
+  static std::string table_db, table_out, table_heatmap, table_curves;
+  static sweeps::TableFormat table_format = sweeps::TableFormat::md;
   CLI::App* tb = app.add_subcommand(
       "table", "Rebuild the Table 4 matrix from a sweep database: the DEM's f_crit, the\n"
                "stress-arc prediction and, for the paper presets, the paper's value");
-  tb->add_option("--db", tdb, "Sweep database")->required();
-  tb->add_option("--format", tformat, "md|csv|tex")
+  tb->add_option("--db", table_db, "Sweep database")->required();
+  tb->add_option("--format", table_format, "md|csv|tex")
       ->transform(CLI::CheckedTransformer(std::map<std::string, sweeps::TableFormat>{
           {"md", sweeps::TableFormat::md}, {"csv", sweeps::TableFormat::csv}, {"tex", sweeps::TableFormat::tex}}))
       ->default_str("md");
-  tb->add_option("--out", tout, "Write the table to this file instead of stdout");
-  tb->add_option("--heatmap", theat,
+  tb->add_option("--out", table_out, "Write the table to this file instead of stdout");
+  tb->add_option("--heatmap", table_heatmap,
                  "Also draw the matrix as a PNG heat map (statistical sweeps: coloured by the mean of\n"
                  "P(total | f) over 0..f_max)");
-  tb->add_option("--curves", tcurves,
+  tb->add_option("--curves", table_curves,
                  "Statistical sweeps: draw every settled cell's P(total | f) with its band and its runs\n"
                  "as points, one PNG per cell, into this folder; probability sweeps: P(total) against\n"
                  "the row axis, a line per column value with its interval (p_total.png)");
-  tb->callback([&action] { action = [] { return table(tdb, tformat, tout, theat, tcurves); }; });
+  tb->callback([&action] { action = [] { return table(table_db, table_format, table_out, table_heatmap, table_curves); }; });
 
-  static std::string udb;
+  static std::string upgrade_db;
   CLI::App* up = app.add_subcommand(
       "upgrade", "Upgrade a sweep database written by an older hopperflow to this one's schema, in\n"
                  "place and in one transaction, leaving it in rollback-journal mode (sweep does it by\n"
                  "itself; table, status and merge refuse an old file and name this command)");
-  up->add_option("--db", udb, "Sweep database")->required();
-  up->callback([&action] { action = [] { return upgrade(udb); }; });
+  up->add_option("--db", upgrade_db, "Sweep database")->required();
+  up->callback([&action] { action = [] { return upgrade(upgrade_db); }; });
 
-  static std::vector<std::string> sdb;
+  static std::vector<std::string> status_dbs;
   CLI::App* st = app.add_subcommand(
       "status", "Progress of a sweep database and what is left; given several shard databases,\n"
                 "which shards are complete, unfinished or missing");
-  st->add_option("--db", sdb, "Sweep database; repeat (or list several) for a set of shards")
+  st->add_option("--db", status_dbs, "Sweep database; repeat (or list several) for a set of shards")
       ->required()
       ->expected(1, -1);
-  st->callback([&action] { action = [] { return status(sdb); }; });
+  st->callback([&action] { action = [] { return status(status_dbs); }; });
 
-  static std::string minto;
-  static std::vector<std::string> mshards;
+  static std::string merge_into;
+  static std::vector<std::string> merge_shards;
   CLI::App* mg = app.add_subcommand(
       "merge",
       "Merge shard databases of one sweep into one: checks they share the sweep's hash, copies\n"
       "their runs and settled cells in one transaction, refuses conflicting results (nothing is\n"
       "written then) and adds nothing when merged again. The target is created if missing.");
-  mg->add_option("--into", minto, "Database to merge into (e.g. all.sqlite)")->required();
-  mg->add_option("SHARD", mshards, "Shard databases (any databases of the same sweep)")->required();
-  mg->callback([&action] { action = [] { return merge(minto, mshards); }; });
+  mg->add_option("--into", merge_into, "Database to merge into (e.g. all.sqlite)")->required();
+  mg->add_option("SHARD", merge_shards, "Shard databases (any databases of the same sweep)")->required();
+  mg->callback([&action] { action = [] { return merge(merge_into, merge_shards); }; });
 }
 
 }  // namespace hopperflow::cli

@@ -26,6 +26,10 @@ void add_format_option(CLI::App& cmd, Format& format, const std::string& allowed
 // that cannot be made is bad input (exit 2), the same for every command.
 void make_out_dir(const std::string& dir, const std::string& option = "--out");
 
+// Writes `text` to the file `path`, or throws InputError naming `option` if it cannot be opened
+// or finished (a full disk): no output is ever silently lost.
+void write_file(const std::string& path, const std::string& text, const std::string& option = "--out");
+
 // Fixed-point number for tables.
 std::string fixed(double v, int digits);
 

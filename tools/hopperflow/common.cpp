@@ -1,5 +1,6 @@
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 
 #include "command.hpp"
@@ -22,6 +23,14 @@ void make_out_dir(const std::string& dir, const std::string& option) {
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir))
     throw InputError(option, "cannot create folder '" + dir + "'" + (ec ? ": " + ec.message() : ""));
+}
+
+void write_file(const std::string& path, const std::string& text, const std::string& option) {
+  std::ofstream f(path, std::ios::binary);
+  if (!f) throw InputError(option, "cannot write '" + path + "'");
+  f << text;
+  f.close();
+  if (!f) throw InputError(option, "could not finish writing '" + path + "' (disk full?)");
 }
 
 std::string fixed(double v, int digits) {
