@@ -151,12 +151,11 @@ System<Dim> build_system(const Scene& s, HopperGeometry& geometry) {
   sys.add_segment(geometry.left);
   sys.add_segment(geometry.right);
   sys.add_segment(geometry.gate, s.t_open);
-  sys.vibrators = geometry.vibrators;
+  for (const Vibrator& v : geometry.vibrators) sys.add_vibrator(v);
   if constexpr (Dim == 3) {
-    sys.planes.push_back({0.0, 1.0});
-    sys.planes.push_back({s.W, -1.0});
+    sys.add_plane({0.0, 1.0});
+    sys.add_plane({s.W, -1.0});
   }
-  sys.invalidate();
   return sys;
 }
 
@@ -178,9 +177,8 @@ void HopperRun<Dim>::set_frequency(double f) {
   if (sys_.time > scene_.t_vib + 0.5 * scene_.dt)
     throw std::logic_error("HopperRun::set_frequency after vibration started");
   scene_.f = f;
-  for (Vibrator& v : sys_.vibrators) v.f = f;
+  sys_.set_vibrator_frequency(f);
   for (Vibrator& v : geometry_.vibrators) v.f = f;
-  sys_.invalidate();
 }
 
 // Adds the particles of the current row whose sites are clear: no particle centre within a row
@@ -196,10 +194,10 @@ void HopperRun<Dim>::insert_row() {
   if (placed_.empty()) placed_.assign(row.x.size(), false);
   const double clear_z = fill_.insert_z - fill_.row_spacing;
   std::vector<Vec<Dim>> high;
-  for (const auto& x : sys_.particles.x)
+  for (const auto& x : sys_.particles().x)
     if (x[Space<Dim>::up] > clear_z) high.push_back(x);
   const double reach2 = fill_.row_spacing * fill_.row_spacing;
-  bool all = true, any = false;
+  bool all = true;
   for (std::size_t k = 0; k < row.x.size(); ++k) {
     if (placed_[k]) continue;
     const Vec<Dim> site = make_vec<Dim>(row.x[k], row.y[k], fill_.insert_z);
@@ -209,12 +207,9 @@ void HopperRun<Dim>::insert_row() {
       all = false;
       continue;
     }
-    sys_.particles.add(next_id_++, site, row.radius[k], scene_.rho, row.colour[k]);
-    sys_.particles.v.back()[Space<Dim>::up] = -fill_.insert_speed;
+    sys_.add_particle(next_id_++, site, row.radius[k], scene_.rho, row.colour[k], insert_velocity());
     placed_[k] = true;
-    any = true;
   }
-  if (any) sys_.invalidate();
   if (all) {
     ++next_row_;
     placed_.clear();
@@ -231,7 +226,7 @@ void HopperRun<Dim>::insert_row() {
 template <int Dim>
 void HopperRun<Dim>::insert_heap_row() {
   const Scene& s = scene_;
-  const Particles<Dim>& p = sys_.particles;
+  const Particles<Dim>& p = sys_.particles();
   const RowGeometry rg(s.d_max);
   double top = -std::numeric_limits<double>::infinity();
   for (const auto& x : p.x) top = std::max(top, x[Space<Dim>::up]);
@@ -242,7 +237,6 @@ void HopperRun<Dim>::insert_heap_row() {
   const int nx = static_cast<int>(2.0 * usable / rg.spacing) + 1;
   const double leftover = 2.0 * usable - (nx - 1) * rg.spacing;
   const double x0 = -usable + heap_rng_.uniform(0.0, leftover);
-  bool any = false;
   for (int k = 0; k < nx && next_row_ < fill_.rows.size(); ++k)
     for (double y0 : ys) {
       if (next_row_ >= fill_.rows.size()) break;
@@ -250,15 +244,13 @@ void HopperRun<Dim>::insert_heap_row() {
       const double y = s.dim == 3 ? y0 + heap_rng_.uniform(-rg.jitter, rg.jitter) : 0.0;
       if (blocked_by_vibrator(geometry_.vibrators, rg, x, z)) continue;
       const FillRow& row = fill_.rows[next_row_];
-      sys_.particles.add(next_id_++, make_vec<Dim>(x, y, z), row.radius[heap_k_], s.rho, row.colour[heap_k_]);
-      sys_.particles.v.back()[Space<Dim>::up] = -fill_.insert_speed;
-      any = true;
+      sys_.add_particle(next_id_++, make_vec<Dim>(x, y, z), row.radius[heap_k_], s.rho, row.colour[heap_k_],
+                        insert_velocity());
       if (++heap_k_ == row.radius.size()) {
         heap_k_ = 0;
         ++next_row_;
       }
     }
-  if (any) sys_.invalidate();
 }
 
 // Escapes are counted at every count interval, from the fill on; discharge (removal below the
@@ -266,7 +258,7 @@ void HopperRun<Dim>::insert_heap_row() {
 template <int Dim>
 void HopperRun<Dim>::count(bool gate_open) {
   const Scene& s = scene_;
-  const Particles<Dim>& p = sys_.particles;
+  const Particles<Dim>& p = sys_.particles();
   const double floor_z = -s.remove_below;
   auto below = [&](std::size_t i) { return p.x[i][Space<Dim>::up] < floor_z; };
   auto out = [&](std::size_t i) {
@@ -323,7 +315,7 @@ void HopperRun<Dim>::advance_to(double t, const RunHooks<Dim>& hooks) {
     }
     if (step_ == open_step_) {
       r_.fill_complete = next_row_ == fill_.rows.size();
-      r_.N = static_cast<int>(sys_.particles.size());
+      r_.N = static_cast<int>(sys_.particles().size());
       N_ = std::max(1, r_.N);
       r_.fill_max_speed = sys_.max_speed();
       r_.fill_kinetic_energy = sys_.kinetic_energy();
@@ -334,7 +326,7 @@ void HopperRun<Dim>::advance_to(double t, const RunHooks<Dim>& hooks) {
       r_.curve.push_back({sys_.time, r_.discharged / N_, sys_.kinetic_energy()});
       next_curve_ += s.curve_interval;
     }
-    const double n_now = static_cast<double>(sys_.particles.size());
+    const double n_now = static_cast<double>(sys_.particles().size());
     sys_.step(s.dt);
     r_.particle_steps += n_now;
     if (step_ >= open_step_) discharge_particle_steps_ += n_now;
@@ -342,7 +334,7 @@ void HopperRun<Dim>::advance_to(double t, const RunHooks<Dim>& hooks) {
     const bool count_due = due(next_count_, s.count_interval);
     if (count_due) next_count_ = following(s.count_interval);
     if (!sys_.instability().found && (count_due || step_ == total_steps_)) count(step_ > open_step_);
-    if (step_ > open_step_ && sys_.particles.size() == 0) finished_ = true;
+    if (step_ > open_step_ && sys_.particles().size() == 0) finished_ = true;
     snapshots_due();
     if (hooks.on_progress && step_ % 16384 == 0) hooks.on_progress(sys_.time, r_.discharged / N_);
     if (sys_.instability().found) {
@@ -392,7 +384,7 @@ RunResult HopperRun<Dim>::result() const {
   r.discharge_ns_per_particle_step =
       discharge_particle_steps_ > 0 ? discharge_seconds_ * 1e9 / discharge_particle_steps_ : 0.0;
   if (step_ <= open_step_) {  // stopped before the gate opened
-    r.N = static_cast<int>(sys_.particles.size());
+    r.N = static_cast<int>(sys_.particles().size());
     r.fill_complete = false;
     r.fill_max_speed = sys_.max_speed();
     r.fill_settled = false;

@@ -121,6 +121,12 @@ class HopperRun {
   RunResult result() const;
 
  private:
+  // A new particle's velocity: down at the fill's insertion speed.
+  Vec<Dim> insert_velocity() const {
+    Vec<Dim> v = Vec<Dim>::Zero();
+    v[Space<Dim>::up] = -fill_.insert_speed;
+    return v;
+  }
   void insert_row();
   void insert_heap_row();
   void count(bool gate_open);  // escapes always; discharge once the gate is open

@@ -41,11 +41,11 @@ inline Impact pair_impact(SystemSettings settings, double r, double rho, double 
   settings.particle_law.k_na = 0.0;
   System<2> sys(settings);
   const double gap = v * dt * (1.0 + phase);  // each side
-  sys.particles.add(0, Vec<2>(-r - gap, 0.0), r, rho, 0);
-  sys.particles.add(1, Vec<2>(r + gap, 0.0), r, rho, 1);
-  sys.particles.v[0] = Vec<2>(v, 0.0);
-  sys.particles.v[1] = Vec<2>(-v, 0.0);
-  const auto& p = sys.particles;
+  sys.add_particle(0, Vec<2>(-r - gap, 0.0), r, rho, 0);
+  sys.add_particle(1, Vec<2>(r + gap, 0.0), r, rho, 1);
+  sys.set_velocity(0, Vec<2>(v, 0.0));
+  sys.set_velocity(1, Vec<2>(-v, 0.0));
+  const auto& p = sys.particles();
   return detail::run_impact(
       sys, dt, [&] { return p.x[1].x() - p.x[0].x() - 2 * r; },
       [&] { return (p.v[1].x() - p.v[0].x()) / (2 * v); });
@@ -57,9 +57,9 @@ inline Impact wall_impact(SystemSettings settings, double r, double rho, double 
   settings.g = 0.0;
   System<2> sys(settings);
   sys.add_segment({Vec2(-1e-3, 0.0), Vec2(1e-3, 0.0)});
-  sys.particles.add(0, Vec<2>(0.0, r + v * dt * (1.0 + phase)), r, rho, 0);
-  sys.particles.v[0] = Vec<2>(0.0, -v);
-  const auto& p = sys.particles;
+  sys.add_particle(0, Vec<2>(0.0, r + v * dt * (1.0 + phase)), r, rho, 0);
+  sys.set_velocity(0, Vec<2>(0.0, -v));
+  const auto& p = sys.particles();
   return detail::run_impact(
       sys, dt, [&] { return p.x[0].y() - r; }, [&] { return p.v[0].y() / v; });
 }

@@ -75,12 +75,15 @@ class System {
                 !set_.shortcuts.cohesion_off;
   }
 
-  Particles<Dim> particles;
-  std::vector<SegmentWall> segments;
-  std::vector<double> segment_until;  // each segment exists while time < until (the gate)
-  std::vector<Vibrator> vibrators;
-  std::vector<PlaneWallY> planes;     // 3D only
-  double time = 0.0;                  // s
+  double time = 0.0;  // s; may be set (it moves the vibrators and the gate, not the lists)
+
+  // The state is read through these; it changes only through the members below, which keep the
+  // neighbour lists, the wall lists and the contact histories consistent with it.
+  const Particles<Dim>& particles() const { return particles_; }
+  const std::vector<SegmentWall>& segments() const { return segments_; }
+  double segment_until(std::size_t s) const { return segment_until_[s]; }
+  const std::vector<Vibrator>& vibrators() const { return vibrators_; }
+  const std::vector<PlaneWallY>& planes() const { return planes_; }
 
   const SystemSettings& settings() const { return set_; }
   const std::vector<Pair<Dim>>& pairs() const { return pairs_; }
@@ -88,10 +91,63 @@ class System {
   const Instability& instability() const { return instability_; }
   long rebuilds() const { return rebuilds_; }
 
-  void add_segment(const SegmentWall& w, double until = std::numeric_limits<double>::infinity()) {
-    segments.push_back(w);
-    segment_until.push_back(until);
+  // A particle at rest (density rho, kg/m^3); the lists are rebuilt before the next step.
+  void add_particle(int id, const V& x, double radius, double rho, std::uint8_t colour, const V& v = V::Zero()) {
+    particles_.add(id, x, radius, rho, colour);
+    particles_.v.back() = v;
     dirty_ = true;
+  }
+  // Particles as they are (masses, velocities and spins kept), e.g. a state lifted from 2D.
+  void add_particles(const Particles<Dim>& more) {
+    for (std::size_t i = 0; i < more.size(); ++i) {
+      particles_.add(more.id[i], more.x[i], more.radius[i], 1.0, more.colour[i]);
+      particles_.v.back() = more.v[i];
+      particles_.omega.back() = more.omega[i];
+      particles_.inv_mass.back() = more.inv_mass[i];
+      particles_.inv_inertia.back() = more.inv_inertia[i];
+    }
+    dirty_ = true;
+  }
+  // Velocities and spins do not touch the lists.
+  void set_velocity(std::size_t i, const V& v) { particles_.v[i] = v; }
+
+  // Walls, each registered once: its index in the wall lists and contact histories is the
+  // order of registration, whatever its kind.
+  void add_segment(const SegmentWall& w, double until = std::numeric_limits<double>::infinity()) {
+    segments_.push_back(w);
+    segment_until_.push_back(until);
+    segment_index_.push_back(wall_count_++);
+    dirty_ = true;
+  }
+  void add_vibrator(const Vibrator& v) {
+    vibrators_.push_back(v);
+    vibrator_index_.push_back(wall_count_++);
+    dirty_ = true;
+  }
+  // The lists are rebuilt before the next step, so that a state copied at t_vib continues the
+  // same way whatever frequency it is given.
+  void set_vibrator_frequency(double f) {
+    for (Vibrator& v : vibrators_) v.f = f;
+    dirty_ = true;
+  }
+  void add_plane(const PlaneWallY& pl) {
+    static_assert(Dim == 3, "front and back planes exist in 3D only");
+    planes_.push_back(pl);
+    plane_index_.push_back(wall_count_++);
+    dirty_ = true;
+  }
+
+  // The same particles, walls and time under other settings, without contact history (what a
+  // benchmark compares like with like).
+  System fresh_copy(const SystemSettings& settings) const {
+    System copy(settings);
+    copy.add_particles(particles_);
+    for (std::size_t k = 0; k < segments_.size(); ++k) copy.add_segment(segments_[k], segment_until_[k]);
+    for (const Vibrator& v : vibrators_) copy.add_vibrator(v);
+    if constexpr (Dim == 3)
+      for (const PlaneWallY& pl : planes_) copy.add_plane(pl);
+    copy.time = time;
+    return copy;
   }
 
   // One time step of length dt (s): forces at time t from positions at t, velocities at
@@ -118,24 +174,21 @@ class System {
   template <class Pred>
   int remove_if(Pred&& pred) {
     std::vector<std::size_t> doomed;
-    for (std::size_t i = 0; i < particles.size(); ++i)
+    for (std::size_t i = 0; i < particles_.size(); ++i)
       if (pred(i)) doomed.push_back(i);
     if (doomed.empty()) return 0;
     const History h = save_history();
-    for (auto it = doomed.rbegin(); it != doomed.rend(); ++it) particles.remove(*it);
+    for (auto it = doomed.rbegin(); it != doomed.rend(); ++it) particles_.remove(*it);
     rebuild(h);
     return static_cast<int>(doomed.size());
   }
 
-  // Marks the neighbour lists stale (after particles were added or moved by hand).
-  void invalidate() { dirty_ = true; }
-
-  // Kinetic energy (J) of the particles whose state is finite (an unstable run may hold NaNs).
+  // Kinetic energy (J) of the particles_ whose state is finite (an unstable run may hold NaNs).
   double kinetic_energy() const {
     double e = 0.0;
-    for (std::size_t i = 0; i < particles.size(); ++i) {
-      const double ei = 0.5 * (particles.v[i].squaredNorm() / particles.inv_mass[i] +
-                               S::norm2(particles.omega[i]) / particles.inv_inertia[i]);
+    for (std::size_t i = 0; i < particles_.size(); ++i) {
+      const double ei = 0.5 * (particles_.v[i].squaredNorm() / particles_.inv_mass[i] +
+                               S::norm2(particles_.omega[i]) / particles_.inv_inertia[i]);
       if (std::isfinite(ei)) e += ei;
     }
     return e;
@@ -143,7 +196,7 @@ class System {
 
   double max_speed() const {
     double v2 = 0.0;
-    for (const V& v : particles.v)
+    for (const V& v : particles_.v)
       if (std::isfinite(v.squaredNorm())) v2 = std::max(v2, v.squaredNorm());
     return std::sqrt(v2);
   }
@@ -151,7 +204,7 @@ class System {
   // Contact forces without cohesion, for pictures; does not change the state.
   std::vector<ContactRecord<Dim>> contact_records() const {
     std::vector<ContactRecord<Dim>> out;
-    const Particles<Dim>& p = particles;
+    const Particles<Dim>& p = particles_;
     std::vector<V> v_force;
     predict_velocities(last_dt_, v_force);
     for (const Pair<Dim>& pr : pairs_) {
@@ -182,7 +235,7 @@ class System {
   // Tangential histories by particle ids, oriented from the lower id; walls by (-1 - wall, id).
   History save_history() const {
     History h;
-    const Particles<Dim>& p = particles;
+    const Particles<Dim>& p = particles_;
     for (const Pair<Dim>& pr : pairs_) {
       if (pr.delta_t.squaredNorm() == 0.0 || pr.i >= static_cast<int>(p.size()) ||
           pr.j >= static_cast<int>(p.size()))
@@ -198,7 +251,7 @@ class System {
   }
 
   void rebuild(const History& history) {
-    const Particles<Dim>& p = particles;
+    const Particles<Dim>& p = particles_;
     // Without cohesion nothing acts beyond touching: the pair list stops there.
     pairs_ = cell_list_pairs(p, cohesive_ ? set_.cohesion_range : 0.0, set_.skin);
     for (Pair<Dim>& pr : pairs_) {
@@ -206,27 +259,21 @@ class System {
       const auto it = history.find(a < b ? key(a, b) : key(b, a));
       if (it != history.end()) pr.delta_t = a < b ? it->second : V(-it->second);
     }
-    const std::size_t walls = segments.size() + vibrators.size() + planes.size();
-    wall_lists_.assign(walls, {});
+    wall_lists_.assign(wall_count_, {});
     for (std::size_t i = 0; i < p.size(); ++i) {
       const double reach = p.radius[i] + set_.skin;
       const Vec2 q(p.x[i][0], p.x[i][S::up]);
-      std::size_t w = 0;
-      for (const SegmentWall& s : segments) {
-        if ((q - closest_point(s, q)).squaredNorm() < reach * reach) push_wall(w, i, history);
-        ++w;
-      }
-      for (const Vibrator& v : vibrators) {
-        const double r = max_radius(v) + reach;
-        if ((q - v.centre).squaredNorm() < r * r || !set_.shortcuts.vibrator_reach)
-          push_wall(w, i, history);
-        ++w;
+      for (std::size_t k = 0; k < segments_.size(); ++k)
+        if ((q - closest_point(segments_[k], q)).squaredNorm() < reach * reach)
+          push_wall(segment_index_[k], i, history);
+      for (std::size_t k = 0; k < vibrators_.size(); ++k) {
+        const double r = max_radius(vibrators_[k]) + reach;
+        if ((q - vibrators_[k].centre).squaredNorm() < r * r || !set_.shortcuts.vibrator_reach)
+          push_wall(vibrator_index_[k], i, history);
       }
       if constexpr (Dim == 3)
-        for (const PlaneWallY& pl : planes) {
-          if (pl.facing * (p.x[i][1] - pl.position) < reach) push_wall(w, i, history);
-          ++w;
-        }
+        for (std::size_t k = 0; k < planes_.size(); ++k)
+          if (planes_[k].facing * (p.x[i][1] - planes_[k].position) < reach) push_wall(plane_index_[k], i, history);
     }
     x_at_rebuild_ = p.x;
     dirty_ = false;
@@ -236,14 +283,14 @@ class System {
   void push_wall(std::size_t w, std::size_t i, const History& history) {
     WallContact<Dim> c;
     c.i = static_cast<int>(i);
-    const auto it = history.find(key(-1 - static_cast<int>(w), particles.id[i]));
+    const auto it = history.find(key(-1 - static_cast<int>(w), particles_.id[i]));
     if (it != history.end()) c.delta_t = it->second;
     wall_lists_[w].push_back(c);
   }
 
   // v at the force time from the half-step velocity and the last step's force (still in force).
   void predict_velocities(double dt, std::vector<V>& out) const {
-    const Particles<Dim>& p = particles;
+    const Particles<Dim>& p = particles_;
     out.resize(p.size());
     const V gravity = -set_.g * up_vector<Dim>();
     for (std::size_t i = 0; i < p.size(); ++i)
@@ -251,8 +298,8 @@ class System {
   }
 
   void clear_forces() {
-    for (V& f : particles.force) f.setZero();
-    for (auto& t : particles.torque) t = S::zero_spin();
+    for (V& f : particles_.force) f.setZero();
+    for (auto& t : particles_.torque) t = S::zero_spin();
   }
 
   static V lift(const Vec2& n) { return make_vec<Dim>(n.x(), 0.0, n.y()); }
@@ -261,7 +308,7 @@ class System {
   // false if beyond the cohesion reach.
   bool pair_geometry(int i, int j, const std::vector<V>& v_force, ContactGeometry<Dim>& g, double& arm_i,
                      double& arm_j) const {
-    const Particles<Dim>& p = particles;
+    const Particles<Dim>& p = particles_;
     const V d = p.x[i] - p.x[j];
     const double ri = p.radius[i], rj = p.radius[j];
     const double r_c = set_.cohesion_range * 0.5 * (ri + rj);
@@ -282,7 +329,7 @@ class System {
 
   template <bool Cohesive, bool Float>
   void pair_forces(double dt) {
-    Particles<Dim>& p = particles;
+    Particles<Dim>& p = particles_;
     double worst = 0.0;
     int worst_i = -1;
     for (Pair<Dim>& pr : pairs_) {
@@ -331,7 +378,7 @@ class System {
   template <bool Apply, class Self, class Law>
   static void wall_pass(Self& self, const std::vector<V>& v_force, Law&& law,
                         std::vector<ContactRecord<Dim>>* out) {
-    auto& p = self.particles;
+    auto& p = self.particles_;
     double worst = 0.0;
     int worst_i = -1;
     auto handle = [&](auto& c, const ContactGeometry<Dim>& g) {
@@ -356,13 +403,12 @@ class System {
       g.v_rel = p.v[i] - S::cross(p.omega[i], (p.radius[i] - 0.5 * g.delta) * g.n) - u;
       g.v_n = (v_force[i] - u).dot(g.n);
     };
-    std::size_t w = 0;
-    for (std::size_t s = 0; s < self.segments.size(); ++s, ++w) {
-      const bool exists = self.time < self.segment_until[s];
-      for (auto& c : self.wall_lists_[w]) {
+    for (std::size_t s = 0; s < self.segments_.size(); ++s) {
+      const bool exists = self.time < self.segment_until_[s];
+      for (auto& c : self.wall_lists_[self.segment_index_[s]]) {
         const std::size_t i = static_cast<std::size_t>(c.i);
         const Vec2 q(p.x[i][0], p.x[i][S::up]);
-        const Vec2 d = q - closest_point(self.segments[s], q);
+        const Vec2 d = q - closest_point(self.segments_[s], q);
         const double dist2 = d.squaredNorm();
         if (!exists || dist2 >= p.radius[i] * p.radius[i] || dist2 == 0.0) {
           apart(c);
@@ -377,12 +423,13 @@ class System {
         handle(c, g);
       }
     }
-    for (const Vibrator& v : self.vibrators) {
+    for (std::size_t k = 0; k < self.vibrators_.size(); ++k) {
+      const Vibrator& v = self.vibrators_[k];
       const VibratorBody body(v, radius(v, self.time));
       // The disc dilates: its point p moves at (dr/dt / r)(p - centre), dr/dt on the arc.
       // (a radius of 0, reached when A = R_vib, is a point that does not dilate)
       const double rate = body.radius() > 0.0 ? radial_velocity(v, self.time) / body.radius() : 0.0;
-      for (auto& c : self.wall_lists_[w]) {
+      for (auto& c : self.wall_lists_[self.vibrator_index_[k]]) {
         const std::size_t i = static_cast<std::size_t>(c.i);
         const Vec2 q(p.x[i][0], p.x[i][S::up]);
         const BodyDistance b = body.distance(q);
@@ -397,11 +444,11 @@ class System {
         wall_motion(i, g, lift(rate * (b.point - body.centre())));
         handle(c, g);
       }
-      ++w;
     }
     if constexpr (Dim == 3)
-      for (const PlaneWallY& pl : self.planes) {
-        for (auto& c : self.wall_lists_[w]) {
+      for (std::size_t k = 0; k < self.planes_.size(); ++k) {
+        const PlaneWallY& pl = self.planes_[k];
+        for (auto& c : self.wall_lists_[self.plane_index_[k]]) {
           const std::size_t i = static_cast<std::size_t>(c.i);
           const double gap = pl.facing * (p.x[i][1] - pl.position);
           if (gap >= p.radius[i]) {
@@ -415,7 +462,6 @@ class System {
           wall_motion(i, g, V::Zero());
           handle(c, g);
         }
-        ++w;
       }
     if constexpr (Apply) self.note_overlap(worst, worst_i);
   }
@@ -423,12 +469,12 @@ class System {
   void note_overlap(double ratio, int index) {
     if (ratio > max_overlap_ratio_) max_overlap_ratio_ = ratio;
     if (ratio > set_.overlap_limit && !instability_.found)
-      instability_ = {true, time, particles.id[static_cast<std::size_t>(index)], ratio,
+      instability_ = {true, time, particles_.id[static_cast<std::size_t>(index)], ratio,
                       "overlap / radius exceeded the limit"};
   }
 
   void integrate(double dt) {
-    Particles<Dim>& p = particles;
+    Particles<Dim>& p = particles_;
     V gravity = V::Zero();
     gravity[S::up] = -set_.g;
     const double limit2 = 0.25 * set_.skin * set_.skin;
@@ -451,6 +497,14 @@ class System {
   SystemSettings set_;
   bool cohesive_ = true;
   bool dirty_ = true;
+  Particles<Dim> particles_;
+  std::vector<SegmentWall> segments_;
+  std::vector<double> segment_until_;  // each segment exists while time < until (the gate)
+  std::vector<Vibrator> vibrators_;
+  std::vector<PlaneWallY> planes_;  // 3D only
+  // Each wall's index in wall_lists_ and in the history keys, by kind.
+  std::vector<std::size_t> segment_index_, vibrator_index_, plane_index_;
+  std::size_t wall_count_ = 0;
   std::vector<Pair<Dim>> pairs_;
   std::vector<std::vector<WallContact<Dim>>> wall_lists_;
   std::vector<V> x_at_rebuild_;

@@ -111,13 +111,13 @@ TEST_CASE("cohesion: pull-off force is k_na r_c and vanishes at a gap of r_c", "
 
 TEST_CASE("cohesion: a resting pair settles at the equilibrium overlap k_na r_c / (k_n - k_na)", "[dem][law][cohesion]") {
   System<2> sys(no_gravity(0.25));
-  sys.particles.add(0, Vec<2>(-kR, 0.0), kR, kRho, 0);
-  sys.particles.add(1, Vec<2>(kR, 0.0), kR, kRho, 1);
+  sys.add_particle(0, Vec<2>(-kR, 0.0), kR, kRho, 0);
+  sys.add_particle(1, Vec<2>(kR, 0.0), kR, kRho, 1);
   for (int k = 0; k < 20000; ++k) sys.step(1e-6);
-  const double overlap = 2 * kR - (sys.particles.x[1] - sys.particles.x[0]).norm();
+  const double overlap = 2 * kR - (sys.particles().x[1] - sys.particles().x[0]).norm();
   const double r_c = 0.01 * kR;
   CHECK(overlap == Approx(0.25 * r_c / (10.0 - 0.25)).epsilon(1e-4));
-  CHECK(sys.particles.v[0].norm() < 1e-9);
+  CHECK(sys.particles().v[0].norm() < 1e-9);
 }
 
 TEST_CASE("tangential spring is capped at mu F_ne and its displacement rewritten to the cap", "[dem][law][friction]") {
@@ -158,19 +158,19 @@ TEST_CASE("Newton's third law: pair forces sum to zero", "[dem][law]") {
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b)
       for (int c = 0; c < 3; ++c)
-        sys.particles.add(id++, Vec<3>(a * 1.9 * kR + 1e-7 * b, b * 1.9 * kR, c * 1.9 * kR + 3e-7 * a),
+        sys.add_particle(id++, Vec<3>(a * 1.9 * kR + 1e-7 * b, b * 1.9 * kR, c * 1.9 * kR + 3e-7 * a),
                           kR, kRho, 0);
-  for (std::size_t i = 0; i < sys.particles.size(); ++i) sys.particles.v[i] = Vec<3>(0.01 * (i % 3), -0.02 * (i % 2), 0.0);
+  for (std::size_t i = 0; i < sys.particles().size(); ++i) sys.set_velocity(i, Vec<3>(0.01 * (i % 3), -0.02 * (i % 2), 0.0));
   sys.step(1e-6);
   sys.step(1e-6);  // with tangential history
   // After the step, momentum changed only through internal forces: sum m dv = 0.
   Vec<3> total = Vec<3>::Zero(), max_f = Vec<3>::Zero();
-  for (std::size_t i = 0; i < sys.particles.size(); ++i) {
-    total += sys.particles.force[i];
-    max_f = max_f.cwiseMax(sys.particles.force[i].cwiseAbs());
+  for (std::size_t i = 0; i < sys.particles().size(); ++i) {
+    total += sys.particles().force[i];
+    max_f = max_f.cwiseMax(sys.particles().force[i].cwiseAbs());
   }
   REQUIRE(max_f.norm() > 1e-7);
-  CHECK(total.norm() < 1e-12 * max_f.norm() * sys.particles.size());
+  CHECK(total.norm() < 1e-12 * max_f.norm() * sys.particles().size());
 }
 
 TEST_CASE("energy is conserved without damping or friction (drift below 0.5 % over 2e4 steps)", "[dem][law][energy]") {
@@ -183,10 +183,10 @@ TEST_CASE("energy is conserved without damping or friction (drift below 0.5 % ov
   sys.add_segment({Vec2(L, 0), Vec2(L, 4 * L)});
   int id = 0;
   for (int a = 0; a < 6; ++a)
-    for (int b = 0; b < 6; ++b) sys.particles.add(id++, Vec<2>(-L + 2.5 * kR + a * 3.1 * kR, kR * (2 + 3.1 * b)), kR, kRho, 0);
-  for (std::size_t i = 0; i < sys.particles.size(); ++i) sys.particles.v[i] = Vec<2>(0.05 * std::sin(i), 0.05 * std::cos(3.0 * i));
+    for (int b = 0; b < 6; ++b) sys.add_particle(id++, Vec<2>(-L + 2.5 * kR + a * 3.1 * kR, kR * (2 + 3.1 * b)), kR, kRho, 0);
+  for (std::size_t i = 0; i < sys.particles().size(); ++i) sys.set_velocity(i, Vec<2>(0.05 * std::sin(i), 0.05 * std::cos(3.0 * i)));
   auto energy = [&] {
-    const auto& p = sys.particles;
+    const auto& p = sys.particles();
     double e = 0.0;
     for (std::size_t i = 0; i < p.size(); ++i) {
       e += 0.5 * p.v[i].squaredNorm() / p.inv_mass[i] + p.x[i].y() * 9.81 / p.inv_mass[i];
@@ -223,19 +223,21 @@ TEST_CASE("friction: a non-rotating particle sticks on an incline below atan(mu)
     sys.add_segment({Vec2(-1e-2 * dir), Vec2(1e-2 * dir)});
     const Vec2 normal(-std::sin(theta), std::cos(theta));
     const Vec2 start = (kR - 1e-8) * normal;
-    sys.particles.add(0, Vec<2>(start.x(), start.y()), kR, kRho, 0);
-    sys.particles.inv_inertia[0] = 0.0;  // no rolling: isolate the Coulomb slider
+    Particles<2> slider;
+    slider.add(0, Vec<2>(start.x(), start.y()), kR, kRho, 0);
+    slider.inv_inertia[0] = 0.0;  // no rolling: isolate the Coulomb slider
+    sys.add_particles(slider);
     for (int k = 0; k < 20000; ++k) sys.step(1e-6);  // settle, 20 ms
-    const double s0 = Vec2(sys.particles.x[0].x(), sys.particles.x[0].y()).dot(dir);
+    const double s0 = Vec2(sys.particles().x[0].x(), sys.particles().x[0].y()).dot(dir);
     for (int k = 0; k < 20000; ++k) sys.step(1e-6);
-    const double s1 = Vec2(sys.particles.x[0].x(), sys.particles.x[0].y()).dot(dir);
+    const double s1 = Vec2(sys.particles().x[0].x(), sys.particles().x[0].y()).dot(dir);
     INFO("theta - atan(mu) = " << offset_deg << " deg, moved " << (s1 - s0) << " m");
     if (offset_deg < 0) {
       CHECK(std::abs(s1 - s0) < 1e-9);
     } else {
       // Sliding: down the incline with a = g (sin theta - mu cos theta).
       const double a = 9.81 * (std::sin(theta) - mu * std::cos(theta));
-      const double v = -Vec2(sys.particles.v[0].x(), sys.particles.v[0].y()).dot(dir);
+      const double v = -Vec2(sys.particles().v[0].x(), sys.particles().v[0].y()).dot(dir);
       CHECK(s1 < s0);
       CHECK(v == Approx(a * 0.04).epsilon(0.05));
     }

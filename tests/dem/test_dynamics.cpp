@@ -32,8 +32,8 @@ double along_slope_acceleration(double theta) {
   const Vec2 down_slope(std::cos(theta), -std::sin(theta)), normal(std::sin(theta), std::cos(theta));
   sys.add_segment({-2e-3 * down_slope, 2e-3 * down_slope});
   const Vec2 c = kR * normal;
-  sys.particles.add(0, make_vec<Dim>(c.x(), 0.0, c.y()), kR, kRho, 0);
-  auto speed = [&] { return Vec2(sys.particles.v[0][0], sys.particles.v[0][Space<Dim>::up]).dot(down_slope); };
+  sys.add_particle(0, make_vec<Dim>(c.x(), 0.0, c.y()), kR, kRho, 0);
+  auto speed = [&] { return Vec2(sys.particles().v[0][0], sys.particles().v[0][Space<Dim>::up]).dot(down_slope); };
   while (sys.time < 2e-3 - 1e-9) sys.step(1e-6);
   const double t1 = sys.time, v1 = speed();
   while (sys.time < 12e-3 - 1e-9) sys.step(1e-6);
@@ -60,24 +60,26 @@ TEMPLATE_TEST_CASE_SIG("contact forces and torques conserve the angular momentum
   // cohesion all act.
   Random rng(7);
   const Vec<Dim> centre = make_vec<Dim>(3e-4, 1e-4, 2e-4);
+  Particles<Dim> cluster;
   for (int k = 0; k < 7; ++k) {
     const double a = 2.0 * std::numbers::pi * k / 6.0;
     const Vec<Dim> at = k == 0 ? centre : Vec<Dim>(centre + make_vec<Dim>(1.98 * kR * std::cos(a), 0.3 * kR * std::sin(3 * a), 1.98 * kR * std::sin(a)));
-    sys.particles.add(k, at, kR * (1.0 - 0.02 * k), kRho, 0);
-    sys.particles.v.back() = make_vec<Dim>(rng.uniform(-0.01, 0.01), rng.uniform(-0.01, 0.01), rng.uniform(-0.01, 0.01));
-    if constexpr (Dim == 2) sys.particles.omega.back() = rng.uniform(-300.0, 300.0);
-    else sys.particles.omega.back() = Vec<3>(rng.uniform(-300.0, 300.0), rng.uniform(-300.0, 300.0), rng.uniform(-300.0, 300.0));
+    cluster.add(k, at, kR * (1.0 - 0.02 * k), kRho, 0);
+    cluster.v.back() = make_vec<Dim>(rng.uniform(-0.01, 0.01), rng.uniform(-0.01, 0.01), rng.uniform(-0.01, 0.01));
+    if constexpr (Dim == 2) cluster.omega.back() = rng.uniform(-300.0, 300.0);
+    else cluster.omega.back() = Vec<3>(rng.uniform(-300.0, 300.0), rng.uniform(-300.0, 300.0), rng.uniform(-300.0, 300.0));
   }
-  const auto L0 = angular_momentum(sys.particles);
+  sys.add_particles(cluster);
+  const auto L0 = angular_momentum(sys.particles());
   const double E0 = sys.kinetic_energy();
   double scale = 0.0;  // the size of the terms summed
-  for (std::size_t i = 0; i < sys.particles.size(); ++i)
-    scale += std::sqrt(Space<Dim>::norm2(Space<Dim>::torque(sys.particles.x[i], sys.particles.v[i]) / sys.particles.inv_mass[i])) +
-             std::sqrt(Space<Dim>::norm2(sys.particles.omega[i] / sys.particles.inv_inertia[i]));
+  for (std::size_t i = 0; i < sys.particles().size(); ++i)
+    scale += std::sqrt(Space<Dim>::norm2(Space<Dim>::torque(sys.particles().x[i], sys.particles().v[i]) / sys.particles().inv_mass[i])) +
+             std::sqrt(Space<Dim>::norm2(sys.particles().omega[i] / sys.particles().inv_inertia[i]));
   double worst = 0.0;
   for (int k = 0; k < 20000; ++k) {
     sys.step(1e-6);
-    worst = std::max(worst, std::sqrt(Space<Dim>::norm2(angular_momentum(sys.particles) - L0)));
+    worst = std::max(worst, std::sqrt(Space<Dim>::norm2(angular_momentum(sys.particles()) - L0)));
   }
   CHECK(worst < 1e-12 * scale);
   // The particles did interact: contacts dissipated energy, and angular momentum moved between

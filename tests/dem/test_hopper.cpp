@@ -72,13 +72,13 @@ FillWatch watch_fill(FillPlacement placement, double fill_speed) {
   FillWatch w;
   for (double t = 5e-5; t < s.t_open - 1e-9; t += 5e-5) {
     run.advance_to(t);
-    const auto& p = run.system().particles;
+    const auto& p = run.system().particles();
     if (w.first_z == 0.0 && p.size() > 0) w.first_z = p.x[0].y();
     w.max_speed = std::max(w.max_speed, run.system().max_speed());
   }
   run.advance_to(s.t_open + s.dt);  // the fill is judged at the gate's opening
   w.at_open = run.result();
-  for (const auto& x : run.system().particles.x) w.positions.push_back(x);
+  for (const auto& x : run.system().particles().x) w.positions.push_back(x);
   return w;
 }
 }  // namespace
@@ -116,20 +116,20 @@ TEST_CASE("2D motion equals 3D motion restricted to one plane", "[dem][hopper][d
   for (int i = 0; i < 30; ++i) {
     const double x = -3e-4 + (i % 6) * 1.05e-4, z = 0.6e-4 + (i / 6) * 1.1e-4;
     const double r = 0.45e-4 + 0.05e-4 * ((i * 7) % 5) / 4.0;
-    flat.particles.add(i, Vec<2>(x, z), r, 900.0, 0);
-    slab.particles.add(i, Vec<3>(x, 2e-4, z), r, 900.0, 0);
+    flat.add_particle(i, Vec<2>(x, z), r, 900.0, 0);
+    slab.add_particle(i, Vec<3>(x, 2e-4, z), r, 900.0, 0);
   }
   for (int k = 0; k < 5000; ++k) {
     flat.step(1e-6);
     slab.step(1e-6);
   }
-  for (std::size_t i = 0; i < flat.particles.size(); ++i) {
-    CHECK(slab.particles.x[i].y() == 2e-4);  // never leaves the plane
-    CHECK(slab.particles.x[i].x() == Approx(flat.particles.x[i].x()).margin(1e-12));
-    CHECK(slab.particles.x[i].z() == Approx(flat.particles.x[i].y()).margin(1e-12));
-    CHECK(slab.particles.omega[i].x() == 0.0);
-    CHECK(slab.particles.omega[i].z() == 0.0);
-    CHECK(slab.particles.omega[i].y() == Approx(flat.particles.omega[i]).margin(1e-6));
+  for (std::size_t i = 0; i < flat.particles().size(); ++i) {
+    CHECK(slab.particles().x[i].y() == 2e-4);  // never leaves the plane
+    CHECK(slab.particles().x[i].x() == Approx(flat.particles().x[i].x()).margin(1e-12));
+    CHECK(slab.particles().x[i].z() == Approx(flat.particles().x[i].y()).margin(1e-12));
+    CHECK(slab.particles().omega[i].x() == 0.0);
+    CHECK(slab.particles().omega[i].z() == 0.0);
+    CHECK(slab.particles().omega[i].y() == Approx(flat.particles().omega[i]).margin(1e-6));
   }
 }
 
@@ -216,10 +216,10 @@ TEST_CASE("the protocol runs in seconds: the same fill at dt = 0.5 and 1 us inse
     std::vector<std::pair<long, std::size_t>> grew;  // (time in ns, particles)
     while (run.time() < 8e-3) {
       const double t = run.time();
-      const std::size_t before = run.system().particles.size();
+      const std::size_t before = run.system().particles().size();
       run.advance_to(t + dt);  // one step
-      if (run.system().particles.size() != before)
-        grew.emplace_back(std::lround(t * 1e9), run.system().particles.size());
+      if (run.system().particles().size() != before)
+        grew.emplace_back(std::lround(t * 1e9), run.system().particles().size());
     }
     return grew;
   };
@@ -306,7 +306,7 @@ TEST_CASE("golden run: positions after 20000 steps of a small vibrated cohesive 
   HopperRun<2> run(s);
   run.advance_to(s.t_end);
   REQUIRE(run.system().time == Approx(0.02));
-  const Particles<2>& p = run.system().particles;
+  const Particles<2>& p = run.system().particles();
   std::vector<std::pair<int, Vec<2>>> now;
   for (std::size_t i = 0; i < p.size(); ++i) now.emplace_back(p.id[i], p.x[i]);
   std::sort(now.begin(), now.end(), [](const auto& a, const auto& b) { return a.first < b.first; });

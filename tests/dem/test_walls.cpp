@@ -94,15 +94,15 @@ TEST_CASE("the gate holds the fill, then releases it at t_open", "[dem][walls]")
   SystemSettings set = system_settings(Scene{});
   System<2> sys(set);
   sys.add_segment({Vec2(-5e-4, 0.0), Vec2(5e-4, 0.0)}, 0.02);
-  for (int i = 0; i < 5; ++i) sys.particles.add(i, Vec<2>((i - 2) * 1.2e-4, 0.6e-4), 0.475e-4, 900.0, 0);
+  for (int i = 0; i < 5; ++i) sys.add_particle(i, Vec<2>((i - 2) * 1.2e-4, 0.6e-4), 0.475e-4, 900.0, 0);
   double lowest = 1.0;
   while (sys.time < 0.02) {
     sys.step(1e-6);
-    for (const auto& x : sys.particles.x) lowest = std::min(lowest, x.y());
+    for (const auto& x : sys.particles().x) lowest = std::min(lowest, x.y());
   }
   CHECK(lowest > 0.4e-4);  // resting on the gate
   for (int k = 0; k < 10000; ++k) sys.step(1e-6);
-  for (const auto& x : sys.particles.x) CHECK(x.y() < -0.3e-4);  // fell through after opening
+  for (const auto& x : sys.particles().x) CHECK(x.y() < -0.3e-4);  // fell through after opening
 }
 
 namespace {
@@ -120,11 +120,11 @@ SystemSettings weightless() {
 // The force on one particle at q from the vibrators of `scene` at time t (first step from rest).
 Vec2 vibrator_force(const Scene& scene, const Vec2& q, double t = 0.0) {
   System<2> sys(weightless());
-  sys.vibrators = vibrators_of(scene);
+  for (const Vibrator& v : vibrators_of(scene)) sys.add_vibrator(v);
   sys.time = t;
-  sys.particles.add(0, Vec<2>(q.x(), q.y()), kR, 900.0, 0);
+  sys.add_particle(0, Vec<2>(q.x(), q.y()), kR, 900.0, 0);
   sys.step(1e-7);
-  return sys.particles.force[0];
+  return sys.particles().force[0];
 }
 
 Scene low_vibrators() {
@@ -196,15 +196,48 @@ TEST_CASE("a particle resting on a vibrator that starts to grow is pushed out wi
   s.t_vib = 0.0;
   SystemSettings set = weightless();
   System<2> sys(set);
-  sys.vibrators = vibrators_of(s);
-  const Vibrator& v = sys.vibrators[0];
+  for (const Vibrator& vib : vibrators_of(s)) sys.add_vibrator(vib);
+  const Vibrator& v = sys.vibrators()[0];
   const Vec2 touching = v.centre + (v.R + kR) * v.inward;
-  sys.particles.add(0, Vec<2>(touching.x(), touching.y()), kR, 900.0, 0);
+  sys.add_particle(0, Vec<2>(touching.x(), touching.y()), kR, 900.0, 0);
   while (sys.time < 2e-4) sys.step(1e-6);
   const double U = 2.0 * std::numbers::pi * s.f * s.A;
   const double m = 900.0 * 4.0 / 3.0 * std::numbers::pi * kR * kR * kR;
   const double e = spring_dashpot(set.wall_law.k_n, set.wall_law.c_n, m).restitution;
-  const Vec2 u = sys.particles.v[0];
+  const Vec2 u = sys.particles().v[0];
   CHECK(u.norm() == Approx((1.0 + e) * U).epsilon(0.04));
   CHECK(u.normalized().dot(v.inward) == Approx(1.0).epsilon(1e-9));
+}
+
+TEST_CASE("a System keeps its lists true to its state: particles added after steps, walls in any order",
+          "[dem][system][invariants]") {
+  SystemSettings set = system_settings(Scene{});
+  set.particle_law.k_na = 0.0;
+  System<2> sys(set);
+  sys.add_segment({Vec2(-5e-4, 0.0), Vec2(5e-4, 0.0)});
+  sys.add_particle(0, Vec<2>(0.0, 0.5e-4), 0.5e-4, 900.0, 0);
+  for (int k = 0; k < 100; ++k) sys.step(1e-6);
+  // A second particle just above the first after steps were taken: the next step must see it
+  // (it reads the lists, which the addition marked stale) and push the two apart.
+  sys.add_particle(1, Vec<2>(0.0, sys.particles().x[0].y() + 0.99e-4), 0.5e-4, 900.0, 1);
+  sys.step(1e-6);
+  REQUIRE(sys.pairs().size() == 1);
+  CHECK(sys.particles().v[1].y() > 0.0);  // pushed up by the overlap, against gravity
+  // A wall's history follows the wall, not its position among the kinds: a vibrator registered
+  // before the segments and one registered after give the same run.
+  const Scene scene;
+  auto run = [&](bool vibrator_first) {
+    System<2> s(set);
+    const auto vibs = vibrators_of(scene);
+    if (vibrator_first) s.add_vibrator(vibs[0]);
+    s.add_segment({Vec2(-5e-4, 0.0), Vec2(5e-4, 0.0)});
+    s.add_segment({Vec2(-5e-4, 0.0), Vec2(-5e-4, 1e-3)});
+    if (!vibrator_first) s.add_vibrator(vibs[0]);
+    // The first particle leans on the side wall, the rest lie on the floor.
+    for (int i = 0; i < 4; ++i) s.add_particle(i, Vec<2>(-4.55e-4 + 1.1e-4 * i, 0.6e-4), 0.5e-4, 900.0, 0);
+    for (int k = 0; k < 3000; ++k) s.step(1e-6);
+    return s.particles().x;
+  };
+  const auto a = run(true), b = run(false);
+  for (std::size_t i = 0; i < a.size(); ++i) CHECK((a[i] - b[i]).norm() < 1e-12);
 }

@@ -347,7 +347,7 @@ int float_check(const BenchOptions& o) {
     const dem::Scene s = load(o, "paper-2d", st.sets);
     dem::HopperRun<2> r(s);
     r.advance_to(st.t);
-    const auto& p = r.system().particles;
+    const auto& p = r.system().particles();
     auto spacing = [&](std::size_t i) { return std::max(float_ulp(p.x[i].x()), float_ulp(p.x[i].y())); };
     std::vector<double> step_ratio, overlap_ratio;
     int lost = 0, tiny = 0;
@@ -381,33 +381,24 @@ int float_check(const BenchOptions& o) {
 // vibrators are infinite in y), no front and back walls.
 dem::System<3> lifted(const dem::System<2>& s2) {
   dem::System<3> s3(s2.settings());
-  const auto& p = s2.particles;
+  const auto& p = s2.particles();
+  dem::Particles<3> p3;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const double m = 1.0 / p.inv_mass[i];
-    const double rho = m / (4.0 / 3.0 * std::numbers::pi * std::pow(p.radius[i], 3));
-    s3.particles.add(p.id[i], dem::Vec<3>(p.x[i].x(), 0.0, p.x[i].y()), p.radius[i], rho, p.colour[i]);
-    s3.particles.v.back() = dem::Vec<3>(p.v[i].x(), 0.0, p.v[i].y());
-    s3.particles.omega.back() = dem::Vec<3>(0.0, p.omega[i], 0.0);
-    s3.particles.inv_mass.back() = p.inv_mass[i];
-    s3.particles.inv_inertia.back() = p.inv_inertia[i];
+    p3.add(p.id[i], dem::Vec<3>(p.x[i].x(), 0.0, p.x[i].y()), p.radius[i], 1.0, p.colour[i]);
+    p3.v.back() = dem::Vec<3>(p.v[i].x(), 0.0, p.v[i].y());
+    p3.omega.back() = dem::Vec<3>(0.0, p.omega[i], 0.0);
+    p3.inv_mass.back() = p.inv_mass[i];
+    p3.inv_inertia.back() = p.inv_inertia[i];
   }
-  for (std::size_t k = 0; k < s2.segments.size(); ++k) s3.add_segment(s2.segments[k], s2.segment_until[k]);
-  s3.vibrators = s2.vibrators;
+  s3.add_particles(p3);
+  for (std::size_t k = 0; k < s2.segments().size(); ++k) s3.add_segment(s2.segments()[k], s2.segment_until(k));
+  for (const dem::Vibrator& v : s2.vibrators()) s3.add_vibrator(v);
   s3.time = s2.time;
-  s3.invalidate();
   return s3;
 }
 
 // The same 2D state in a fresh 2D system (no contact history), to compare like with like.
-dem::System<2> copied(const dem::System<2>& s2) {
-  dem::System<2> s(s2.settings());
-  s.particles = s2.particles;
-  for (std::size_t k = 0; k < s2.segments.size(); ++k) s.add_segment(s2.segments[k], s2.segment_until[k]);
-  s.vibrators = s2.vibrators;
-  s.time = s2.time;
-  s.invalidate();
-  return s;
-}
+dem::System<2> copied(const dem::System<2>& s2) { return s2.fresh_copy(s2.settings()); }
 
 template <int Dim>
 double time_steps(dem::System<Dim>& s, long steps, double dt) {
@@ -526,9 +517,9 @@ int savings(const BenchOptions& o) {
       dem::System<3> b = lifted(r.system());
       sv.after.push_back(time_steps(a, steps, s.dt));
       sv.before.push_back(time_steps(b, steps, s.dt));
-      for (std::size_t i = 0; i < a.particles.size(); ++i) {
-        const dem::Vec<3>& x3 = b.particles.x[i];
-        worst = std::max({worst, std::abs(a.particles.x[i].x() - x3.x()), std::abs(a.particles.x[i].y() - x3.z()), std::abs(x3.y())});
+      for (std::size_t i = 0; i < a.particles().size(); ++i) {
+        const dem::Vec<3>& x3 = b.particles().x[i];
+        worst = std::max({worst, std::abs(a.particles().x[i].x() - x3.x()), std::abs(a.particles().x[i].y() - x3.z()), std::abs(x3.y())});
       }
       std::fprintf(stderr, "\rbench savings: %s (%d/%d)          ", sv.what.c_str(), k + 1, o.repeat);
     }

@@ -35,7 +35,7 @@ template <int Dim>
 render::SnapshotData snapshot_of(const dem::System<Dim>& sys, const dem::HopperGeometry& g,
                                  const dem::Scene& s) {
   render::SnapshotData d;
-  const auto& p = sys.particles;
+  const auto& p = sys.particles();
   std::vector<std::size_t> order(p.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   if constexpr (Dim == 3)  // back to front: larger y is further away
@@ -70,7 +70,7 @@ render::SnapshotData snapshot_of(const dem::System<Dim>& sys, const dem::HopperG
 template <int Dim>
 io::VtkParticles vtk_of(const dem::System<Dim>& sys) {
   io::VtkParticles v;
-  const auto& p = sys.particles;
+  const auto& p = sys.particles();
   v.time = sys.time;
   for (std::size_t i = 0; i < p.size(); ++i) {
     const double y = Dim == 3 ? p.x[i][1] : 0.0, vy = Dim == 3 ? p.v[i][1] : 0.0;
