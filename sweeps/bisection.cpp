@@ -8,9 +8,12 @@ namespace hopperflow::sweeps {
 
 const char* to_string(FlowClass c) {
   switch (c) {
-    case FlowClass::none: return "none";
-    case FlowClass::partial: return "partial";
-    case FlowClass::total: return "total";
+    case FlowClass::none:
+      return "none";
+    case FlowClass::partial:
+      return "partial";
+    case FlowClass::total:
+      return "total";
   }
   return "?";
 }
@@ -88,11 +91,13 @@ BisectionSearch::State BisectionSearch::replay() const {
   st.kind = FcritResult::bracket;
   st.lo = lo;
   st.hi = hi;
-  if (s_.check_above && hi + s_.tolerance < s_.f_max && !find(hi + s_.tolerance)) st.next = hi + s_.tolerance;
+  if (s_.check_above && hi + s_.tolerance < s_.f_max && !find(hi + s_.tolerance))
+    st.next = hi + s_.tolerance;
   return st;
 }
 
-FcritResult find_fcrit(const FcritSettings& s, double t_vib, const std::function<Probe(double)>& probe) {
+FcritResult find_fcrit(const FcritSettings& s, double t_vib,
+                       const std::function<Probe(double)>& probe) {
   BisectionSearch search(s, t_vib);
   while (const std::optional<double> f = search.next()) search.add(probe(*f));
   return search.result();
@@ -109,8 +114,10 @@ FcritResult BisectionSearch::result() const {
   for (const Probe& p : r.probes) r.unstable = r.unstable || p.unstable;
   // Monotonicity: nothing at or below lo may be total, nothing at or above hi may fail. By
   // construction of the bisection only the probe above the bracket can break this.
-  const double lo = r.kind == FcritResult::zero ? -1.0 : (r.kind == FcritResult::infinite ? s.f_max : r.lo);
-  const double hi = r.kind == FcritResult::zero ? 0.0 : (r.kind == FcritResult::infinite ? 1e300 : r.hi);
+  const double lo =
+      r.kind == FcritResult::zero ? -1.0 : (r.kind == FcritResult::infinite ? s.f_max : r.lo);
+  const double hi =
+      r.kind == FcritResult::zero ? 0.0 : (r.kind == FcritResult::infinite ? 1e300 : r.hi);
   for (const Probe& p : r.probes) {
     if (p.f <= lo && p.flow == FlowClass::total) r.non_monotonic = true;
     if (p.f >= hi && p.flow != FlowClass::total) r.non_monotonic = true;
@@ -118,11 +125,11 @@ FcritResult BisectionSearch::result() const {
   // "c": a total discharge much slower than the fastest total probe of the cell (Table 4).
   double fastest = 1e300;
   for (const Probe& p : r.probes)
-    if (p.flow == FlowClass::total && p.t90 && p.f > 0.0) fastest = std::min(fastest, *p.t90 - t_vib_);
+    if (p.flow == FlowClass::total && p.t90 && p.f > 0.0)
+      fastest = std::min(fastest, *p.t90 - t_vib_);
   for (const Probe& p : r.probes)
     if (p.flow == FlowClass::total && p.t90 && p.f > 0.0 &&
-        *p.t90 - t_vib_ > s.slow_factor * std::max(fastest, 1e-9) &&
-        (!r.slow_f || p.f < *r.slow_f))
+        *p.t90 - t_vib_ > s.slow_factor * std::max(fastest, 1e-9) && (!r.slow_f || p.f < *r.slow_f))
       r.slow_f = p.f;
   return r;
 }

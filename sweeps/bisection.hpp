@@ -26,23 +26,23 @@ struct Probe {
   double fraction = 0.0;      // discharged fraction at the end
   std::optional<double> t90;  // s
   FlowClass flow = FlowClass::none;
-  bool unstable = false;      // the run stopped as unstable: its fraction is not a result
+  bool unstable = false;  // the run stopped as unstable: its fraction is not a result
 };
 
 struct FcritSettings {
-  double f_max = 150.0;     // Hz
-  double tolerance = 5.0;   // Hz: final bracket width and probe grid
-  bool check_above = true;  // probe one tolerance above the bracket to test monotonicity
-  double slow_factor = 1.5; // a total probe slower than this times the fastest is "c" (circa)
+  double f_max = 150.0;      // Hz
+  double tolerance = 5.0;    // Hz: final bracket width and probe grid
+  bool check_above = true;   // probe one tolerance above the bracket to test monotonicity
+  double slow_factor = 1.5;  // a total probe slower than this times the fastest is "c" (circa)
 };
 
 struct FcritResult {
   enum Kind { zero, bracket, infinite } kind = zero;
-  double lo = 0.0, hi = 0.0;          // Hz: not total at lo, total at hi (kind == bracket)
-  std::optional<double> slow_f;       // lowest total probe discharging "significantly slower"
-  bool non_monotonic = false;         // the probe above the bracket was not total
-  bool unstable = false;              // some probe of the cell ended unstable
-  std::vector<Probe> probes;          // in the order they were made
+  double lo = 0.0, hi = 0.0;             // Hz: not total at lo, total at hi (kind == bracket)
+  std::optional<double> slow_f;          // lowest total probe discharging "significantly slower"
+  bool non_monotonic = false;            // the probe above the bracket was not total
+  bool unstable = false;                 // some probe of the cell ended unstable
+  std::vector<Probe> probes;             // in the order they were made
   std::string text(double f_max) const;  // the paper's notation: 0, 60-70, 60-70 c65, inf(150)
 };
 
@@ -70,7 +70,8 @@ class BisectionSearch {
 };
 
 // probe(f) runs (or looks up) the cell at frequency f; the cell's vibration starts at t_vib (s).
-FcritResult find_fcrit(const FcritSettings& s, double t_vib, const std::function<Probe(double)>& probe);
+FcritResult find_fcrit(const FcritSettings& s, double t_vib,
+                       const std::function<Probe(double)>& probe);
 
 // The frequencies find_fcrit would probe if every probe said "not total" below hi: an upper bound
 // of the probes a cell needs (for progress estimates).

@@ -36,37 +36,46 @@ struct Source {
   nlohmann::json definition;
   std::string code_version;
   Shard shard;
-  std::map<int, Row> cells;  // by cell_id
+  std::map<int, Row> cells;                   // by cell_id
   std::map<int, std::vector<FitPoint>> fits;  // statistical cells: the fitted P(total | f)
   std::vector<Run> runs;
 };
 
 // The columns that carry a run's physics: two stored runs of one (cell, f) must agree on these.
 // Wall time, code version and timestamps may differ between identical reruns.
-const std::vector<std::string> kRunResult{"params", "status", "diagnostic", "flow",
-                                          "discharged_fraction", "t10", "t50", "t90",
-                                          "max_overlap", "N", "fill_settled", "steps", "escaped"};
+const std::vector<std::string> kRunResult{
+    "params",       "status", "diagnostic", "flow",        "discharged_fraction",
+    "t10",          "t50",    "t90",        "max_overlap", "N",
+    "fill_settled", "steps",  "escaped"};
 const std::vector<std::string> kCellResult{
-    "kind",   "f_lo",    "f_hi",      "f_crit",    "slow_f", "non_monotonic", "method",
-    "estimate", "ci_lo", "ci_hi",     "p_edge",    "p_edge_lo", "p_edge_hi", "n_runs",
-    "n_unstable", "monotonic_p", "design_effect"};
+    "kind",      "f_lo",     "f_hi",       "f_crit",      "slow_f",       "non_monotonic",
+    "method",    "estimate", "ci_lo",      "ci_hi",       "p_edge",       "p_edge_lo",
+    "p_edge_hi", "n_runs",   "n_unstable", "monotonic_p", "design_effect"};
 
 Value column(const Statement& st, int c) {
   switch (sqlite3_column_type(st.raw(), c)) {
-    case SQLITE_INTEGER: return static_cast<long long>(sqlite3_column_int64(st.raw(), c));
-    case SQLITE_FLOAT: return st.real(c);
-    case SQLITE_NULL: return std::monostate{};
-    default: return st.text(c);
+    case SQLITE_INTEGER:
+      return static_cast<long long>(sqlite3_column_int64(st.raw(), c));
+    case SQLITE_FLOAT:
+      return st.real(c);
+    case SQLITE_NULL:
+      return std::monostate{};
+    default:
+      return st.text(c);
   }
 }
 
 void bind(Statement& st, int i, const Value& v) {
   sqlite3_stmt* s = st.raw();
   int rc = SQLITE_OK;
-  if (std::holds_alternative<std::monostate>(v)) rc = sqlite3_bind_null(s, i);
-  else if (const auto* n = std::get_if<long long>(&v)) rc = sqlite3_bind_int64(s, i, *n);
-  else if (const auto* d = std::get_if<double>(&v)) rc = sqlite3_bind_double(s, i, *d);
-  else rc = sqlite3_bind_text(s, i, std::get<std::string>(v).c_str(), -1, SQLITE_TRANSIENT);
+  if (std::holds_alternative<std::monostate>(v))
+    rc = sqlite3_bind_null(s, i);
+  else if (const auto* n = std::get_if<long long>(&v))
+    rc = sqlite3_bind_int64(s, i, *n);
+  else if (const auto* d = std::get_if<double>(&v))
+    rc = sqlite3_bind_double(s, i, *d);
+  else
+    rc = sqlite3_bind_text(s, i, std::get<std::string>(v).c_str(), -1, SQLITE_TRANSIENT);
   if (rc != SQLITE_OK) throw std::runtime_error("sqlite: cannot bind a value");
 }
 
@@ -90,14 +99,16 @@ std::vector<Row> read_rows(sqlite3* db, const std::string& sql) {
 }
 
 Source read_source(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw InputError("SHARD", "no database '" + path + "'");
+  if (!std::filesystem::is_regular_file(path))
+    throw InputError("SHARD", "no database '" + path + "'");
   const Store store(path, true);
   Source s;
   s.path = path;
   try {
     s.definition = store.definition();
   } catch (const std::exception& e) {
-    throw InputError("SHARD", "'" + path + "' is not a hopperflow sweep database (" + e.what() + ")");
+    throw InputError("SHARD",
+                     "'" + path + "' is not a hopperflow sweep database (" + e.what() + ")");
   }
   if (s.definition.is_null()) throw InputError("SHARD", "'" + path + "' holds no sweep");
   s.hash = store.hash();
@@ -107,7 +118,8 @@ Source read_source(const std::string& path) {
     s.cells.emplace(static_cast<int>(std::get<long long>(r.at("cell_id"))), std::move(r));
   for (const auto& [id, row] : s.cells)
     if (std::get<std::string>(row.at("status")) == "done") s.fits[id] = store.fit_curve(id);
-  Statement curve(store.handle(), "SELECT t, fraction, kinetic_energy FROM curves WHERE run_id = ? ORDER BY t");
+  Statement curve(store.handle(),
+                  "SELECT t, fraction, kinetic_energy FROM curves WHERE run_id = ? ORDER BY t");
   for (Row& r : read_rows(store.handle(), "SELECT * FROM runs ORDER BY run_id")) {
     Run run;
     curve.reset();
@@ -151,8 +163,8 @@ MergeSummary merge_databases(const std::string& into, const std::vector<std::str
       throw InputError("SHARD", "'" + p + "' is the target of the merge itself");
     const Source& s = sources.back();
     if (s.hash != sources.front().hash)
-      throw InputError("SHARD", "'" + s.path + "' belongs to another sweep (hash " + s.hash + "; '" +
-                                    sources.front().path + "' has " + sources.front().hash +
+      throw InputError("SHARD", "'" + s.path + "' belongs to another sweep (hash " + s.hash +
+                                    "; '" + sources.front().path + "' has " + sources.front().hash +
                                     "); nothing was merged");
   }
   const Source& first = sources.front();
@@ -166,8 +178,8 @@ MergeSummary merge_databases(const std::string& into, const std::vector<std::str
       created = true;  // an empty file: treated as new
     } else {
       if (h != first.hash)
-        throw InputError("--into", "'" + into + "' holds another sweep (hash " + h + "; the shards' is " +
-                                       first.hash + "); nothing was merged");
+        throw InputError("--into", "'" + into + "' holds another sweep (hash " + h +
+                                       "; the shards' is " + first.hash + "); nothing was merged");
       if (!target.shard().whole())
         throw InputError("--into", "'" + into + "' is shard " + target.shard().text() +
                                        " itself; merge into a new file or a whole-sweep database");
@@ -183,9 +195,10 @@ MergeSummary merge_databases(const std::string& into, const std::vector<std::str
   }
   const SweepSpec spec = sweep_from_json(first.definition, into, ".");
   if (spec.hash != first.hash)
-    throw InputError("SHARD", "the stored definition of '" + first.path + "' hashes to " + spec.hash +
-                                  " under this hopperflow, not to its recorded " + first.hash +
-                                  " (an older hopperflow made it): rerun its sweep with this one to merge");
+    throw InputError("SHARD",
+                     "the stored definition of '" + first.path + "' hashes to " + spec.hash +
+                         " under this hopperflow, not to its recorded " + first.hash +
+                         " (an older hopperflow made it): rerun its sweep with this one to merge");
   const std::vector<Cell> cells = expand(spec);
 
   MergeSummary summary;
@@ -196,14 +209,17 @@ MergeSummary merge_databases(const std::string& into, const std::vector<std::str
   for (const Source& s : sources) {
     for (const auto& [id, row] : s.cells) {
       if (id < 0 || id >= static_cast<int>(cells.size()))
-        throw InputError("SHARD", "'" + s.path + "' has cell " + std::to_string(id) + ", which the sweep does not");
+        throw InputError("SHARD", "'" + s.path + "' has cell " + std::to_string(id) +
+                                      ", which the sweep does not");
       if (std::get<std::string>(row.at("status")) != "done") continue;
       const auto [it, fresh] = settled.emplace(id, std::make_pair(s.path, row));
       if (fresh) {
         to_settle.push_back(&row);
-      } else if (const std::string c = difference(it->second.second, row, kCellResult); !c.empty()) {
-        throw InputError("SHARD", "conflict in cell " + std::to_string(id) + ": '" + it->second.first + "' has " +
-                                      c + " = " + show(it->second.second.at(c)) + ", '" + s.path + "' has " +
+      } else if (const std::string c = difference(it->second.second, row, kCellResult);
+                 !c.empty()) {
+        throw InputError("SHARD", "conflict in cell " + std::to_string(id) + ": '" +
+                                      it->second.first + "' has " + c + " = " +
+                                      show(it->second.second.at(c)) + ", '" + s.path + "' has " +
                                       show(row.at(c)) + "; nothing was merged");
       }
     }
@@ -215,10 +231,11 @@ MergeSummary merge_databases(const std::string& into, const std::vector<std::str
         continue;
       }
       if (const std::string c = difference(it->second.second, run.row, kRunResult); !c.empty())
-        throw InputError("SHARD", "conflict in cell " + std::to_string(k.cell) + " at f = " + format_number(k.f) +
-                                      " Hz, seed " + std::to_string(k.seed) + ": '" + it->second.first + "' has " + c + " = " +
-                                      show(it->second.second.at(c)) + ", '" + s.path + "' has " +
-                                      show(run.row.at(c)) + "; nothing was merged");
+        throw InputError("SHARD", "conflict in cell " + std::to_string(k.cell) +
+                                      " at f = " + format_number(k.f) + " Hz, seed " +
+                                      std::to_string(k.seed) + ": '" + it->second.first + "' has " +
+                                      c + " = " + show(it->second.second.at(c)) + ", '" + s.path +
+                                      "' has " + show(run.row.at(c)) + "; nothing was merged");
       ++summary.runs_present;
     }
   }
@@ -255,7 +272,8 @@ MergeSummary merge_databases(const std::string& into, const std::vector<std::str
       }
       std::string set = "status = 'done'";
       for (const std::string& c : kCellResult) set += ", " + c + " = ?";
-      Statement upd(db, ("UPDATE cells SET " + set + ", finished_at = ? WHERE cell_id = ?").c_str());
+      Statement upd(db,
+                    ("UPDATE cells SET " + set + ", finished_at = ? WHERE cell_id = ?").c_str());
       Statement fit(db, "INSERT OR REPLACE INTO fit_curves VALUES (?, ?, ?, ?, ?)");
       for (const Row* row : to_settle) {
         upd.reset();

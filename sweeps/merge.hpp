@@ -14,7 +14,7 @@ struct MergeSummary {
   int cells_settled = 0;  // marked done now
   int cells_done = 0;     // done in the target after the merge
   int cells_total = 0;
-  bool created = false;   // the target was made by this merge
+  bool created = false;  // the target was made by this merge
 };
 
 // Merges `sources` into `into` (created if missing, with every cell of the sweep), which is left

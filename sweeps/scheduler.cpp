@@ -44,7 +44,7 @@ struct GridSearch {
 struct CellWork {
   const Cell* cell = nullptr;
   std::variant<GridSearch, BisectionSearch, StatisticalSearch> search;
-  int outstanding = 0;                 // tasks of the current round still running
+  int outstanding = 0;                    // tasks of the current round still running
   std::map<int, Checkpoint> checkpoints;  // by replicate
 };
 
@@ -58,8 +58,8 @@ struct Task {
 
 class Scheduler {
  public:
-  Scheduler(const SweepSpec& spec, const std::vector<Cell>& cells, Store& store, const SweepOptions& options,
-            const std::atomic<int>& stop)
+  Scheduler(const SweepSpec& spec, const std::vector<Cell>& cells, Store& store,
+            const SweepOptions& options, const std::atomic<int>& stop)
       : spec_(spec), store_(store), options_(options), stop_(stop) {
     std::map<int, bool> done;
     for (const StoredCell& c : store.cells()) done[c.cell] = c.done;
@@ -89,13 +89,16 @@ class Scheduler {
   int runs_per_cell() const {
     if (spec_.mode == Mode::grid) return 1;
     if (spec_.mode == Mode::probability) return spec_.probability.replicates;
-    return spec_.method == FcritMethod::bisection ? max_probes(spec_.fcrit) : max_runs_of(spec_.statistical);
+    return spec_.method == FcritMethod::bisection ? max_probes(spec_.fcrit)
+                                                  : max_runs_of(spec_.statistical);
   }
 
-  bool stopping() const { return stop_.load() != 0 || failed_.load(); }
+  bool stopping() const {
+    return stop_.load() != 0 || failed_.load();
+  }
 
-  // Keeps enough cells in progress (under the lock) that a thread never waits for a round of another cell to end:
-  // one more than the threads.
+  // Keeps enough cells in progress (under the lock) that a thread never waits for a round of
+  // another cell to end: one more than the threads.
   void activate() {
     const std::size_t target = static_cast<std::size_t>(std::max(2, options_.threads + 1));
     while (active_.size() < target && !pending_.empty() && !stopping()) {
@@ -108,8 +111,8 @@ class Scheduler {
         if (spec_.method == FcritMethod::bisection) {
           work->search.emplace<BisectionSearch>(spec_.fcrit, work->cell->scene.t_vib);
         } else {
-          work->search.emplace<StatisticalSearch>(spec_.statistical, spec_.fcrit.f_max, spec_.fcrit.tolerance,
-                                                  spec_.fcrit.slow_factor);
+          work->search.emplace<StatisticalSearch>(spec_.statistical, spec_.fcrit.f_max,
+                                                  spec_.fcrit.tolerance, spec_.fcrit.slow_factor);
         }
       }
       CellWork* w = work.get();
@@ -123,7 +126,8 @@ class Scheduler {
   }
 
   // Feeds a run's answer to the cell's search.
-  void answer(CellWork& w, double f, int replicate, double fraction, std::optional<double> t90, bool unstable) {
+  void answer(CellWork& w, double f, int replicate, double fraction, std::optional<double> t90,
+              bool unstable) {
     const FlowClass flow = classify(fraction, spec_.thresholds);
     if (auto* b = std::get_if<BisectionSearch>(&w.search)) {
       b->add({f, fraction, t90, flow, unstable});
@@ -207,8 +211,10 @@ class Scheduler {
 
   template <int Dim>
   static std::unique_ptr<dem::HopperRun<Dim>>& slot(Checkpoint& c) {
-    if constexpr (Dim == 2) return c.two;
-    else return c.three;
+    if constexpr (Dim == 2)
+      return c.two;
+    else
+      return c.three;
   }
 
   // One run of a task, outside the lock.
@@ -253,8 +259,8 @@ class Scheduler {
       params["f"] = f;
       const std::uint64_t seed = seed_of(w, t.replicate);
       std::lock_guard<std::mutex> lock(mutex_);
-      store_.add_run(w.cell->index, f, seed, params, r, classify(r.discharged_fraction, spec_.thresholds),
-                     options_.code_version);
+      store_.add_run(w.cell->index, f, seed, params, r,
+                     classify(r.discharged_fraction, spec_.thresholds), options_.code_version);
       answer(w, f, t.replicate, r.discharged_fraction, r.t90, r.status != "ok");
       ++summary_.runs_new;
       ++runs_done_;

@@ -22,17 +22,18 @@ struct SweepOptions {
   int threads = 1;
   std::string code_version = "unknown";
   // Called after every finished run (from a worker, under the writer lock).
-  std::function<void(int runs_done, int runs_estimated, int cells_done, int cells_total)> on_progress;
+  std::function<void(int runs_done, int runs_estimated, int cells_done, int cells_total)>
+      on_progress;
 };
 
 struct SweepSummary {
   int cells_total = 0;
-  int cells_done = 0;          // settled, including those done before this invocation
-  int runs_new = 0;            // simulated now
-  int runs_reused = 0;         // found in the database (resume)
-  double seconds = 0.0;        // wall time of this invocation
-  double shared_seconds = 0.0; // simulation time (wall) of the checkpoints shared between probes
-  double saved_seconds = 0.0;  // wall time the shared checkpoints saved: (probes - 1) x checkpoint
+  int cells_done = 0;           // settled, including those done before this invocation
+  int runs_new = 0;             // simulated now
+  int runs_reused = 0;          // found in the database (resume)
+  double seconds = 0.0;         // wall time of this invocation
+  double shared_seconds = 0.0;  // simulation time (wall) of the checkpoints shared between probes
+  double saved_seconds = 0.0;   // wall time the shared checkpoints saved: (probes - 1) x checkpoint
   bool interrupted = false;
 };
 

@@ -42,11 +42,13 @@ std::vector<Cell> cells_of(const std::vector<Cell>& cells, const Shard& shard,
   const std::uint64_t seed = std::stoull(fnv1a_hex(sweep_hash), nullptr, 16);
   std::vector<std::pair<std::uint64_t, std::size_t>> order;
   for (std::size_t k = 0; k < cells.size(); ++k)
-    order.emplace_back(mix(seed + 0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(cells[k].index)), k);
+    order.emplace_back(
+        mix(seed + 0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(cells[k].index)), k);
   std::sort(order.begin(), order.end());
   std::vector<std::size_t> mine;
   for (std::size_t r = 0; r < order.size(); ++r)
-    if (static_cast<int>(r % static_cast<std::size_t>(shard.count)) == shard.index) mine.push_back(order[r].second);
+    if (static_cast<int>(r % static_cast<std::size_t>(shard.count)) == shard.index)
+      mine.push_back(order[r].second);
   std::sort(mine.begin(), mine.end());
   std::vector<Cell> out;
   for (std::size_t k : mine) out.push_back(cells[k]);

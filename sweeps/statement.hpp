@@ -39,7 +39,9 @@ class Statement {
   double real(int c) const { return sqlite3_column_double(st_, c); }
   int integer(int c) const { return sqlite3_column_int(st_, c); }
   bool null(int c) const { return sqlite3_column_type(st_, c) == SQLITE_NULL; }
-  std::optional<double> opt(int c) const { return null(c) ? std::nullopt : std::optional<double>(real(c)); }
+  std::optional<double> opt(int c) const {
+    return null(c) ? std::nullopt : std::optional<double>(real(c));
+  }
   std::string text(int c) const {
     const unsigned char* t = sqlite3_column_text(st_, c);
     return t ? reinterpret_cast<const char*>(t) : "";
@@ -60,7 +62,8 @@ class Transaction {
  public:
   explicit Transaction(sqlite3* db) : db_(db) { run("BEGIN IMMEDIATE"); }
   ~Transaction() {
-    if (!committed_ && !sqlite3_get_autocommit(db_)) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    if (!committed_ && !sqlite3_get_autocommit(db_))
+      sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
   }
   Transaction(const Transaction&) = delete;
   Transaction& operator=(const Transaction&) = delete;

@@ -19,8 +19,8 @@ double binomial_cdf(int k, int n, double p) {
   if (k >= n) return 1.0;
   double sum = 0.0;
   for (int j = 0; j <= k; ++j)
-    sum += std::exp(std::lgamma(n + 1.0) - std::lgamma(j + 1.0) - std::lgamma(n - j + 1.0) + j * std::log(p) +
-                    (n - j) * std::log1p(-p));
+    sum += std::exp(std::lgamma(n + 1.0) - std::lgamma(j + 1.0) - std::lgamma(n - j + 1.0) +
+                    j * std::log(p) + (n - j) * std::log1p(-p));
   return std::min(1.0, sum);
 }
 
@@ -43,7 +43,8 @@ BinomialEstimate clopper_pearson(int k, int n, double confidence) {
   BinomialEstimate e;
   e.p = static_cast<double>(k) / n;
   // lo: P(X >= k | lo) = tail; hi: P(X <= k | hi) = tail. Both tails fall as p falls / rises.
-  e.lo = k == 0 ? 0.0 : solve_decreasing([&](double p) { return binomial_cdf(k - 1, n, p); }, 1.0 - tail);
+  e.lo = k == 0 ? 0.0
+                : solve_decreasing([&](double p) { return binomial_cdf(k - 1, n, p); }, 1.0 - tail);
   e.hi = k == n ? 1.0 : solve_decreasing([&](double p) { return binomial_cdf(k, n, p); }, tail);
   return e;
 }
@@ -54,16 +55,20 @@ constexpr int kGridFc = 241;  // f_c nodes over [-f_max/2, 3 f_max/2]: 0.83 % of
 constexpr int kGridS = 25;    // log s nodes over [f_max/300, f_max/2]
 
 // log sigma(z) and log(1 - sigma(z)) = log sigma(-z), without overflow.
-double log_sigmoid(double z) { return z > 0 ? -std::log1p(std::exp(-z)) : z - std::log1p(std::exp(z)); }
-double sigmoid(double z) { return z >= 0 ? 1.0 / (1.0 + std::exp(-z)) : std::exp(z) / (1.0 + std::exp(z)); }
-
+double log_sigmoid(double z) {
+  return z > 0 ? -std::log1p(std::exp(-z)) : z - std::log1p(std::exp(z));
+}
+double sigmoid(double z) {
+  return z >= 0 ? 1.0 / (1.0 + std::exp(-z)) : std::exp(z) / (1.0 + std::exp(z));
+}
 
 // Weighted quantile of sorted values: the first value whose cumulative weight reaches q.
-double weighted_quantile(const std::vector<double>& values, const std::vector<double>& cum, double q) {
+double weighted_quantile(const std::vector<double>& values, const std::vector<double>& cum,
+                         double q) {
   const double target = q * cum.back();
   const auto it = std::lower_bound(cum.begin(), cum.end(), target);
-  return values[static_cast<std::size_t>(std::min<std::ptrdiff_t>(it - cum.begin(),
-                                                                   static_cast<std::ptrdiff_t>(values.size()) - 1))];
+  return values[static_cast<std::size_t>(
+      std::min<std::ptrdiff_t>(it - cum.begin(), static_cast<std::ptrdiff_t>(values.size()) - 1))];
 }
 
 std::string number(double v, double f_max) {
@@ -132,7 +137,8 @@ LogisticPosterior::Interval LogisticPosterior::quantiles(const std::vector<doubl
     values[j] = nodes_[j].f_crit;
     cum[j] = c += weight[j];
   }
-  return {weighted_quantile(values, cum, 0.5), weighted_quantile(values, cum, 0.5 * (1.0 - confidence)),
+  return {weighted_quantile(values, cum, 0.5),
+          weighted_quantile(values, cum, 0.5 * (1.0 - confidence)),
           weighted_quantile(values, cum, 0.5 * (1.0 + confidence))};
 }
 
@@ -156,7 +162,8 @@ LogisticPosterior::Interval LogisticPosterior::probability(double f, double conf
     values[b] = cum[b] > 0.0 ? values[b] / cum[b] : (b + 0.5) / kBins;
     cum[b] = c += cum[b];
   }
-  return {weighted_quantile(values, cum, 0.5), weighted_quantile(values, cum, 0.5 * (1.0 - confidence)),
+  return {weighted_quantile(values, cum, 0.5),
+          weighted_quantile(values, cum, 0.5 * (1.0 - confidence)),
           weighted_quantile(values, cum, 0.5 * (1.0 + confidence))};
 }
 
@@ -180,20 +187,23 @@ double LogisticPosterior::expected_width(double f, int n, double confidence) con
     // tempered as the old ones. Its sum times C(n, k) is P(k) (exactly so at design effect 1;
     // otherwise the predictive weights are renormalised below).
     double c = 0.0;
-    for (std::size_t i = 0; i < live.size(); ++i) cum[i] = c += w[live[i]] * std::exp(k * lp[i] + (n - k) * lq[i]);
+    for (std::size_t i = 0; i < live.size(); ++i)
+      cum[i] = c += w[live[i]] * std::exp(k * lp[i] + (n - k) * lq[i]);
     if (!(c > 0.0)) continue;
     double choose = 1.0;
     for (int m = 1; m <= k; ++m) choose = choose * (n - k + m) / m;
     predictive.push_back(choose * c);
     auto at = [&](double q) {
       const auto it = std::lower_bound(cum.begin(), cum.end(), q * c);
-      const std::size_t i = std::min<std::size_t>(static_cast<std::size_t>(it - cum.begin()), live.size() - 1);
+      const std::size_t i =
+          std::min<std::size_t>(static_cast<std::size_t>(it - cum.begin()), live.size() - 1);
       return nodes_[live[i]].f_crit;
     };
     widths.push_back(clipped_width(at(q_lo), at(q_hi), f_max_));
   }
   double total = 0.0;
-  for (std::size_t m = 0; m < widths.size(); ++m) expected += predictive[m] * widths[m], total += predictive[m];
+  for (std::size_t m = 0; m < widths.size(); ++m)
+    expected += predictive[m] * widths[m], total += predictive[m];
   return total > 0.0 ? expected / total : 0.0;
 }
 
@@ -213,17 +223,21 @@ double monotonicity_p_value(const std::vector<FrequencyCount>& data_in) {
       size.push_back(1);
       while (value.size() > 1 && value[value.size() - 2] > value.back()) {
         const std::size_t b = value.size() - 1;
-        value[b - 1] = (value[b - 1] * weight[b - 1] + value[b] * weight[b]) / (weight[b - 1] + weight[b]);
+        value[b - 1] =
+            (value[b - 1] * weight[b - 1] + value[b] * weight[b]) / (weight[b - 1] + weight[b]);
         weight[b - 1] += weight[b];
         size[b - 1] += size[b];
         value.pop_back(), weight.pop_back(), size.pop_back();
       }
     }
     std::vector<double> fit;
-    for (std::size_t b = 0; b < value.size(); ++b) fit.insert(fit.end(), static_cast<std::size_t>(size[b]), value[b]);
+    for (std::size_t b = 0; b < value.size(); ++b)
+      fit.insert(fit.end(), static_cast<std::size_t>(size[b]), value[b]);
     return fit;
   };
-  auto term = [](double k, double p_hat, double q) { return k > 0 ? k * std::log(p_hat / q) : 0.0; };
+  auto term = [](double k, double p_hat, double q) {
+    return k > 0 ? k * std::log(p_hat / q) : 0.0;
+  };
   auto statistic = [&](const std::vector<int>& n, const std::vector<int>& k) {
     const std::vector<double> q = isotonic(n, k);
     double g = 0.0;
@@ -262,9 +276,12 @@ double median_of(std::vector<double> v) {
   return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
-int max_runs_of(const StatisticalSettings& s) { return s.max_runs - s.max_runs % s.replicates; }
+int max_runs_of(const StatisticalSettings& s) {
+  return s.max_runs - s.max_runs % s.replicates;
+}
 
-StatisticalSearch::StatisticalSearch(const StatisticalSettings& s, double f_max, double step, double slow_factor)
+StatisticalSearch::StatisticalSearch(const StatisticalSettings& s, double f_max, double step,
+                                     double slow_factor)
     : s_(s), f_max_(f_max), step_(step), slow_factor_(slow_factor) {
   if (s.replicates < 1 || !(step > 0.0) || s.max_runs < 2 * s.replicates)
     throw std::invalid_argument("statistical search: bad settings");
@@ -284,7 +301,8 @@ std::vector<FrequencyCount> counts_of(const std::vector<RunOutcome>& runs) {
   return out;
 }
 
-LogisticPosterior fit_runs(const std::vector<RunOutcome>& runs_in, double f_max, double level, double* design_effect) {
+LogisticPosterior fit_runs(const std::vector<RunOutcome>& runs_in, double f_max, double level,
+                           double* design_effect) {
   // In a fixed order, so that the sums below do not depend on the order the runs finished in.
   std::vector<RunOutcome> runs = runs_in;
   std::sort(runs.begin(), runs.end(), [](const RunOutcome& a, const RunOutcome& b) {
@@ -301,7 +319,8 @@ LogisticPosterior fit_runs(const std::vector<RunOutcome>& runs_in, double f_max,
     if (c.n > 0) mean_at[c.f] = static_cast<double>(c.k) / c.n;
   std::map<int, std::vector<double>> residuals;
   for (const RunOutcome& a : runs)
-    if (!a.unstable) residuals[a.request.replicate].push_back((a.total ? 1.0 : 0.0) - mean_at[a.request.f]);
+    if (!a.unstable)
+      residuals[a.request.replicate].push_back((a.total ? 1.0 : 0.0) - mean_at[a.request.f]);
   double cross = 0.0, pairs = 0.0, square = 0.0, counted = 0.0, m2 = 0.0;
   for (const auto& [r, e] : residuals) {
     const double sum = std::accumulate(e.begin(), e.end(), 0.0);
@@ -333,7 +352,8 @@ std::vector<RunRequest> StatisticalSearch::next() {
   } else {
     const LogisticPosterior post = fit_runs(answers_, f_max_, s_.level);
     const LogisticPosterior::Interval ci = post.fcrit(s_.confidence);
-    const bool any_counted = std::any_of(answers_.begin(), answers_.end(), [](const Answer& a) { return !a.unstable; });
+    const bool any_counted =
+        std::any_of(answers_.begin(), answers_.end(), [](const Answer& a) { return !a.unstable; });
     if (!any_counted || clipped_width(ci.lo, ci.hi, f_max_) <= s_.ci_width ||
         requested_ + s_.replicates > s_.max_runs) {
       done_ = true;
@@ -348,7 +368,8 @@ std::vector<RunRequest> StatisticalSearch::next() {
     for (const double f : candidates) {
       const double width = post.expected_width(f, s_.replicates, s_.confidence);
       const double distance = std::abs(f - ci.median);
-      if (width < best_width - 1e-9 || (width < best_width + 1e-9 && distance < best_distance - 1e-9))
+      if (width < best_width - 1e-9 ||
+          (width < best_width + 1e-9 && distance < best_distance - 1e-9))
         best_f = f, best_width = width, best_distance = distance;
     }
     int already = 0;
@@ -361,7 +382,8 @@ std::vector<RunRequest> StatisticalSearch::next() {
   return round;
 }
 
-void StatisticalSearch::add(const RunRequest& r, bool total, bool unstable, std::optional<double> t90_after_vib) {
+void StatisticalSearch::add(const RunRequest& r, bool total, bool unstable,
+                            std::optional<double> t90_after_vib) {
   if (outstanding_ <= 0) throw std::logic_error("statistical search: an answer nobody asked for");
   --outstanding_;
   answers_.push_back({r, total, unstable, t90_after_vib});
@@ -374,10 +396,13 @@ StatisticalResult StatisticalSearch::result() const {
   const LogisticPosterior::Interval ci = post.fcrit(s_.confidence);
   out.estimate = ci.median, out.lo = ci.lo, out.hi = ci.hi;
   // P(total | 0) >= level exactly when f_crit <= 0; P(total | f_max) < level when f_crit > f_max.
-  if (ci.median <= 0.0) out.kind = StatisticalResult::zero;
-  else if (ci.median > f_max_) out.kind = StatisticalResult::infinite;
+  if (ci.median <= 0.0)
+    out.kind = StatisticalResult::zero;
+  else if (ci.median > f_max_)
+    out.kind = StatisticalResult::infinite;
   if (out.kind != StatisticalResult::finite) {
-    const auto p = post.probability(out.kind == StatisticalResult::zero ? 0.0 : f_max_, s_.confidence);
+    const auto p =
+        post.probability(out.kind == StatisticalResult::zero ? 0.0 : f_max_, s_.confidence);
     out.p_edge = p.median, out.p_edge_lo = p.lo, out.p_edge_hi = p.hi;
   }
   for (const Answer& a : answers_) (a.unstable ? out.unstable : out.runs) += 1;
@@ -407,18 +432,24 @@ StatisticalResult StatisticalSearch::result() const {
   }
   if (flowing.size() > 1) {
     double fastest_above = 1e300;
-    for (std::size_t i = 1; i < flowing.size(); ++i) fastest_above = std::min(fastest_above, flowing[i].second);
-    if (flowing.front().second > slow_factor_ * std::max(fastest_above, 1e-9)) out.slow_f = flowing.front().first;
+    for (std::size_t i = 1; i < flowing.size(); ++i)
+      fastest_above = std::min(fastest_above, flowing[i].second);
+    if (flowing.front().second > slow_factor_ * std::max(fastest_above, 1e-9))
+      out.slow_f = flowing.front().first;
   }
   return out;
 }
 
 const char* to_string(StatisticalResult::Kind k) {
   switch (k) {
-    case StatisticalResult::zero: return "zero";
-    case StatisticalResult::finite: return "estimate";
-    case StatisticalResult::infinite: return "infinite";
-    case StatisticalResult::no_data: return "no_data";
+    case StatisticalResult::zero:
+      return "zero";
+    case StatisticalResult::finite:
+      return "estimate";
+    case StatisticalResult::infinite:
+      return "infinite";
+    case StatisticalResult::no_data:
+      return "no_data";
   }
   return "?";
 }
@@ -430,8 +461,8 @@ std::string StatisticalResult::text(double f_max) const {
       out = "0 (P " + prob(p_edge) + " [" + prob(p_edge_lo) + "\u2013" + prob(p_edge_hi) + "])";
       break;
     case infinite:
-      out = "\u221e(" + number(f_max, f_max) + ") (P " + prob(p_edge) + " [" + prob(p_edge_lo) + "\u2013" +
-            prob(p_edge_hi) + "])";
+      out = "\u221e(" + number(f_max, f_max) + ") (P " + prob(p_edge) + " [" + prob(p_edge_lo) +
+            "\u2013" + prob(p_edge_hi) + "])";
       break;
     case no_data:
       return "no data (" + std::to_string(unstable) + " unstable)";

@@ -66,23 +66,28 @@ class LogisticPosterior {
   Interval quantiles(const std::vector<double>& weight, double confidence) const;
   double f_max_;
   double design_effect_ = 1.0;
-  std::vector<Node> nodes_;          // sorted by f_crit
-  std::vector<double> log_weight_;   // log posterior (unnormalised), per node
-  std::vector<double> weight_;       // posterior, normalised
+  std::vector<Node> nodes_;         // sorted by f_crit
+  std::vector<double> log_weight_;  // log posterior (unnormalised), per node
+  std::vector<double> weight_;      // posterior, normalised
 };
 
 // The result of a cell's statistical search.
 struct StatisticalResult {
-  enum Kind { zero, finite, infinite, no_data } kind = finite;  // finite: 0 < f_crit <= f_max;
-                                                                // no_data: every run unstable
+  enum Kind {
+    zero,
+    finite,
+    infinite,
+    no_data
+  } kind = finite;                            // finite: 0 < f_crit <= f_max;
+                                              // no_data: every run unstable
   double estimate = 0.0, lo = 0.0, hi = 0.0;  // f_crit median and interval, Hz (unclipped)
   // kind zero: P(total | 0); kind infinite: P(total | f_max); median and interval.
   double p_edge = 0.0, p_edge_lo = 0.0, p_edge_hi = 0.0;
-  int runs = 0;                // runs that count
-  int unstable = 0;            // runs excluded because they ended unstable
-  double design_effect = 1.0;  // the likelihood's divisor for runs that share packings
-  bool non_monotonic = false;  // the monotonicity test rejects at kMonotonicAlpha
-  double monotonic_p = 1.0;    // its p-value
+  int runs = 0;                  // runs that count
+  int unstable = 0;              // runs excluded because they ended unstable
+  double design_effect = 1.0;    // the likelihood's divisor for runs that share packings
+  bool non_monotonic = false;    // the monotonicity test rejects at kMonotonicAlpha
+  double monotonic_p = 1.0;      // its p-value
   std::optional<double> slow_f;  // lowest f whose total runs are "significantly slower" (c)
   std::vector<CurvePointP> curve;
   // "62 [55–71]", "0 (P 0.94 [0.81–0.99])", "∞(150) (P 0.06 [0.01–0.19])", plus flags.
@@ -133,11 +138,13 @@ LogisticPosterior fit_runs(const std::vector<RunOutcome>& runs, double f_max, do
 class StatisticalSearch {
  public:
   // step: the frequency grid (Hz); slow_factor: the "c" flag of Table 4 (FcritSettings).
-  StatisticalSearch(const StatisticalSettings& s, double f_max, double step, double slow_factor = 1.5);
+  StatisticalSearch(const StatisticalSettings& s, double f_max, double step,
+                    double slow_factor = 1.5);
   // The requests of the next round; empty once the search is over. Call again only after
   // every request of the round has been answered with add().
   std::vector<RunRequest> next();
-  void add(const RunRequest& r, bool total, bool unstable, std::optional<double> t90_after_vib = {});
+  void add(const RunRequest& r, bool total, bool unstable,
+           std::optional<double> t90_after_vib = {});
   bool done() const { return done_; }
   int runs_requested() const { return requested_; }
   StatisticalResult result() const;

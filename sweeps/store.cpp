@@ -17,10 +17,10 @@ using nlohmann::json;
 // Schema 1 (no user_version) to 2: runs gain their seed (the scene's, or the cell's seed axis)
 // and UNIQUE (cell_id, f, seed); cells gain the statistical columns; fit_curves is new. The
 // stored definition of a schema-1 sweep names its method (bisection, the only one then).
-const char* const kCellColumnsV2[] = {"method TEXT", "estimate REAL", "ci_lo REAL", "ci_hi REAL",
-                                      "p_edge REAL", "p_edge_lo REAL", "p_edge_hi REAL",
-                                      "n_runs INTEGER", "n_unstable INTEGER", "monotonic_p REAL",
-                                      "design_effect REAL"};
+const char* const kCellColumnsV2[] = {"method TEXT",      "estimate REAL",     "ci_lo REAL",
+                                      "ci_hi REAL",       "p_edge REAL",       "p_edge_lo REAL",
+                                      "p_edge_hi REAL",   "n_runs INTEGER",    "n_unstable INTEGER",
+                                      "monotonic_p REAL", "design_effect REAL"};
 
 const char* const kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS sweep (
@@ -122,14 +122,15 @@ Store::Store(const std::string& path, bool read_only, Journal journal) : path_(p
     const int version = schema_version();
     if (version > kSchemaVersion)
       throw InputError("--db", "'" + path + "' has database schema " + std::to_string(version) +
-                                   ", newer than this hopperflow's " + std::to_string(kSchemaVersion) +
-                                   ": use a newer hopperflow");
+                                   ", newer than this hopperflow's " +
+                                   std::to_string(kSchemaVersion) + ": use a newer hopperflow");
     const bool old = version < kSchemaVersion && has_table("sweep");
     if (read_only) {
       if (old)
-        throw InputError("--db", "'" + path + "' has database schema " + std::to_string(std::max(version, 1)) +
-                                     " (this hopperflow reads " + std::to_string(kSchemaVersion) +
-                                     "): run `hopperflow upgrade --db " + path + "` to upgrade it in place");
+        throw InputError(
+            "--db", "'" + path + "' has database schema " + std::to_string(std::max(version, 1)) +
+                        " (this hopperflow reads " + std::to_string(kSchemaVersion) +
+                        "): run `hopperflow upgrade --db " + path + "` to upgrade it in place");
       return;
     }
     exec(journal == Journal::wal ? "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;"
@@ -142,7 +143,8 @@ Store::Store(const std::string& path, bool read_only, Journal journal) : path_(p
     exec(kSchema);
     exec(runs_table("runs"));
     if (!has_column("cells", "method"))
-      for (const char* column : kCellColumnsV2) exec(std::string("ALTER TABLE cells ADD COLUMN ") + column);
+      for (const char* column : kCellColumnsV2)
+        exec(std::string("ALTER TABLE cells ADD COLUMN ") + column);
     exec("PRAGMA user_version = " + std::to_string(kSchemaVersion) + ";");
   } catch (const InputError&) {
     sqlite3_close(db_);
@@ -151,7 +153,8 @@ Store::Store(const std::string& path, bool read_only, Journal journal) : path_(p
   } catch (const std::exception& e) {
     sqlite3_close(db_);
     db_ = nullptr;
-    throw InputError("--db", "cannot " + std::string(read_only ? "read" : "write") + " '" + path + "': " + e.what());
+    throw InputError("--db", "cannot " + std::string(read_only ? "read" : "write") + " '" + path +
+                                 "': " + e.what());
   }
 }
 
@@ -160,7 +163,8 @@ std::string stored_sweep_hash(const std::string& path) {
   std::string hash;
   if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
     sqlite3_stmt* st = nullptr;
-    if (sqlite3_prepare_v2(db, "SELECT hash FROM sweep WHERE id = 1", -1, &st, nullptr) == SQLITE_OK &&
+    if (sqlite3_prepare_v2(db, "SELECT hash FROM sweep WHERE id = 1", -1, &st, nullptr) ==
+            SQLITE_OK &&
         sqlite3_step(st) == SQLITE_ROW && sqlite3_column_text(st, 0))
       hash = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
     sqlite3_finalize(st);
@@ -177,8 +181,10 @@ int Store::schema_version() const {
 void Store::upgrade(int from) {
   exec("PRAGMA foreign_keys=OFF;");
   Transaction tx(db_);
-  if (from < 2) upgrade_to_2();  // builds the runs table of the current schema
-  else exec("ALTER TABLE runs ADD COLUMN escaped INTEGER NOT NULL DEFAULT 0");  // 2 -> 3
+  if (from < 2)
+    upgrade_to_2();  // builds the runs table of the current schema
+  else
+    exec("ALTER TABLE runs ADD COLUMN escaped INTEGER NOT NULL DEFAULT 0");  // 2 -> 3
   exec("PRAGMA user_version = " + std::to_string(kSchemaVersion) + ";");
   tx.commit();
 }
@@ -192,29 +198,37 @@ void Store::upgrade_to_2() {
     d.bind(1, def.dump());
     d.step();
   }
-  for (const char* column : kCellColumnsV2) exec(std::string("ALTER TABLE cells ADD COLUMN ") + column);
-  exec("UPDATE cells SET method = 'bisection' WHERE status = 'done' AND kind IN ('zero', 'bracket', 'infinite')");
+  for (const char* column : kCellColumnsV2)
+    exec(std::string("ALTER TABLE cells ADD COLUMN ") + column);
+  exec(
+      "UPDATE cells SET method = 'bisection' WHERE status = 'done' AND kind IN ('zero', 'bracket', "
+      "'infinite')");
   exec("UPDATE cells SET method = 'grid' WHERE status = 'done' AND kind = 'grid'");
   // Rebuild runs with the seed (SQLite cannot change a UNIQUE constraint in place).
   exec(runs_table("runs_v2"));
-  const long base_seed = def.is_object() && def["scene"].is_object() ? def["scene"].value("seed", 1L) : 1L;
+  const long base_seed =
+      def.is_object() && def["scene"].is_object() ? def["scene"].value("seed", 1L) : 1L;
   Statement cells(db_, "SELECT cell_id, params FROM cells");
-  Statement copy(db_,
-                 "INSERT INTO runs_v2 (run_id, cell_id, f, seed, params, status, diagnostic, flow, "
-                 "discharged_fraction, t10, t50, t90, max_overlap, N, fill_settled, steps, wall_seconds, "
-                 "code_version, finished_at) SELECT run_id, cell_id, f, ?, params, status, diagnostic, flow, "
-                 "discharged_fraction, t10, t50, t90, max_overlap, N, fill_settled, steps, wall_seconds, "
-                 "code_version, finished_at FROM runs WHERE cell_id = ?");
+  Statement copy(
+      db_,
+      "INSERT INTO runs_v2 (run_id, cell_id, f, seed, params, status, diagnostic, flow, "
+      "discharged_fraction, t10, t50, t90, max_overlap, N, fill_settled, steps, wall_seconds, "
+      "code_version, finished_at) SELECT run_id, cell_id, f, ?, params, status, diagnostic, flow, "
+      "discharged_fraction, t10, t50, t90, max_overlap, N, fill_settled, steps, wall_seconds, "
+      "code_version, finished_at FROM runs WHERE cell_id = ?");
   while (cells.step()) {
     const json params = json::parse(cells.text(1));
     copy.reset();
-    copy.bind(1, params.contains("seed") ? params["seed"].get<long>() : base_seed).bind(2, cells.integer(0));
+    copy.bind(1, params.contains("seed") ? params["seed"].get<long>() : base_seed)
+        .bind(2, cells.integer(0));
     copy.step();
   }
   exec("DROP TABLE runs; ALTER TABLE runs_v2 RENAME TO runs;");
 }
 
-Store::~Store() { sqlite3_close(db_); }
+Store::~Store() {
+  sqlite3_close(db_);
+}
 
 void Store::exec(const std::string& sql) const {
   char* err = nullptr;
@@ -270,7 +284,8 @@ Shard Store::shard() const {
 std::vector<Shard> Store::merged_shards() const {
   std::vector<Shard> out;
   if (!has_table("merged_shards")) return out;
-  Statement st(db_, "SELECT shard_index, shard_count FROM merged_shards ORDER BY shard_count, shard_index");
+  Statement st(
+      db_, "SELECT shard_index, shard_count FROM merged_shards ORDER BY shard_count, shard_index");
   while (st.step()) out.push_back({st.integer(0), st.integer(1)});
   return out;
 }
@@ -284,8 +299,10 @@ void Store::attach(const SweepSpec& spec, const std::vector<Cell>& cells,
                                    "; this sweep's is " + spec.hash +
                                    "): use a new database file for a changed definition");
     if (const Shard stored = this->shard(); !(stored == shard)) {
-      const std::string held = stored.whole() ? std::string("the whole sweep") : "shard " + stored.text();
-      const std::string asked = shard.whole() ? std::string("the whole sweep") : "shard " + shard.text();
+      const std::string held =
+          stored.whole() ? std::string("the whole sweep") : "shard " + stored.text();
+      const std::string asked =
+          shard.whole() ? std::string("the whole sweep") : "shard " + shard.text();
       throw InputError("--shard", "'" + path_ + "' holds " + held + ", not " + asked +
                                       ": use one database file per shard");
     }
@@ -293,7 +310,11 @@ void Store::attach(const SweepSpec& spec, const std::vector<Cell>& cells,
   }
   Transaction tx(db_);
   Statement s(db_, "INSERT INTO sweep VALUES (1, ?, ?, ?, ?, ?)");
-  s.bind(1, spec.name).bind(2, spec.hash).bind(3, spec.definition.dump()).bind(4, code_version).bind(5, now_utc());
+  s.bind(1, spec.name)
+      .bind(2, spec.hash)
+      .bind(3, spec.definition.dump())
+      .bind(4, code_version)
+      .bind(5, now_utc());
   s.step();
   Statement c(db_, "INSERT INTO cells (cell_id, params, B, h) VALUES (?, ?, ?, ?)");
   for (const Cell& cell : cells) {
@@ -312,9 +333,10 @@ void Store::attach(const SweepSpec& spec, const std::vector<Cell>& cells,
 
 std::vector<StoredCell> Store::cells() const {
   std::vector<StoredCell> out;
-  Statement st(db_, "SELECT cell_id, params, status, f_crit, kind, f_lo, f_hi, slow_f, non_monotonic, "
-                    "method, estimate, ci_lo, ci_hi, p_edge, p_edge_lo, p_edge_hi, n_runs, n_unstable, "
-                    "monotonic_p, design_effect FROM cells ORDER BY cell_id");
+  Statement st(db_,
+               "SELECT cell_id, params, status, f_crit, kind, f_lo, f_hi, slow_f, non_monotonic, "
+               "method, estimate, ci_lo, ci_hi, p_edge, p_edge_lo, p_edge_hi, n_runs, n_unstable, "
+               "monotonic_p, design_effect FROM cells ORDER BY cell_id");
   while (st.step()) {
     StoredCell c;
     c.cell = st.integer(0);
@@ -361,7 +383,8 @@ std::map<long, std::vector<CurvePoint>> Store::curves(std::size_t max_points) co
     std::vector<CurvePoint> thin;
     thin.reserve(max_points);
     const std::size_t last = points.size() - 1;
-    for (std::size_t k = 0; k < max_points; ++k) thin.push_back(points[k * last / (max_points - 1)]);
+    for (std::size_t k = 0; k < max_points; ++k)
+      thin.push_back(points[k * last / (max_points - 1)]);
     points = std::move(thin);
   }
   return all;
@@ -387,7 +410,8 @@ StoredRun read_run(const Statement& st) {
   return r;
 }
 constexpr const char* kRunColumns =
-    "SELECT cell_id, f, discharged_fraction, t50, t90, status, flow, max_overlap, wall_seconds, seed, run_id, t10, N, "
+    "SELECT cell_id, f, discharged_fraction, t50, t90, status, flow, max_overlap, wall_seconds, "
+    "seed, run_id, t10, N, "
     "finished_at FROM runs";
 }  // namespace
 
@@ -399,14 +423,15 @@ std::vector<StoredRun> Store::runs() const {
 }
 
 std::optional<StoredRun> Store::find_run(int cell, double f, std::uint64_t seed) const {
-  Statement st(db_, (std::string(kRunColumns) + " WHERE cell_id = ? AND f = ? AND seed = ?").c_str());
+  Statement st(db_,
+               (std::string(kRunColumns) + " WHERE cell_id = ? AND f = ? AND seed = ?").c_str());
   st.bind(1, cell).bind(2, f).bind(3, static_cast<long>(seed));
   if (st.step()) return read_run(st);
   return std::nullopt;
 }
 
-void Store::add_run(int cell, double f, std::uint64_t seed, const json& params, const dem::RunResult& r,
-                    FlowClass flow, const std::string& code_version) {
+void Store::add_run(int cell, double f, std::uint64_t seed, const json& params,
+                    const dem::RunResult& r, FlowClass flow, const std::string& code_version) {
   Transaction tx(db_);
   Statement s(db_,
               "INSERT OR IGNORE INTO runs (cell_id, f, seed, params, status, diagnostic, flow, "
@@ -437,8 +462,9 @@ void Store::finish_cell(int cell, const FcritResult* fc, double f_max) {
               "UPDATE cells SET status = 'done', kind = ?, f_lo = ?, f_hi = ?, f_crit = ?, "
               "slow_f = ?, non_monotonic = ?, finished_at = ?, method = ? WHERE cell_id = ?");
   if (fc) {
-    const char* kind = fc->kind == FcritResult::zero ? "zero"
-                       : fc->kind == FcritResult::infinite ? "infinite" : "bracket";
+    const char* kind = fc->kind == FcritResult::zero       ? "zero"
+                       : fc->kind == FcritResult::infinite ? "infinite"
+                                                           : "bracket";
     s.bind(1, std::string(kind));
     s.bind(2, fc->kind == FcritResult::bracket ? std::optional<double>(fc->lo) : std::nullopt);
     s.bind(3, fc->kind == FcritResult::bracket ? std::optional<double>(fc->hi) : std::nullopt);
@@ -455,11 +481,12 @@ void Store::finish_cell(int cell, const FcritResult* fc, double f_max) {
 
 void Store::finish_statistical(int cell, const StatisticalResult& r, double f_max) {
   Transaction tx(db_);
-  Statement s(db_,
-              "UPDATE cells SET status = 'done', kind = ?, f_crit = ?, slow_f = ?, non_monotonic = ?, "
-              "finished_at = ?, method = 'statistical', estimate = ?, ci_lo = ?, ci_hi = ?, p_edge = ?, "
-              "p_edge_lo = ?, p_edge_hi = ?, n_runs = ?, n_unstable = ?, monotonic_p = ?, "
-              "design_effect = ? WHERE cell_id = ?");
+  Statement s(
+      db_,
+      "UPDATE cells SET status = 'done', kind = ?, f_crit = ?, slow_f = ?, non_monotonic = ?, "
+      "finished_at = ?, method = 'statistical', estimate = ?, ci_lo = ?, ci_hi = ?, p_edge = ?, "
+      "p_edge_lo = ?, p_edge_hi = ?, n_runs = ?, n_unstable = ?, monotonic_p = ?, "
+      "design_effect = ? WHERE cell_id = ?");
   const bool edge = r.kind == StatisticalResult::zero || r.kind == StatisticalResult::infinite;
   const bool data = r.kind != StatisticalResult::no_data;
   auto edge_value = [&](double v) { return edge ? std::optional<double>(v) : std::nullopt; };
@@ -467,8 +494,13 @@ void Store::finish_statistical(int cell, const StatisticalResult& r, double f_ma
   s.bind(1, std::string(to_string(r.kind))).bind(2, r.text(f_max)).bind(3, r.slow_f);
   s.bind(4, r.non_monotonic ? 1 : 0).bind(5, now_utc());
   s.bind(6, data_value(r.estimate)).bind(7, data_value(r.lo)).bind(8, data_value(r.hi));
-  s.bind(9, edge_value(r.p_edge)).bind(10, edge_value(r.p_edge_lo)).bind(11, edge_value(r.p_edge_hi));
-  s.bind(12, r.runs).bind(13, r.unstable).bind(14, data_value(r.monotonic_p)).bind(15, data_value(r.design_effect));
+  s.bind(9, edge_value(r.p_edge))
+      .bind(10, edge_value(r.p_edge_lo))
+      .bind(11, edge_value(r.p_edge_hi));
+  s.bind(12, r.runs)
+      .bind(13, r.unstable)
+      .bind(14, data_value(r.monotonic_p))
+      .bind(15, data_value(r.design_effect));
   s.bind(16, cell);
   s.step();
   Statement c(db_, "INSERT OR REPLACE INTO fit_curves VALUES (?, ?, ?, ?, ?)");

@@ -88,8 +88,8 @@ class Store {
   // First use: records the definition, its hash, the cells (those of the shard) and the shard.
   // Later uses: refuses a database made by another definition (InputError naming both hashes)
   // or holding another shard.
-  void attach(const SweepSpec& spec, const std::vector<Cell>& cells, const std::string& code_version,
-              const Shard& shard = {});
+  void attach(const SweepSpec& spec, const std::vector<Cell>& cells,
+              const std::string& code_version, const Shard& shard = {});
 
   // The stored definition (for table/status), or null if the database holds no sweep.
   nlohmann::json definition() const;

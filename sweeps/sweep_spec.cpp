@@ -24,7 +24,9 @@ std::string fnv1a_hex(const std::string& text) {
   return buf;
 }
 
-const char* to_string(FcritMethod m) { return m == FcritMethod::bisection ? "bisection" : "statistical"; }
+const char* to_string(FcritMethod m) {
+  return m == FcritMethod::bisection ? "bisection" : "statistical";
+}
 
 std::string value_key(const json& v) {
   if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
@@ -52,12 +54,15 @@ SweepSpec sweep_from_json(const json& doc, const std::string& source, const std:
   if (scene.is_string()) {
     const std::string p = (std::filesystem::path(base_dir) / scene.get<std::string>()).string();
     scene = io::read_json_file(p, source + "/scene");
-    if (!scene.is_object()) throw InputError(source + "/scene", "'" + p + "' is not a scene object");
+    if (!scene.is_object())
+      throw InputError(source + "/scene", "'" + p + "' is not a scene object");
   }
   const json set = doc.value("set", json::object());
   for (const auto& [k, v] : set.items()) scene[k] = v;
   s.base_scene = scene;
-  s.mode = doc["mode"] == "grid" ? Mode::grid : doc["mode"] == "probability" ? Mode::probability : Mode::fcrit;
+  s.mode = doc["mode"] == "grid"          ? Mode::grid
+           : doc["mode"] == "probability" ? Mode::probability
+                                          : Mode::fcrit;
   for (const auto& [name, spec] : doc["axes"].items()) {
     Axis a;
     a.name = name;
@@ -76,8 +81,9 @@ SweepSpec sweep_from_json(const json& doc, const std::string& source, const std:
     s.axes.push_back(std::move(a));
   }
   const json fc = doc.value("fcrit", json::object());
-  s.method = fc.value("method", std::string("statistical")) == "bisection" ? FcritMethod::bisection
-                                                                          : FcritMethod::statistical;
+  s.method = fc.value("method", std::string("statistical")) == "bisection"
+                 ? FcritMethod::bisection
+                 : FcritMethod::statistical;
   s.fcrit.f_max = fc.value("f_max", s.fcrit.f_max);
   s.fcrit.tolerance = fc.value("tolerance", s.fcrit.tolerance);
   s.fcrit.check_above = fc.value("check_above", s.fcrit.check_above);
@@ -93,14 +99,16 @@ SweepSpec sweep_from_json(const json& doc, const std::string& source, const std:
   if (s.method == FcritMethod::bisection) {
     for (const char* k : {"replicates", "level", "confidence", "ci_width", "max_runs"})
       if (fc.contains(k))
-        throw InputError(source + "/fcrit/" + k, "is a setting of method statistical, not bisection");
+        throw InputError(source + "/fcrit/" + k,
+                         "is a setting of method statistical, not bisection");
   } else {
     if (fc.contains("check_above"))
-      throw InputError(source + "/fcrit/check_above", "is a setting of method bisection, not statistical");
+      throw InputError(source + "/fcrit/check_above",
+                       "is a setting of method bisection, not statistical");
     if (st.max_runs < 2 * st.replicates)
-      throw InputError(source + "/fcrit/max_runs", "must be at least 2 x replicates (" +
-                                                       std::to_string(2 * st.replicates) +
-                                                       "): f = 0 and f_max take replicates runs each");
+      throw InputError(source + "/fcrit/max_runs",
+                       "must be at least 2 x replicates (" + std::to_string(2 * st.replicates) +
+                           "): f = 0 and f_max take replicates runs each");
   }
   const json pr = doc.value("probability", json::object());
   if (!pr.empty() && s.mode != Mode::probability)
@@ -122,7 +130,8 @@ SweepSpec sweep_from_json(const json& doc, const std::string& source, const std:
       if (a.name == n) return true;
     return false;
   };
-  if (!has_axis(s.rows)) throw InputError(source + "/table/rows", "'" + s.rows + "' is not an axis");
+  if (!has_axis(s.rows))
+    throw InputError(source + "/table/rows", "'" + s.rows + "' is not an axis");
   if (!has_axis(s.columns))
     throw InputError(source + "/table/columns", "'" + s.columns + "' is not an axis");
   const json arc = doc.value("arc", json::object());
@@ -138,7 +147,9 @@ SweepSpec sweep_from_json(const json& doc, const std::string& source, const std:
   // Stored resolved, so a stored definition never depends on this program's defaults.
   if (s.mode == Mode::fcrit) {
     json& f = s.definition["fcrit"];
-    f = {{"method", to_string(s.method)}, {"f_max", s.fcrit.f_max}, {"tolerance", s.fcrit.tolerance},
+    f = {{"method", to_string(s.method)},
+         {"f_max", s.fcrit.f_max},
+         {"tolerance", s.fcrit.tolerance},
          {"slow_factor", s.fcrit.slow_factor}};
     if (s.method == FcritMethod::bisection) {
       f["check_above"] = s.fcrit.check_above;
@@ -157,7 +168,8 @@ SweepSpec sweep_from_json(const json& doc, const std::string& source, const std:
   // stress-arc settings can change without invalidating a database.
   const std::vector<Cell> cells = expand(s);
   json runs_part = s.definition;
-  for (const char* k : {"name", "description", "table", "arc", "paper", "scene"}) runs_part.erase(k);
+  for (const char* k : {"name", "description", "table", "arc", "paper", "scene"})
+    runs_part.erase(k);
   std::string text = "physics " + std::to_string(dem::kPhysicsVersion) + "\n";
   text.append(runs_part.dump());
   for (const Cell& c : cells) {
@@ -193,16 +205,19 @@ std::vector<Cell> expand(const SweepSpec& s) {
     std::string where = "cell";
     for (const auto& [n, v] : c.params.items()) where += " " + n + "=" + value_key(v);
     const std::string source = "axes (" + where + "): scene";
-    if (const dem::Scene defaults; s.mode == Mode::fcrit && scene.value("t_vib", defaults.t_vib) >=
-                                                                scene.value("t_end", defaults.t_end))
-      throw InputError(source + "/t_vib", "must be below t_end in fcrit mode: vibration must start");
+    if (const dem::Scene defaults;
+        s.mode == Mode::fcrit &&
+        scene.value("t_vib", defaults.t_vib) >= scene.value("t_end", defaults.t_end))
+      throw InputError(source + "/t_vib",
+                       "must be below t_end in fcrit mode: vibration must start");
     try {
       c.scene = io::scene_from_json(scene, source);
       // Past the total threshold (and t90) the run's class and its table entry cannot change.
       c.scene.stop_fraction = std::max(0.9, s.thresholds.total);
     } catch (const InputError& e) {
       // Schema errors already carry the source; physical checks name only the field.
-      const std::string field = e.field().rfind(source, 0) == 0 ? e.field() : source + "/" + e.field();
+      const std::string field =
+          e.field().rfind(source, 0) == 0 ? e.field() : source + "/" + e.field();
       throw InputError(field, std::string(e.what()).substr(e.field().size() + 2));
     }
     cells.push_back(std::move(c));

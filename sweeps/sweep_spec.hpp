@@ -34,9 +34,9 @@ struct Axis {
 };
 
 struct ArcSettings {
-  double B_crit = 18.0;               // D
-  std::optional<double> packing;      // solid fraction of the fill
-  std::optional<double> phi_w_deg;    // degrees
+  double B_crit = 18.0;             // D
+  std::optional<double> packing;    // solid fraction of the fill
+  std::optional<double> phi_w_deg;  // degrees
 };
 
 struct SweepSpec {

@@ -26,8 +26,12 @@ class Outcomes {
 
 }  // namespace
 
-double SyntheticCell::p(double f) const { return 1.0 / (1.0 + std::exp(-(f - f_c) / s)); }
-double SyntheticCell::fcrit(double level) const { return f_c + s * std::log(level / (1.0 - level)); }
+double SyntheticCell::p(double f) const {
+  return 1.0 / (1.0 + std::exp(-(f - f_c) / s));
+}
+double SyntheticCell::fcrit(double level) const {
+  return f_c + s * std::log(level / (1.0 - level));
+}
 
 SyntheticCell draw_cell(dem::Random& rng, double f_max, double packing_effect) {
   SyntheticCell c;
@@ -37,8 +41,8 @@ SyntheticCell draw_cell(dem::Random& rng, double f_max, double packing_effect) {
   return c;
 }
 
-StatisticalResult run_adaptive(const SyntheticCell& cell, const StatisticalSettings& s, double f_max,
-                               double step, dem::Random& rng) {
+StatisticalResult run_adaptive(const SyntheticCell& cell, const StatisticalSettings& s,
+                               double f_max, double step, dem::Random& rng) {
   Outcomes outcomes(cell, rng);
   StatisticalSearch search(s, f_max, step);
   for (std::vector<RunRequest> round = search.next(); !round.empty(); round = search.next())
@@ -63,8 +67,8 @@ StatisticalResult run_grid(const SyntheticCell& cell, const StatisticalSettings&
   return out;
 }
 
-CoverageStudy coverage_study(int cells, double packing_effect, const StatisticalSettings& s, double f_max,
-                             double step, std::uint64_t seed) {
+CoverageStudy coverage_study(int cells, double packing_effect, const StatisticalSettings& s,
+                             double f_max, double step, std::uint64_t seed) {
   dem::Random rng(seed);
   CoverageStudy out;
   out.cells = cells;
@@ -88,8 +92,9 @@ CoverageStudy coverage_study(int cells, double packing_effect, const Statistical
   return out;
 }
 
-std::vector<DesignRow> compare_designs(int cells, double packing_effect, const StatisticalSettings& s,
-                                       double f_max, double step, std::uint64_t seed) {
+std::vector<DesignRow> compare_designs(int cells, double packing_effect,
+                                       const StatisticalSettings& s, double f_max, double step,
+                                       std::uint64_t seed) {
   dem::Random draw(seed);
   std::vector<SyntheticCell> truth;
   for (int k = 0; k < cells; ++k) truth.push_back(draw_cell(draw, f_max, packing_effect));
@@ -128,7 +133,8 @@ std::vector<DesignRow> compare_designs(int cells, double packing_effect, const S
       dem::Random rng(seed + 2);
       std::vector<StatisticalResult> results;
       const double spacing = f_max / divisions;
-      for (const SyntheticCell& c : truth) results.push_back(run_grid(c, s, f_max, spacing, replicates, rng));
+      for (const SyntheticCell& c : truth)
+        results.push_back(run_grid(c, s, f_max, spacing, replicates, rng));
       char name[64];
       std::snprintf(name, sizeof name, "grid %g Hz x %d", spacing, replicates);
       out.push_back(summarise(name, results));

@@ -28,8 +28,8 @@ struct SyntheticCell {
 SyntheticCell draw_cell(dem::Random& rng, double f_max, double packing_effect);
 
 // The adaptive search on a synthetic cell.
-StatisticalResult run_adaptive(const SyntheticCell& cell, const StatisticalSettings& s, double f_max,
-                               double step, dem::Random& rng);
+StatisticalResult run_adaptive(const SyntheticCell& cell, const StatisticalSettings& s,
+                               double f_max, double step, dem::Random& rng);
 
 // A plain design: `replicates` seeds at every multiple of `spacing` in [0, f_max] (and f_max).
 StatisticalResult run_grid(const SyntheticCell& cell, const StatisticalSettings& s, double f_max,
@@ -44,20 +44,21 @@ struct CoverageStudy {
   double median_runs = 0.0;  // per cell
   double mean_design_effect = 0.0;
 };
-CoverageStudy coverage_study(int cells, double packing_effect, const StatisticalSettings& s, double f_max,
-                             double step, std::uint64_t seed);
+CoverageStudy coverage_study(int cells, double packing_effect, const StatisticalSettings& s,
+                             double f_max, double step, std::uint64_t seed);
 
 struct DesignRow {
-  std::string design;         // "adaptive" or "grid 10 Hz x 4"
-  double runs_per_cell = 0.0; // median
-  double mean_runs = 0.0;     // mean (cells that spend the whole budget weigh in)
-  double reached = 0.0;       // share of cells whose interval (within [0, f_max]) is <= ci_width
+  std::string design;          // "adaptive" or "grid 10 Hz x 4"
+  double runs_per_cell = 0.0;  // median
+  double mean_runs = 0.0;      // mean (cells that spend the whole budget weigh in)
+  double reached = 0.0;        // share of cells whose interval (within [0, f_max]) is <= ci_width
   double coverage = 0.0;
   double median_width = 0.0;  // Hz, within [0, f_max]
 };
 // The adaptive search (ci_width of s, a budget of 16 rounds) against grids of spacing f_max/15,
 // f_max/7.5, f_max/5 with 2, 4, 8 and 16 replicates, on the same synthetic cells.
-std::vector<DesignRow> compare_designs(int cells, double packing_effect, const StatisticalSettings& s,
-                                       double f_max, double step, std::uint64_t seed);
+std::vector<DesignRow> compare_designs(int cells, double packing_effect,
+                                       const StatisticalSettings& s, double f_max, double step,
+                                       std::uint64_t seed);
 
 }  // namespace hopperflow::sweeps

@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
-#include <optional>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 #include "arc/dem_mapping.hpp"
@@ -142,7 +142,8 @@ Tables build_tables(const Store& store) {
       m.rows = row_keys;
       m.columns = col_keys;
       const std::vector<std::string> blank(col_keys.size());
-      m.dem = m.arc = m.paper = m.kind = m.agree = std::vector<std::vector<std::string>>(row_keys.size(), blank);
+      m.dem = m.arc = m.paper = m.kind = m.agree =
+          std::vector<std::vector<std::string>>(row_keys.size(), blank);
       m.stored.assign(row_keys.size(), std::vector<StoredCell>(col_keys.size()));
       m.cell_id.assign(row_keys.size(), std::vector<int>(col_keys.size(), -1));
       m.mean_p.assign(row_keys.size(), std::vector<double>(col_keys.size(), std::nan("")));
@@ -150,7 +151,8 @@ Tables build_tables(const Store& store) {
       t.matrices.push_back(std::move(m));
     }
     Matrix& m = t.matrices[groups[group]];
-    const std::string rk = value_key(cell.params[spec.rows]), ck = value_key(cell.params[spec.columns]);
+    const std::string rk = value_key(cell.params[spec.rows]),
+                      ck = value_key(cell.params[spec.columns]);
     const std::size_t r = index_of(row_keys, rk), c = index_of(col_keys, ck);
     m.cell_id[r][c] = cell.index;
     const auto it = stored.find(cell.index);
@@ -170,8 +172,9 @@ Tables build_tables(const Store& store) {
       m.mean_p[r][c] = e.p;
       m.kind[r][c] = "probability";
       m.dem[r][c] = n == 0 ? std::string("no run counts")
-                           : fraction_text(e.p) + " [" + fraction_text(e.lo) + "\u2013" + fraction_text(e.hi) + "] " +
-                                 std::to_string(k) + "/" + std::to_string(n) + "; fraction " +
+                           : fraction_text(e.p) + " [" + fraction_text(e.lo) + "\u2013" +
+                                 fraction_text(e.hi) + "] " + std::to_string(k) + "/" +
+                                 std::to_string(n) + "; fraction " +
                                  fraction_text(fraction_sum[cell.index] / n);
       if (out > 0) m.dem[r][c] += " (" + std::to_string(out) + " left out)";
     } else {
@@ -234,10 +237,14 @@ std::string csv_quote(const std::string& s) {
 std::string tex_escape(std::string s) {
   std::string out;
   for (std::size_t i = 0; i < s.size(); ++i) {
-    if (s.compare(i, 3, "\u221e") == 0) out += "$\\infty$", i += 2;
-    else if (s.compare(i, 3, "\u2013") == 0) out += "--", i += 2;
-    else if (s[i] == '_' || s[i] == '%' || s[i] == '&') out += std::string("\\") + s[i];
-    else out += s[i];
+    if (s.compare(i, 3, "\u221e") == 0)
+      out += "$\\infty$", i += 2;
+    else if (s.compare(i, 3, "\u2013") == 0)
+      out += "--", i += 2;
+    else if (s[i] == '_' || s[i] == '%' || s[i] == '&')
+      out += std::string("\\") + s[i];
+    else
+      out += s[i];
   }
   return out;
 }
@@ -257,15 +264,17 @@ std::string render(const Tables& t, TableFormat format) {
           if (m.kind[r][c].empty()) continue;
           const StoredCell& sc = m.stored[r][c];
           const double mp = m.mean_p[r][c];
-          o << csv_quote(m.group) << "," << m.rows[r] << "," << m.columns[c] << "," << m.kind[r][c] << ","
-            << num(sc.estimate) << "," << num(sc.ci_lo) << "," << num(sc.ci_hi) << "," << num(sc.p_edge) << ","
-            << num(sc.p_edge_lo) << "," << num(sc.p_edge_hi) << ","
+          o << csv_quote(m.group) << "," << m.rows[r] << "," << m.columns[c] << "," << m.kind[r][c]
+            << "," << num(sc.estimate) << "," << num(sc.ci_lo) << "," << num(sc.ci_hi) << ","
+            << num(sc.p_edge) << "," << num(sc.p_edge_lo) << "," << num(sc.p_edge_hi) << ","
             << (std::isnan(mp) ? std::string() : format_number(mp)) << ","
             << (m.kind[r][c] == "pending" ? std::string() : std::to_string(sc.runs)) << ","
             << (m.kind[r][c] == "pending" ? std::string() : std::to_string(sc.unstable)) << ","
-            << (m.kind[r][c] == "pending" ? std::string() : std::to_string(sc.non_monotonic ? 1 : 0)) << ","
-            << num(sc.monotonic_p) << "," << num(sc.design_effect) << "," << num(sc.slow_f) << ","
-            << csv_quote(m.dem[r][c]) << "," << m.arc[r][c] << "," << csv_quote(m.paper[r][c]) << "\n";
+            << (m.kind[r][c] == "pending" ? std::string()
+                                          : std::to_string(sc.non_monotonic ? 1 : 0))
+            << "," << num(sc.monotonic_p) << "," << num(sc.design_effect) << "," << num(sc.slow_f)
+            << "," << csv_quote(m.dem[r][c]) << "," << m.arc[r][c] << ","
+            << csv_quote(m.paper[r][c]) << "\n";
         }
     return o.str();
   }
@@ -276,7 +285,8 @@ std::string render(const Tables& t, TableFormat format) {
         for (std::size_t c = 0; c < m.columns.size(); ++c)
           if (!m.kind[r][c].empty())
             o << csv_quote(m.group) << "," << m.rows[r] << "," << m.columns[c] << ","
-              << csv_quote(m.dem[r][c]) << "," << m.arc[r][c] << "," << csv_quote(m.paper[r][c]) << "\n";
+              << csv_quote(m.dem[r][c]) << "," << m.arc[r][c] << "," << csv_quote(m.paper[r][c])
+              << "\n";
     return o.str();
   }
   if (format == TableFormat::tex) {
@@ -305,43 +315,56 @@ std::string render(const Tables& t, TableFormat format) {
   o << "### " << t.name << "\n\n";
   for (const Matrix& m : t.matrices) {
     if (!m.group.empty()) o << "#### " << m.group << "\n\n";
-    md_matrix(o, t, m, m.dem,
-              t.grid ? "DEM (this database): discharged fraction at the end of the run"
-              : t.probability ? "DEM (this database): P(total) [" +
-                                    format_number(100.0 * t.probability_settings.confidence) +
-                                    " % interval] k/n; mean discharged fraction"
-              : t.statistical ? "DEM (this database): critical frequency f_crit, Hz, where P(total | f) reaches " +
-                                    format_number(t.settings.level) + ", [" +
-                                    format_number(100.0 * t.settings.confidence) + " % interval]"
-                              : "DEM (this database): critical frequency f_crit, Hz");
+    md_matrix(
+        o, t, m, m.dem,
+        t.grid          ? "DEM (this database): discharged fraction at the end of the run"
+        : t.probability ? "DEM (this database): P(total) [" +
+                              format_number(100.0 * t.probability_settings.confidence) +
+                              " % interval] k/n; mean discharged fraction"
+        : t.statistical
+            ? "DEM (this database): critical frequency f_crit, Hz, where P(total | f) reaches " +
+                  format_number(t.settings.level) + ", [" +
+                  format_number(100.0 * t.settings.confidence) + " % interval]"
+            : "DEM (this database): critical frequency f_crit, Hz");
     md_matrix(o, t, m, m.arc, "Stress-arc model");
     if (any(m.paper)) md_matrix(o, t, m, m.paper, "Paper (Table 4)");
     if (any(m.agree)) md_matrix(o, t, m, m.agree, "Agreement with the paper");
   }
   if (t.compared > 0)
     o << "**" << t.agreed << " of " << t.compared
-      << " paper cells agree**: a paper bracket lo\u2013hi agrees when it overlaps our interval of f_crit, 0 when our "
+      << " paper cells agree**: a paper bracket lo\u2013hi agrees when it overlaps our interval of "
+         "f_crit, 0 when our "
          "interval reaches 0 Hz, \u221e(F) when it reaches past F Hz (SPEC section 5).\n\n";
   if (t.grid)
     o << "Cells: the discharged fraction at the end of each run; ... = not yet run. ";
   else if (t.probability)
     o << "Cells: P(total) = k/n, the share of the cell's " << t.probability_settings.replicates
-      << " seeds (each its own fill) that discharged totally, with its exact (Clopper\u2013Pearson) "
+      << " seeds (each its own fill) that discharged totally, with its exact "
+         "(Clopper\u2013Pearson) "
       << format_number(100.0 * t.probability_settings.confidence)
-      << " % interval; fraction = their mean discharged fraction at the end (a sweep stops a run at "
-         "max(0.9, thresholds.total)); (n left out) = runs that ended unstable or escaped, not counted; ... = not yet run. ";
+      << " % interval; fraction = their mean discharged fraction at the end (a sweep stops a run "
+         "at "
+         "max(0.9, thresholds.total)); (n left out) = runs that ended unstable or escaped, not "
+         "counted; ... = not yet run. ";
   else if (t.statistical)
     o << "Notation: f [lo\u2013hi] = the frequency where the fitted P(total | f) reaches "
-      << format_number(t.settings.level) << ", with its " << format_number(100.0 * t.settings.confidence)
+      << format_number(t.settings.level) << ", with its "
+      << format_number(100.0 * t.settings.confidence)
       << " % interval (Hz; a logistic curve fitted to runs of " << t.settings.replicates
-      << " seeds per frequency, docs/statistics.md); 0 (P p [lo\u2013hi]) = P(total | 0) reaches the level, "
-         "\u221e(f) (P p [lo\u2013hi]) = P(total | f_max) does not, with P and its interval; c f = total but "
-         "significantly slower at f; (non-monotonic) = the runs contradict a P rising with f (test at "
-      << format_number(kMonotonicAlpha) << "); (n unstable) = runs left out of the fit; ... = not yet run. ";
+      << " seeds per frequency, docs/statistics.md); 0 (P p [lo\u2013hi]) = P(total | 0) reaches "
+         "the level, "
+         "\u221e(f) (P p [lo\u2013hi]) = P(total | f_max) does not, with P and its interval; c f = "
+         "total but "
+         "significantly slower at f; (non-monotonic) = the runs contradict a P rising with f (test "
+         "at "
+      << format_number(kMonotonicAlpha)
+      << "); (n unstable) = runs left out of the fit; ... = not yet run. ";
   else
-    o << "Notation: 0 = total discharge without vibration; lo\u2013hi = no significant discharge at lo, "
-       "total at hi; c f = total but significantly slower at f; \u221e(f) = no total discharge up to "
-       "f; (unstable) = a probe ended unstable; ... = not yet run. ";
+    o << "Notation: 0 = total discharge without vibration; lo\u2013hi = no significant discharge "
+         "at lo, "
+         "total at hi; c f = total but significantly slower at f; \u221e(f) = no total discharge "
+         "up to "
+         "f; (unstable) = a probe ended unstable; ... = not yet run. ";
   o << t.arc_note << ".\n";
   return o.str();
 }
@@ -349,7 +372,8 @@ std::string render(const Tables& t, TableFormat format) {
 namespace {
 // A sequential scale that colour-blind readers can read (the viridis end points and middle).
 std::array<double, 3> probability_colour(double p) {
-  const std::array<std::array<double, 3>, 3> stops{{{0.99, 0.91, 0.15}, {0.13, 0.57, 0.55}, {0.27, 0.00, 0.33}}};
+  const std::array<std::array<double, 3>, 3> stops{
+      {{0.99, 0.91, 0.15}, {0.13, 0.57, 0.55}, {0.27, 0.00, 0.33}}};
   p = std::clamp(p, 0.0, 1.0);
   const double x = (1.0 - p) * 2.0;  // p = 1: yellow; 0.5: teal; 0: purple
   const std::size_t i = std::min<std::size_t>(1, static_cast<std::size_t>(x));
@@ -367,7 +391,9 @@ void write_heatmaps(const Tables& t, const std::string& path) {
     const Matrix& m = t.matrices[k];
     render::HeatMap h;
     h.title = t.name + (m.group.empty() ? "" : " (" + m.group + ")") +
-              (t.grid ? ": discharged fraction" : t.probability ? ": P(total)" : ": f_crit (Hz)");
+              (t.grid          ? ": discharged fraction"
+               : t.probability ? ": P(total)"
+                               : ": f_crit (Hz)");
     h.row_label = axis_label(t.row_axis);
     h.column_label = axis_label(t.column_axis);
     h.columns = m.columns;
@@ -378,10 +404,14 @@ void write_heatmaps(const Tables& t, const std::string& path) {
       for (std::size_t c = 0; c < m.columns.size(); ++c) {
         const std::string& kind = m.kind[r][c];
         std::array<double, 3> col{1, 1, 1};
-        if (kind == "zero") col = {0.55, 0.85, 0.55};
-        else if (kind == "bracket") col = {0.98, 0.85, 0.45};
-        else if (kind == "infinite") col = {0.93, 0.55, 0.50};
-        else if (kind == "pending") col = {0.85, 0.85, 0.85};
+        if (kind == "zero")
+          col = {0.55, 0.85, 0.55};
+        else if (kind == "bracket")
+          col = {0.98, 0.85, 0.45};
+        else if (kind == "infinite")
+          col = {0.93, 0.55, 0.50};
+        else if (kind == "pending")
+          col = {0.85, 0.85, 0.85};
         if ((t.statistical || t.probability) && kind != "pending" && std::isfinite(m.mean_p[r][c]))
           col = probability_colour(m.mean_p[r][c]);
         if (kind == "grid") {
@@ -414,7 +444,8 @@ void write_heatmaps(const Tables& t, const std::string& path) {
     std::string file = path;
     if (t.matrices.size() > 1) {
       const auto dot = file.rfind(".png");
-      file = (dot == std::string::npos ? file : file.substr(0, dot)) + "-" + std::to_string(k + 1) + ".png";
+      file = (dot == std::string::npos ? file : file.substr(0, dot)) + "-" + std::to_string(k + 1) +
+             ".png";
     }
     render::write_heatmap_png(h, file);
   }
@@ -450,7 +481,8 @@ int write_probability_curves(const Tables& t, const std::string& dir) {
       plot.series.insert(plot.series.end(), {mid, lo, hi, dots});
     }
     if (plot.series.empty()) continue;
-    const std::string name = t.matrices.size() > 1 ? "p_total-" + std::to_string(g + 1) + ".png" : "p_total.png";
+    const std::string name =
+        t.matrices.size() > 1 ? "p_total-" + std::to_string(g + 1) + ".png" : "p_total.png";
     try {
       render::write_png(plot, (std::filesystem::path(dir) / name).string());
     } catch (const std::runtime_error& e) {
@@ -465,10 +497,12 @@ int write_probability_curves(const Tables& t, const std::string& dir) {
 
 int write_curves(const Store& store, const Tables& t, const std::string& dir) {
   if (!t.statistical && !t.probability)
-    throw InputError("--curves", "the sweep is neither statistical nor probability: it has no P(total)");
+    throw InputError("--curves",
+                     "the sweep is neither statistical nor probability: it has no P(total)");
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir)) throw InputError("--curves", "cannot create folder '" + dir + "'");
+  if (ec || !std::filesystem::is_directory(dir))
+    throw InputError("--curves", "cannot create folder '" + dir + "'");
   if (t.probability) return write_probability_curves(t, dir);
   std::map<int, std::vector<StoredRun>> runs;
   for (StoredRun& r : store.runs()) runs[r.cell].push_back(std::move(r));
@@ -489,7 +523,8 @@ int write_curves(const Store& store, const Tables& t, const std::string& dir) {
     plot.x_label = "f (Hz)";
     plot.y_label = "P(total | f)";
     render::Series median{"fitted P(total | f)", {}, {}, {0.13, 0.40, 0.67}};
-    render::Series lo{format_number(100.0 * t.settings.confidence) + " % band", {}, {}, {0.13, 0.40, 0.67}, true};
+    render::Series lo{
+        format_number(100.0 * t.settings.confidence) + " % band", {}, {}, {0.13, 0.40, 0.67}, true};
     render::Series hi{"", {}, {}, {0.13, 0.40, 0.67}, true};
     for (const FitPoint& p : fit) {
       median.x.push_back(p.f), median.y.push_back(p.p);
@@ -504,7 +539,8 @@ int write_curves(const Store& store, const Tables& t, const std::string& dir) {
       const bool total = r.flow == "total";
       // Replicates apart, so that coinciding runs show.
       const int reps = std::max(1, t.settings.replicates);
-      const auto replicate = static_cast<double>((r.seed - cell_seed) % static_cast<std::uint64_t>(reps)) / reps;
+      const auto replicate =
+          static_cast<double>((r.seed - cell_seed) % static_cast<std::uint64_t>(reps)) / reps;
       const double spread = 0.1 * replicate;
       points.x.push_back(std::clamp(r.f + 0.025 * t.f_max * (replicate - 0.5), 0.0, t.f_max));
       points.y.push_back(total ? 1.0 - spread : spread);
@@ -512,7 +548,8 @@ int write_curves(const Store& store, const Tables& t, const std::string& dir) {
       k += total ? 1 : 0;
       ++n;
     }
-    for (const auto& [f, kn] : counts) share.x.push_back(f), share.y.push_back(static_cast<double>(kn.first) / kn.second);
+    for (const auto& [f, kn] : counts)
+      share.x.push_back(f), share.y.push_back(static_cast<double>(kn.first) / kn.second);
     plot.series = {median, lo, hi, points, share};
     const std::string file = (std::filesystem::path(dir) / (name + ".png")).string();
     try {

@@ -12,31 +12,32 @@
 namespace hopperflow::sweeps {
 
 struct Matrix {
-  std::string group;                 // the values of the axes other than rows and columns
+  std::string group;  // the values of the axes other than rows and columns
   std::vector<std::string> rows, columns;
   std::vector<std::vector<std::string>> dem;    // [row][column]; "" where no cell, "..." pending
   std::vector<std::vector<std::string>> arc;    // "flow" | "arch" | "" (no prediction)
   std::vector<std::vector<std::string>> paper;  // "" where the paper has no value
-  std::vector<std::vector<std::string>> agree;  // statistical: "yes" | "no" against the paper, or ""
-  std::vector<std::vector<std::string>> kind;   // zero | bracket | infinite | estimate | grid |
-                                                // pending | ""
+  std::vector<std::vector<std::string>>
+      agree;                                   // statistical: "yes" | "no" against the paper, or ""
+  std::vector<std::vector<std::string>> kind;  // zero | bracket | infinite | estimate | grid |
+                                               // pending | ""
   std::vector<std::vector<StoredCell>> stored;  // the cell's record (statistical numbers)
   std::vector<std::vector<int>> cell_id;        // the cell's index in the sweep; -1 where none
-  std::vector<std::vector<double>> mean_p;      // statistical: mean of P(total | f) over [0, f_max];
-                                                // probability: k / n
+  std::vector<std::vector<double>> mean_p;  // statistical: mean of P(total | f) over [0, f_max];
+                                            // probability: k / n
   std::vector<std::vector<BinomialEstimate>> p_total;  // probability: P(total) and its interval
 };
 
 struct Tables {
   std::string name;
   std::string row_axis, column_axis;
-  std::string arc_note;  // how the stress-arc column was made
-  bool grid = false;     // grid mode: cells hold discharged fractions, not f_crit
+  std::string arc_note;      // how the stress-arc column was made
+  bool grid = false;         // grid mode: cells hold discharged fractions, not f_crit
   bool statistical = false;  // fcrit mode, statistical method: estimate [interval]
   bool probability = false;  // probability mode: P(total) [interval], k/n
   ProbabilitySettings probability_settings;
   StatisticalSettings settings;
-  double f_max = 0.0;  // Hz
+  double f_max = 0.0;            // Hz
   int compared = 0, agreed = 0;  // statistical: paper cells compared, and agreeing
   std::vector<Matrix> matrices;
 };

@@ -61,8 +61,8 @@ double calibrate_dem_T(const DemHopperGeometry& g, const DemMaterial& m, double 
   return calibrate_T(h, orifice_x(g, B_crit) * m.D);
 }
 
-DemCellPrediction predict_cell(const DemHopperGeometry& g, const DemMaterial& m, double T,
-                               double B, double h) {
+DemCellPrediction predict_cell(const DemHopperGeometry& g, const DemMaterial& m, double T, double B,
+                               double h) {
   if (!(h >= 0.0)) throw InvalidInput("h", "must be >= 0 D");
   DemCellPrediction p;
   p.B = B;

@@ -13,14 +13,14 @@ namespace hopperflow::arc {
 struct DemHopperGeometry {
   // No defaults of its own: the callers fill every field from a dem::Scene (sweeps/table.cpp,
   // `arc predict --dem`), whose defaults are the only ones.
-  double alpha = 0.0;        // wedge half-angle from the vertical, rad
-  int dim = 2;               // 2: one layer of spheres; 3: a slab of depth W
-  int N = 0;                 // particles in the fill
-  double d_mean = 0.0;       // mean particle diameter, D
-  double W = 0.0;            // slab depth in 3D, D (unused in 2D)
-  double packing = 0.0;      // solid fraction of the fill: area fraction (2D), volume (3D)
-  double R_vib = 0.0;        // vibrator radius at rest, D
-  double A = 0.0;            // vibration amplitude, D
+  double alpha = 0.0;    // wedge half-angle from the vertical, rad
+  int dim = 2;           // 2: one layer of spheres; 3: a slab of depth W
+  int N = 0;             // particles in the fill
+  double d_mean = 0.0;   // mean particle diameter, D
+  double W = 0.0;        // slab depth in 3D, D (unused in 2D)
+  double packing = 0.0;  // solid fraction of the fill: area fraction (2D), volume (3D)
+  double R_vib = 0.0;    // vibrator radius at rest, D
+  double A = 0.0;        // vibration amplitude, D
 };
 
 // Height of the settled fill above the orifice, D: N particles at the given packing in the
@@ -35,13 +35,13 @@ double orifice_x(const DemHopperGeometry& g, double B);
 VibratedSection vibrated_section(const DemHopperGeometry& g, double B, double h);
 
 struct DemCellPrediction {
-  double B = 0.0, h = 0.0;          // D
-  double x_out = 0.0;               // orifice height above the apex, D
-  double x_crit_still = 0.0;        // passive critical arch, D above the apex
-  double x_crit_vibrated = 0.0;     // with the section at h active, D above the apex
-  VibratedSection section;          // D above the apex
-  bool flows_still = false;         // x_crit_still <= x_out
-  bool flows_vibrated = false;      // x_crit_vibrated <= x_out
+  double B = 0.0, h = 0.0;       // D
+  double x_out = 0.0;            // orifice height above the apex, D
+  double x_crit_still = 0.0;     // passive critical arch, D above the apex
+  double x_crit_vibrated = 0.0;  // with the section at h active, D above the apex
+  VibratedSection section;       // D above the apex
+  bool flows_still = false;      // x_crit_still <= x_out
+  bool flows_vibrated = false;   // x_crit_vibrated <= x_out
 };
 
 struct DemMaterial {
@@ -56,7 +56,9 @@ Hopper dem_hopper(const DemHopperGeometry& g, const DemMaterial& m, double T, do
                   const std::vector<VibratedSection>& vibrated_D);
 
 // Solid fraction of a settled fill when none is given: 0.80 (area, 2D), 0.60 (volume, 3D).
-inline double default_packing(int dim) { return settled_packing(dim); }
+inline double default_packing(int dim) {
+  return settled_packing(dim);
+}
 
 // Bulk density of the fill, kg/m^3: particle density times solid fraction; in 2D one layer of
 // spheres of diameter d fills 2/3 of the slab of depth d it occupies.
@@ -67,7 +69,7 @@ inline double bulk_density(double rho_particle, double packing, int dim) {
 // T (Pa) that puts the unvibrated critical outlet of the DEM hopper at B_crit (D).
 double calibrate_dem_T(const DemHopperGeometry& g, const DemMaterial& m, double B_crit);
 
-DemCellPrediction predict_cell(const DemHopperGeometry& g, const DemMaterial& m, double T,
-                               double B, double h);
+DemCellPrediction predict_cell(const DemHopperGeometry& g, const DemMaterial& m, double T, double B,
+                               double h);
 
 }  // namespace hopperflow::arc

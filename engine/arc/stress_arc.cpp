@@ -1,11 +1,11 @@
 #include "arc/stress_arc.hpp"
 
-#include "common/format.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
+
+#include "common/format.hpp"
 
 namespace hopperflow::arc {
 namespace {
@@ -16,7 +16,9 @@ double one_minus_power_over(double a, double L) {
   return -std::expm1(a * L) / a;
 }
 
-double deg(double rad) { return rad * 180.0 / std::numbers::pi; }
+double deg(double rad) {
+  return rad * 180.0 / std::numbers::pi;
+}
 
 }  // namespace
 
@@ -32,11 +34,13 @@ void validate(const Material& m) {
   if (m.phi_w > m.phi * (1.0 + 1e-12))
     throw InvalidInput("phi_w", "must not exceed phi (" + format_number(deg(m.phi)) +
                                     " degrees): a wall rougher than the material shears inside "
-                                    "the material, got " + format_number(deg(m.phi_w)));
+                                    "the material, got " +
+                                    format_number(deg(m.phi_w)));
   if (!(m.T >= 0.0) || !std::isfinite(m.T))
     throw InvalidInput("T", "must be a finite stress >= 0 Pa, got " + format_number(m.T));
   if (!(m.rho_b > 0.0) || !std::isfinite(m.rho_b))
-    throw InvalidInput("rho_b", "must be a finite density > 0 kg/m^3, got " + format_number(m.rho_b));
+    throw InvalidInput("rho_b",
+                       "must be a finite density > 0 kg/m^3, got " + format_number(m.rho_b));
   if (!(m.g > 0.0) || !std::isfinite(m.g))
     throw InvalidInput("g", "must be > 0 m/s^2, got " + format_number(m.g));
 }
@@ -53,11 +57,11 @@ void validate(const Hopper& h) {
     const VibratedSection& s = h.vibrated[i];
     const std::string field = "vibrated[" + std::to_string(i) + "]";
     if (!(s.x_bottom >= 0.0 && s.x_top > s.x_bottom))
-      throw InvalidInput(field, "needs 0 <= from < to, got from " + format_number(s.x_bottom) + " to " +
-                                    format_number(s.x_top));
+      throw InvalidInput(field, "needs 0 <= from < to, got from " + format_number(s.x_bottom) +
+                                    " to " + format_number(s.x_top));
     if (s.x_top > w.H * (1.0 + 1e-12))
-      throw InvalidInput(field, "must lie inside the hopper (to <= H = " + format_number(w.H) + "), got to " +
-                                    format_number(s.x_top));
+      throw InvalidInput(field, "must lie inside the hopper (to <= H = " + format_number(w.H) +
+                                    "), got to " + format_number(s.x_top));
     for (std::size_t j = 0; j < i; ++j) {
       const VibratedSection& o = h.vibrated[j];
       if (s.x_bottom < o.x_top && o.x_bottom < s.x_top)
@@ -80,10 +84,14 @@ double J(StressState state, double phi) {
 }
 
 // eq 2
-double a1(double alpha, double beta) { return std::tan(alpha) / std::sin(alpha + beta); }
+double a1(double alpha, double beta) {
+  return std::tan(alpha) / std::sin(alpha + beta);
+}
 
 // eq 3
-double a2(double alpha, double beta) { return 1.0 - a1(alpha, beta) * std::cos(alpha + beta); }
+double a2(double alpha, double beta) {
+  return 1.0 - a1(alpha, beta) * std::cos(alpha + beta);
+}
 
 // eq 5: dV/dx = R (a1 (alpha + beta) + a2 sin(alpha + beta))
 double element_volume_factor(double alpha, double beta) {
@@ -113,7 +121,9 @@ double closed_form_S(const Coefficients& c, double x, double x_top, double S_top
 }
 
 // eq 8 with E = J S + (J - 1) T (eq 9) and R = a1 x: x dS/dx = A1 S + A2 - A3 x.
-double dS_dx(const Coefficients& c, double x, double S) { return (c.A1 * S + c.A2) / x - c.A3; }
+double dS_dx(const Coefficients& c, double x, double S) {
+  return (c.A1 * S + c.A2) / x - c.A3;
+}
 
 std::vector<Section> sections(const Hopper& h) {
   std::vector<VibratedSection> vib = h.vibrated;
@@ -208,13 +218,16 @@ double critical_x(const Hopper& h, double tolerance) {
   return found;
 }
 
-double critical_outlet(const Hopper& h) { return 2.0 * critical_x(h) * std::tan(h.wedge.alpha); }
+double critical_outlet(const Hopper& h) {
+  return 2.0 * critical_x(h) * std::tan(h.wedge.alpha);
+}
 
 double calibrate_T(Hopper h, double x_target) {
   validate(h);
   if (!(x_target > 0.0 && x_target < h.wedge.H))
     throw InvalidInput("x_target", "the calibration arch must lie inside the hopper (0, H = " +
-                                       format_number(h.wedge.H) + "), got " + format_number(x_target));
+                                       format_number(h.wedge.H) + "), got " +
+                                       format_number(x_target));
   h.vibrated.clear();
   auto xc = [&](double T) {
     h.material.T = T;

@@ -11,10 +11,10 @@
 namespace hopperflow::arc {
 
 struct Table1Case {
-  std::string name;                          // active, passive, vib1 ... vib4
-  std::optional<VibratedSection> vibrated;   // in units of H (x/H); whole hopper for "active"
-  double paper_x = 0.0;                      // x_crit / H as printed in Table 1
-  double paper_outlet = 0.0;                 // outlet / H as printed in Table 1
+  std::string name;                         // active, passive, vib1 ... vib4
+  std::optional<VibratedSection> vibrated;  // in units of H (x/H); whole hopper for "active"
+  double paper_x = 0.0;                     // x_crit / H as printed in Table 1
+  double paper_outlet = 0.0;                // outlet / H as printed in Table 1
 };
 
 // The six rows of Table 1, as printed.

@@ -6,8 +6,8 @@
 //   F_t = k_t delta_t, capped at mu F_ne              (eqs 14-16, c_t = 0)
 //
 // delta_n is the overlap (negative: a gap); the attractive fields overlap by
-// delta_na = delta_n + r_c while delta_n > -r_c, so the pull-off force is k_na r_c (SPEC section 3).
-// Damping and friction act only while the surfaces touch (delta_n > 0).
+// delta_na = delta_n + r_c while delta_n > -r_c, so the pull-off force is k_na r_c (SPEC section
+// 3). Damping and friction act only while the surfaces touch (delta_n > 0).
 #pragma once
 
 #include "dem/vec.hpp"
@@ -30,12 +30,12 @@ struct ContactLaw {
 template <class V>
 struct ContactGeometryT {
   using S = typename V::Scalar;
-  V n;        // unit normal pointing from the other body to particle i
-  S delta;    // normal overlap, m (negative: a gap)
-  S r_c;      // cohesion range of the pair, m (0 for walls)
-  V v_rel;    // velocity of i's surface relative to the other's at the contact point over the
-              // last step (the half-step velocity: what moved the contact), m/s
-  S v_n;      // normal relative velocity at the force time (< 0 approaching), m/s: the dashpot's
+  V n;      // unit normal pointing from the other body to particle i
+  S delta;  // normal overlap, m (negative: a gap)
+  S r_c;    // cohesion range of the pair, m (0 for walls)
+  V v_rel;  // velocity of i's surface relative to the other's at the contact point over the
+            // last step (the half-step velocity: what moved the contact), m/s
+  S v_n;    // normal relative velocity at the force time (< 0 approaching), m/s: the dashpot's
 };
 template <int Dim>
 using ContactGeometry = ContactGeometryT<Vec<Dim>>;
@@ -44,11 +44,11 @@ using ContactGeometry = ContactGeometryT<Vec<Dim>>;
 template <class V>
 struct ContactForceT {
   using S = typename V::Scalar;
-  V n;                 // the contact normal, from the other body to i
-  S normal = 0;        // elastic + damping along n, N
-  S cohesion = 0;      // attraction, acting along -n, N (>= 0)
-  S elastic = 0;       // F_ne = k_n delta_n, N (>= 0)
-  V tangential;        // friction, in the tangent plane, N
+  V n;             // the contact normal, from the other body to i
+  S normal = 0;    // elastic + damping along n, N
+  S cohesion = 0;  // attraction, acting along -n, N (>= 0)
+  S elastic = 0;   // F_ne = k_n delta_n, N (>= 0)
+  V tangential;    // friction, in the tangent plane, N
   V total() const { return (normal - cohesion) * n + tangential; }
   V without_cohesion() const { return normal * n + tangential; }
 };
@@ -57,7 +57,9 @@ using ContactForce = ContactForceT<Vec<Dim>>;
 
 // eq 13, first term: Hooke's law on the overlap.
 template <class S>
-inline S elastic_normal_force(const ContactLaw& law, S delta) { return static_cast<S>(law.k_n) * delta; }
+inline S elastic_normal_force(const ContactLaw& law, S delta) {
+  return static_cast<S>(law.k_n) * delta;
+}
 
 // eq 13, second term: linear attraction over the range r_c around touching.
 template <class S>
@@ -76,7 +78,8 @@ template <class S>
 inline S damping_force(const ContactLaw& law, S delta, S v_n, S dt) {
   if (!(dt > S(0))) return -static_cast<S>(law.c_n) * v_n;  // no step: the instantaneous dashpot
   const S after = delta - S(0.5) * v_n * dt, before = delta + S(0.5) * v_n * dt;
-  return static_cast<S>(law.c_n) / dt * ((after > S(0) ? after : S(0)) - (before > S(0) ? before : S(0)));
+  return static_cast<S>(law.c_n) / dt *
+         ((after > S(0) ? after : S(0)) - (before > S(0) ? before : S(0)));
 }
 
 // eqs 15-16: the tangential spring on the displacement accumulated since first contact, capped at
@@ -127,7 +130,8 @@ template <bool Cohesive, class V>
   f.elastic = elastic_normal_force(law, g.delta);
   f.normal = f.elastic + damping_force(law, g.delta, g.v_n, dt);
   // The tangential spring grows by the displacement of the last step: the half-step velocity.
-  f.tangential = tangential_force(law, g.n, V(g.v_rel - g.v_rel.dot(g.n) * g.n), f.elastic, dt, delta_t);
+  f.tangential =
+      tangential_force(law, g.n, V(g.v_rel - g.v_rel.dot(g.n) * g.n), f.elastic, dt, delta_t);
   return f;
 }
 

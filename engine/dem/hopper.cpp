@@ -54,7 +54,8 @@ namespace {
 // site, and the least distance of a centre from a wall.
 struct RowGeometry {
   double spacing, jitter, clearance;
-  explicit RowGeometry(double D) : spacing(1.1 * D), jitter(0.04 * D), clearance(0.5 * D + 0.02 * D + 0.04 * D) {}
+  explicit RowGeometry(double D)
+      : spacing(1.1 * D), jitter(0.04 * D), clearance(0.5 * D + 0.02 * D + 0.04 * D) {}
 };
 
 // Half the span of the row centres at height z: the wedge's half width less the clearance.
@@ -74,7 +75,8 @@ std::vector<double> row_depth_sites(const Scene& s, const RowGeometry& g) {
   return ys;
 }
 
-bool blocked_by_vibrator(const std::vector<Vibrator>& vibs, const RowGeometry& g, double x, double z) {
+bool blocked_by_vibrator(const std::vector<Vibrator>& vibs, const RowGeometry& g, double x,
+                         double z) {
   for (const Vibrator& v : vibs) {
     const double reach = max_radius(v) + g.clearance;
     if ((Vec2(x, z) - v.centre).squaredNorm() < reach * reach) return true;
@@ -161,8 +163,10 @@ System<Dim> build_system(const Scene& s, HopperGeometry& geometry) {
 
 template <int Dim>
 HopperRun<Dim>::HopperRun(const Scene& scene)
-    : scene_((validate(scene), scene)), sys_(build_system<Dim>(scene_, geometry_)),
-      fill_(plan_fill(scene_)), heap_rng_(scene_.seed ^ 0x6a09e667f3bcc909ull) {
+    : scene_((validate(scene), scene)),
+      sys_(build_system<Dim>(scene_, geometry_)),
+      fill_(plan_fill(scene_)),
+      heap_rng_(scene_.seed ^ 0x6a09e667f3bcc909ull) {
   if (scene_.dim != Dim) throw std::logic_error("HopperRun: scene dimension mismatch");
   total_steps_ = std::lround(scene_.t_end / scene_.dt);
   open_step_ = std::lround(scene_.t_open / scene_.dt);
@@ -207,7 +211,8 @@ void HopperRun<Dim>::insert_row() {
       all = false;
       continue;
     }
-    sys_.add_particle(next_id_++, site, row.radius[k], scene_.rho, row.colour[k], insert_velocity());
+    sys_.add_particle(next_id_++, site, row.radius[k], scene_.rho, row.colour[k],
+                      insert_velocity());
     placed_[k] = true;
   }
   if (all) {
@@ -244,8 +249,8 @@ void HopperRun<Dim>::insert_heap_row() {
       const double y = s.dim == 3 ? y0 + heap_rng_.uniform(-rg.jitter, rg.jitter) : 0.0;
       if (blocked_by_vibrator(geometry_.vibrators, rg, x, z)) continue;
       const FillRow& row = fill_.rows[next_row_];
-      sys_.add_particle(next_id_++, make_vec<Dim>(x, y, z), row.radius[heap_k_], s.rho, row.colour[heap_k_],
-                        insert_velocity());
+      sys_.add_particle(next_id_++, make_vec<Dim>(x, y, z), row.radius[heap_k_], s.rho,
+                        row.colour[heap_k_], insert_velocity());
       if (++heap_k_ == row.radius.size()) {
         heap_k_ = 0;
         ++next_row_;
@@ -262,7 +267,8 @@ void HopperRun<Dim>::count(bool gate_open) {
   const double floor_z = -s.remove_below;
   auto below = [&](std::size_t i) { return p.x[i][Space<Dim>::up] < floor_z; };
   auto out = [&](std::size_t i) {
-    return escaped_hopper(s, geometry_.wall_height, p.x[i][0], Dim == 3 ? p.x[i][1] : 0.0, p.x[i][Space<Dim>::up]);
+    return escaped_hopper(s, geometry_.wall_height, p.x[i][0], Dim == 3 ? p.x[i][1] : 0.0,
+                          p.x[i][Space<Dim>::up]);
   };
   if (s.shortcuts.remove_discharged) {  // escaped particles leave too, counted apart
     r_.escaped += sys_.remove_if(out);
@@ -304,7 +310,9 @@ void HopperRun<Dim>::advance_to(double t, const RunHooks<Dim>& hooks) {
   // Interval k is due once the clock reaches k * interval (to half a step); then the next is the
   // first one after the clock.
   auto due = [&](long k, double interval) { return sys_.time >= k * interval - 0.5 * s.dt; };
-  auto following = [&](double interval) { return std::lround(std::floor((sys_.time + 0.5 * s.dt) / interval)) + 1; };
+  auto following = [&](double interval) {
+    return std::lround(std::floor((sys_.time + 0.5 * s.dt) / interval)) + 1;
+  };
   double discharge_seconds = 0.0;
   auto discharge_start = start;
   while (!finished_ && step_ < target) {
@@ -333,7 +341,8 @@ void HopperRun<Dim>::advance_to(double t, const RunHooks<Dim>& hooks) {
     ++step_;
     const bool count_due = due(next_count_, s.count_interval);
     if (count_due) next_count_ = following(s.count_interval);
-    if (!sys_.instability().found && (count_due || step_ == total_steps_)) count(step_ > open_step_);
+    if (!sys_.instability().found && (count_due || step_ == total_steps_))
+      count(step_ > open_step_);
     if (step_ > open_step_ && sys_.particles().size() == 0) finished_ = true;
     snapshots_due();
     if (hooks.on_progress && step_ % 16384 == 0) hooks.on_progress(sys_.time, r_.discharged / N_);
@@ -374,7 +383,8 @@ RunResult HopperRun<Dim>::result() const {
   r.rebuilds = sys_.rebuilds();
   if (r.escaped > 0 && r.status == "ok") {
     std::ostringstream d;
-    d << r.escaped << " particle(s) left the hopper other than through the orifice, the first by t = "
+    d << r.escaped
+      << " particle(s) left the hopper other than through the orifice, the first by t = "
       << first_escape_ << " s";
     r.status = "escaped";
     r.diagnostic = d.str();

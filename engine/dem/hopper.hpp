@@ -18,9 +18,9 @@ namespace hopperflow::dem {
 // z = 0 and rise at alpha from the vertical to wall_height.
 struct HopperGeometry {
   SegmentWall left, right;
-  SegmentWall gate;                  // the orifice's lid until t_open
-  std::vector<Vibrator> vibrators;   // left then right (empty without vibrators)
-  double wall_height = 0.0;          // m
+  SegmentWall gate;                 // the orifice's lid until t_open
+  std::vector<Vibrator> vibrators;  // left then right (empty without vibrators)
+  double wall_height = 0.0;         // m
   double half_width(double z, double B, double alpha) const;
 };
 
@@ -59,9 +59,11 @@ struct CurvePoint {
 };
 
 struct RunResult {
-  std::string status = "ok";  // ok | unstable | escaped (particles left other than through the orifice)
-  std::string diagnostic;     // for unstable runs: what, when, which particle, value; for escapes: how many, first when
-  int escaped = 0;            // particles that left the hopper over or through a wall (never discharged)
+  std::string status =
+      "ok";  // ok | unstable | escaped (particles left other than through the orifice)
+  std::string diagnostic;  // for unstable runs: what, when, which particle, value; for escapes: how
+                           // many, first when
+  int escaped = 0;  // particles that left the hopper over or through a wall (never discharged)
   int dim = 2;
   int N = 0;
   int discharged = 0;
@@ -71,17 +73,17 @@ struct RunResult {
   double t_stop = 0.0;                  // s: t_end, or earlier if everything left or unstable
   long steps = 0;
   double particle_steps = 0.0;
-  double wall_seconds = 0.0;            // including any shared (checkpointed) part
+  double wall_seconds = 0.0;  // including any shared (checkpointed) part
   double ns_per_particle_step = 0.0;
   double discharge_ns_per_particle_step = 0.0;  // from t_open on
   long rebuilds = 0;
-  double wall_height = 0.0;      // m
-  int N_requested = 0;           // N of the scene; N is what was filled by t_open
-  bool fill_complete = true;     // every row was inserted before t_open
-  bool fill_settled = true;      // complete, and max speed at t_open below kSettledSpeed
-  double fill_max_speed = 0.0;   // m/s, at t_open
+  double wall_height = 0.0;          // m
+  int N_requested = 0;               // N of the scene; N is what was filled by t_open
+  bool fill_complete = true;         // every row was inserted before t_open
+  bool fill_settled = true;          // complete, and max speed at t_open below kSettledSpeed
+  double fill_max_speed = 0.0;       // m/s, at t_open
   double fill_kinetic_energy = 0.0;  // J, at t_open
-  double kinetic_energy = 0.0;   // J, at the end
+  double kinetic_energy = 0.0;       // J, at the end
   std::vector<CurvePoint> curve;
 };
 

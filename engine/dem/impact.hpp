@@ -36,7 +36,8 @@ Impact run_impact(System<2>& sys, double dt, Gap&& gap, Restitution&& e) {
 // Two equal spheres (radius r, density rho) approach head-on at speed v each, without gravity or
 // cohesion, under `settings`' particle law; they touch after (1 + phase) steps, phase in [0, 1).
 // e is the ratio of separation to approach speed.
-inline Impact pair_impact(SystemSettings settings, double r, double rho, double v, double dt, double phase = 0.0) {
+inline Impact pair_impact(SystemSettings settings, double r, double rho, double v, double dt,
+                          double phase = 0.0) {
   settings.g = 0.0;
   settings.particle_law.k_na = 0.0;
   System<2> sys(settings);
@@ -53,7 +54,8 @@ inline Impact pair_impact(SystemSettings settings, double r, double rho, double 
 
 // One sphere hits a flat wall (a segment along z = 0) head-on at speed v, under `settings`' wall
 // law, without gravity; it touches after (1 + phase) steps.
-inline Impact wall_impact(SystemSettings settings, double r, double rho, double v, double dt, double phase = 0.0) {
+inline Impact wall_impact(SystemSettings settings, double r, double rho, double v, double dt,
+                          double phase = 0.0) {
   settings.g = 0.0;
   System<2> sys(settings);
   sys.add_segment({Vec2(-1e-3, 0.0), Vec2(1e-3, 0.0)});
@@ -78,8 +80,10 @@ ImpactSpread over_phases(OneImpact&& impact, int phases = 64) {
     const Impact im = impact((k + 0.5) / phases);
     s.mean.restitution += im.restitution / phases;
     s.mean.contact_time += im.contact_time / phases;
-    s.low = {std::min(s.low.restitution, im.restitution), std::min(s.low.contact_time, im.contact_time)};
-    s.high = {std::max(s.high.restitution, im.restitution), std::max(s.high.contact_time, im.contact_time)};
+    s.low = {std::min(s.low.restitution, im.restitution),
+             std::min(s.low.contact_time, im.contact_time)};
+    s.high = {std::max(s.high.restitution, im.restitution),
+              std::max(s.high.contact_time, im.contact_time)};
   }
   return s;
 }

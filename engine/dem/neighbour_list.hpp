@@ -69,11 +69,10 @@ std::vector<Pair<Dim>> cell_list_pairs(const Particles<Dim>& p, double cohesion_
     cell *= 1.5;
   }
   auto coord = [&](std::size_t i, int d) {
-    return std::min<std::int64_t>(dims[d] - 1, static_cast<std::int64_t>((p.x[i][d] - lo[d]) / cell));
+    return std::min<std::int64_t>(dims[d] - 1,
+                                  static_cast<std::int64_t>((p.x[i][d] - lo[d]) / cell));
   };
-  auto index = [&](const std::int64_t c[3]) {
-    return (c[2] * dims[1] + c[1]) * dims[0] + c[0];
-  };
+  auto index = [&](const std::int64_t c[3]) { return (c[2] * dims[1] + c[1]) * dims[0] + c[0]; };
   const std::int64_t total = dims[0] * dims[1] * dims[2];
   // Counting sort of particles by cell.
   std::vector<std::int64_t> cell_of(n);

@@ -17,15 +17,15 @@ struct Particles {
   using Spin = typename Space<Dim>::Spin;
 
   std::vector<int> id;
-  std::vector<V> x;           // position, m
-  std::vector<V> v;           // velocity at the half step, m/s
-  std::vector<Spin> omega;    // angular velocity at the half step, rad/s
-  std::vector<V> force;       // N
-  std::vector<Spin> torque;   // N m
-  std::vector<double> radius;       // m
-  std::vector<double> inv_mass;     // 1/kg
-  std::vector<double> inv_inertia;  // 1/(kg m^2), solid sphere I = 2/5 m r^2
-  std::vector<std::uint8_t> colour; // 0 or 1, drawn at random for the pictures
+  std::vector<V> x;                  // position, m
+  std::vector<V> v;                  // velocity at the half step, m/s
+  std::vector<Spin> omega;           // angular velocity at the half step, rad/s
+  std::vector<V> force;              // N
+  std::vector<Spin> torque;          // N m
+  std::vector<double> radius;        // m
+  std::vector<double> inv_mass;      // 1/kg
+  std::vector<double> inv_inertia;   // 1/(kg m^2), solid sphere I = 2/5 m r^2
+  std::vector<std::uint8_t> colour;  // 0 or 1, drawn at random for the pictures
 
   std::size_t size() const { return x.size(); }
 

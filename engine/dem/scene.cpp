@@ -17,7 +17,8 @@ void require(bool ok, const char* field, const std::string& rule) {
 }
 
 void positive(double v, const char* field, const char* unit) {
-  require(std::isfinite(v) && v > 0.0, field, std::string("must be > 0 ") + unit + ", got " + format_number(v));
+  require(std::isfinite(v) && v > 0.0, field,
+          std::string("must be > 0 ") + unit + ", got " + format_number(v));
 }
 
 void non_negative(double v, const char* field, const char* unit) {
@@ -39,15 +40,21 @@ SpringDashpot spring_dashpot(double k_n, double c_n, double m_eff) {
   return s;
 }
 
-const char* to_string(FillPlacement p) { return p == FillPlacement::heap ? "heap" : "top"; }
+const char* to_string(FillPlacement p) {
+  return p == FillPlacement::heap ? "heap" : "top";
+}
 
-const char* to_string(VibratorRest r) { return r == VibratorRest::flush ? "flush" : "protruding"; }
+const char* to_string(VibratorRest r) {
+  return r == VibratorRest::flush ? "flush" : "protruding";
+}
 
 double estimated_fill_height(const Scene& s) {
   return wedge_fill_height(s.dim, s.N, s.d_mean, s.W, loose_packing(s.dim), s.B, s.alpha);
 }
 
-double auto_wall_height(const Scene& s) { return estimated_fill_height(s) + 3.0 * s.d_max; }
+double auto_wall_height(const Scene& s) {
+  return estimated_fill_height(s) + 3.0 * s.d_max;
+}
 
 double lightest_mass(const Scene& s) {
   return s.rho * std::numbers::pi / 6.0 * s.d_min * s.d_min * s.d_min;
@@ -88,17 +95,20 @@ double stable_time_step(const Scene& s) {
   const double m_eff = lightest_mass(s) / 2.0;
   const SpringDashpot normal = spring_dashpot(s.k_n, s.c_n, m_eff);
   double dt = stable_h(normal.zeta) / normal.omega0;
-  if (const double k_t = s.tangential_stiffness(); k_t > 0.0) dt = std::min(dt, 2.0 / std::sqrt(3.5 * k_t / m_eff));
+  if (const double k_t = s.tangential_stiffness(); k_t > 0.0)
+    dt = std::min(dt, 2.0 / std::sqrt(3.5 * k_t / m_eff));
   return dt;
 }
 
 void validate(const Scene& s) {
   require(s.dim == 2 || s.dim == 3, "dim", "must be 2 or 3, got " + std::to_string(s.dim));
-  require(s.alpha > 0.0 && s.alpha < std::numbers::pi / 2, "alpha_deg", "must be in (0, 90) degrees");
+  require(s.alpha > 0.0 && s.alpha < std::numbers::pi / 2, "alpha_deg",
+          "must be in (0, 90) degrees");
   positive(s.B, "B", "D");
   if (s.dim == 3)
     require(std::isfinite(s.W) && s.W >= 1.2 * s.d_max, "W",
-            "must be >= 1.2 D: the slab must hold a row of particles, got " + format_number(s.W / s.d_max) + " D");
+            "must be >= 1.2 D: the slab must hold a row of particles, got " +
+                format_number(s.W / s.d_max) + " D");
   non_negative(s.wall_height, "wall_height", "D");
   require(s.wall_height == 0.0 || s.wall_height >= 3.0 * s.d_max, "wall_height",
           "must be 0 (follow N) or >= 3 D to leave room for the fill to enter");
@@ -111,7 +121,9 @@ void validate(const Scene& s) {
   positive(s.rho, "rho", "kg/m^3");
   positive(s.k_n, "k_n", "N/m");
   non_negative(s.k_na, "k_na", "N/m");
-  require(s.k_na < s.k_n, "k_na", "must be below k_n (" + format_number(s.k_n) + " N/m): the net contact stiffness k_n - k_na must stay positive");
+  require(s.k_na < s.k_n, "k_na",
+          "must be below k_n (" + format_number(s.k_n) +
+              " N/m): the net contact stiffness k_n - k_na must stay positive");
   non_negative(s.cohesion_range, "cohesion_range", "(fraction of the radius)");
   require(s.cohesion_range < 0.5, "cohesion_range", "must be < 0.5 of the radius");
   non_negative(s.c_n, "c_n", "N s/m");
@@ -121,14 +133,16 @@ void validate(const Scene& s) {
   if (s.vibrators) {
     positive(s.R_vib, "R_vib", "D");
     non_negative(s.A, "A", "D");
-    require(s.A <= s.R_vib, "A", "must be <= R_vib: the vibrator centre lies R_vib - A outside the wall");
+    require(s.A <= s.R_vib, "A",
+            "must be <= R_vib: the vibrator centre lies R_vib - A outside the wall");
     non_negative(s.f, "f", "Hz");
     non_negative(s.h, "h", "D");
     const double wall = s.wall_height > 0.0 ? s.wall_height : auto_wall_height(s);
     require(s.h + s.R_vib + s.A <= wall, "h",
             "the vibrator top (h + R_vib + A = " + format_number((s.h + s.R_vib + s.A) / s.d_max) +
                 " D) must lie below the top of the wall (" + format_number(wall / s.d_max) + " D" +
-                (s.wall_height > 0.0 ? "" : ", which follows N; give wall_height to raise it") + ")");
+                (s.wall_height > 0.0 ? "" : ", which follows N; give wall_height to raise it") +
+                ")");
   }
   positive(s.dt, "dt", "s");
   positive(s.t_end, "t_end", "s");

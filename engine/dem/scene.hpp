@@ -4,8 +4,8 @@
 #pragma once
 
 #include <cstdint>
-#include <optional>
 #include <numbers>
+#include <optional>
 #include <string>
 
 namespace hopperflow::dem {
@@ -14,9 +14,10 @@ namespace hopperflow::dem {
 // so that `hopperflow bench savings` can measure what skipping saves.
 struct Shortcuts {
   bool remove_discharged = true;  // drop particles once remove_below under the orifice
-  bool verlet_list = true;        // rebuild neighbour lists only after a half-skin move (false: every step)
-  bool vibrator_reach = true;     // vibrator contacts only for particles within reach (false: all)
-  bool cohesion_off = true;       // k_na = 0: the kernel without cohesion, pair cutoff at touching
+  bool verlet_list =
+      true;  // rebuild neighbour lists only after a half-skin move (false: every step)
+  bool vibrator_reach = true;  // vibrator contacts only for particles within reach (false: all)
+  bool cohesion_off = true;    // k_na = 0: the kernel without cohesion, pair cutoff at touching
 };
 
 // Where the fill's sites enter: at the top of the hopper (the paper's rows falling under
@@ -35,25 +36,25 @@ struct Scene {
 
   // Hopper (paper Fig 5): a wedge whose walls meet the orifice of width B at z = 0.
   double alpha = 30.0 * std::numbers::pi / 180.0;  // half-angle from the vertical, rad
-  double B = 18e-4;          // orifice width, m
+  double B = 18e-4;                                // orifice width, m
   double W = 5e-4;           // depth in y (3D only), m; flat cohesionless front/back walls
   double wall_height = 0.0;  // height of the wedge walls above the orifice, m; 0: from the fill
 
   // Particles (Table 2): diameters from a normal distribution truncated to [d_min, d_max].
   int N = 500;
-  double d_mean = 0.95e-4;   // m
-  double d_sigma = 0.025e-4; // m
-  double d_min = 0.9e-4;     // m
-  double d_max = 1.0e-4;     // m; the length unit D of the paper
-  double rho = 900.0;        // particle density, kg/m^3
+  double d_mean = 0.95e-4;    // m
+  double d_sigma = 0.025e-4;  // m
+  double d_min = 0.9e-4;      // m
+  double d_max = 1.0e-4;      // m; the length unit D of the paper
+  double rho = 900.0;         // particle density, kg/m^3
 
   // Contact law (eqs 13-16, Table 2).
-  double k_n = 10.0;            // normal stiffness, N/m
-  double k_na = 0.25;           // cohesive stiffness, N/m (particle-particle only)
-  double cohesion_range = 0.01; // r_c as a fraction of the pair's mean radius
-  double c_n = 5e-5;            // normal damping, N s/m (particles and walls)
-  std::optional<double> k_t;    // tangential stiffness, N/m; unset: tangential_stiffness()
-  double mu = 0.53;             // particle-particle friction
+  double k_n = 10.0;              // normal stiffness, N/m
+  double k_na = 0.25;             // cohesive stiffness, N/m (particle-particle only)
+  double cohesion_range = 0.01;   // r_c as a fraction of the pair's mean radius
+  double c_n = 5e-5;              // normal damping, N s/m (particles and walls)
+  std::optional<double> k_t;      // tangential stiffness, N/m; unset: tangential_stiffness()
+  double mu = 0.53;               // particle-particle friction
   std::optional<double> mu_wall;  // particle-wall friction; unset: wall_friction()
 
   // The derived defaults, in their one home: k_t = 2/7 k_n (the ratio of a Hertz-Mindlin pair
@@ -62,7 +63,8 @@ struct Scene {
   double wall_friction() const { return mu_wall.value_or(mu); }
 
   // Vibrators (section 3.2): two circles (cylinders along y in 3D), one outside each wall,
-  // centred R_vib - A from it at height h above the orifice; r(t) = R_vib + A sin(2 pi f (t - t_vib)).
+  // centred R_vib - A from it at height h above the orifice; r(t) = R_vib + A sin(2 pi f (t -
+  // t_vib)).
   bool vibrators = true;  // false: no vibrator bodies at all
   double R_vib = 1e-4;    // mean radius (at rest, protruding), m
   double A = 0.3e-4;      // amplitude, m
@@ -112,8 +114,8 @@ void validate(const Scene& scene);
 struct SpringDashpot {
   double contact_time = 0.0;  // s
   double restitution = 0.0;
-  double omega0 = 0.0;        // undamped angular frequency, rad/s
-  double zeta = 0.0;          // damping ratio
+  double omega0 = 0.0;  // undamped angular frequency, rad/s
+  double zeta = 0.0;    // damping ratio
 };
 SpringDashpot spring_dashpot(double k_n, double c_n, double m_eff);
 

@@ -47,7 +47,8 @@ std::vector<ForceBand> force_orientation_bands(const System<Dim>& sys, double ba
     ForceBand band;
     band.z_lo = b * band_height;
     band.z_hi = (b + 1) * band_height;
-    std::sort(items.begin(), items.end(), [](const Item& a, const Item& c) { return a.mag > c.mag; });
+    std::sort(items.begin(), items.end(),
+              [](const Item& a, const Item& c) { return a.mag > c.mag; });
     const std::size_t keep = static_cast<std::size_t>(std::ceil(strong_fraction * items.size()));
     double xx = 0.0, zz = 0.0, xz = 0.0, w = 0.0;
     for (std::size_t k = 0; k < keep; ++k) {

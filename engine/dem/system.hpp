@@ -52,8 +52,8 @@ struct ContactRecord {
 // What a System needs to know of its scene. No defaults of its own: dem::system_settings(Scene)
 // (engine/dem/hopper.hpp) makes it from a Scene, whose defaults are the only ones.
 struct SystemSettings {
-  ContactLaw particle_law;  // particle-particle, with cohesion
-  ContactLaw wall_law;      // particle-wall; k_na is ignored (no wall adhesion)
+  ContactLaw particle_law;      // particle-particle, with cohesion
+  ContactLaw wall_law;          // particle-wall; k_na is ignored (no wall adhesion)
   double cohesion_range = 0.0;  // r_c / mean pair radius
   double skin = 0.0;            // m
   double g = 0.0;               // m/s^2, along -z
@@ -71,8 +71,8 @@ class System {
   using S = Space<Dim>;
 
   explicit System(const SystemSettings& settings) : set_(settings) {
-    cohesive_ = (set_.particle_law.k_na > 0.0 && set_.cohesion_range > 0.0) ||
-                !set_.shortcuts.cohesion_off;
+    cohesive_ =
+        (set_.particle_law.k_na > 0.0 && set_.cohesion_range > 0.0) || !set_.shortcuts.cohesion_off;
   }
 
   double time = 0.0;  // s; may be set (it moves the vibrators and the gate, not the lists)
@@ -92,7 +92,8 @@ class System {
   long rebuilds() const { return rebuilds_; }
 
   // A particle at rest (density rho, kg/m^3); the lists are rebuilt before the next step.
-  void add_particle(int id, const V& x, double radius, double rho, std::uint8_t colour, const V& v = V::Zero()) {
+  void add_particle(int id, const V& x, double radius, double rho, std::uint8_t colour,
+                    const V& v = V::Zero()) {
     particles_.add(id, x, radius, rho, colour);
     particles_.v.back() = v;
     dirty_ = true;
@@ -142,7 +143,8 @@ class System {
   System fresh_copy(const SystemSettings& settings) const {
     System copy(settings);
     copy.add_particles(particles_);
-    for (std::size_t k = 0; k < segments_.size(); ++k) copy.add_segment(segments_[k], segment_until_[k]);
+    for (std::size_t k = 0; k < segments_.size(); ++k)
+      copy.add_segment(segments_[k], segment_until_[k]);
     for (const Vibrator& v : vibrators_) copy.add_vibrator(v);
     if constexpr (Dim == 3)
       for (const PlaneWallY& pl : planes_) copy.add_plane(pl);
@@ -158,11 +160,15 @@ class System {
     last_dt_ = dt;
     clear_forces();
     if (set_.float_contacts) {
-      if (cohesive_) pair_forces<true, true>(dt);
-      else pair_forces<false, true>(dt);
+      if (cohesive_)
+        pair_forces<true, true>(dt);
+      else
+        pair_forces<false, true>(dt);
     } else {
-      if (cohesive_) pair_forces<true, false>(dt);
-      else pair_forces<false, false>(dt);
+      if (cohesive_)
+        pair_forces<true, false>(dt);
+      else
+        pair_forces<false, false>(dt);
     }
     wall_forces(dt);
     integrate(dt);
@@ -213,8 +219,7 @@ class System {
       double arm_i, arm_j;
       if (!pair_geometry(pr.i, pr.j, v_force, g, arm_i, arm_j)) continue;
       const ContactForce<Dim> f = contact_force<false>(set_.particle_law, g, 0.0, h);
-      if (g.delta > 0.0)
-        out.push_back({V(p.x[pr.i] - p.radius[pr.i] * g.n), f.without_cohesion()});
+      if (g.delta > 0.0) out.push_back({V(p.x[pr.i] - p.radius[pr.i] * g.n), f.without_cohesion()});
     }
     auto law = [&](std::size_t, const ContactGeometry<Dim>& g, const Vec<Dim>& hist) {
       Vec<Dim> h = hist;
@@ -273,7 +278,8 @@ class System {
       }
       if constexpr (Dim == 3)
         for (std::size_t k = 0; k < planes_.size(); ++k)
-          if (planes_[k].facing * (p.x[i][1] - planes_[k].position) < reach) push_wall(plane_index_[k], i, history);
+          if (planes_[k].facing * (p.x[i][1] - planes_[k].position) < reach)
+            push_wall(plane_index_[k], i, history);
     }
     x_at_rebuild_ = p.x;
     dirty_ = false;
@@ -306,8 +312,8 @@ class System {
 
   // Geometry of pair (i, j) seen from i, with the torque arms to the middle of the overlap;
   // false if beyond the cohesion reach.
-  bool pair_geometry(int i, int j, const std::vector<V>& v_force, ContactGeometry<Dim>& g, double& arm_i,
-                     double& arm_j) const {
+  bool pair_geometry(int i, int j, const std::vector<V>& v_force, ContactGeometry<Dim>& g,
+                     double& arm_i, double& arm_j) const {
     const Particles<Dim>& p = particles_;
     const V d = p.x[i] - p.x[j];
     const double ri = p.radius[i], rj = p.radius[j];
@@ -346,7 +352,8 @@ class System {
                                       static_cast<float>(g.r_c), g.v_rel.template cast<float>(),
                                       static_cast<float>(g.v_n)};
         VF history = pr.delta_t.template cast<float>();
-        const ContactForceT<VF> f = contact_force<Cohesive>(set_.particle_law, gf, static_cast<float>(dt), history);
+        const ContactForceT<VF> f =
+            contact_force<Cohesive>(set_.particle_law, gf, static_cast<float>(dt), history);
         pr.delta_t = history.template cast<double>();
         total = f.total().template cast<double>();
         tangential = f.tangential.template cast<double>();

@@ -48,7 +48,9 @@ struct Vibrator {
   bool flush_at_rest = false;
 };
 
-inline bool oscillating(const Vibrator& v, double t) { return v.f > 0.0 && v.A > 0.0 && t >= v.t_start; }
+inline bool oscillating(const Vibrator& v, double t) {
+  return v.f > 0.0 && v.A > 0.0 && t >= v.t_start;
+}
 
 inline double radius(const Vibrator& v, double t) {
   if (!oscillating(v, t)) return v.flush_at_rest ? v.R - v.A : v.R;
@@ -67,7 +69,9 @@ inline double radial_velocity(const Vibrator& v, double t) {
 // Largest radius the vibrator can reach, m: R + A whatever f, so that contact lists and the fill
 // do not depend on the frequency (a run continued from a checkpoint at t_vib with another f is
 // the same run as a fresh one at that f).
-inline double max_radius(const Vibrator& v) { return v.R + v.A; }
+inline double max_radius(const Vibrator& v) {
+  return v.R + v.A;
+}
 
 // True if the point q (m) lies on the hopper side of the vibrator's wall line.
 inline bool inside_hopper(const Vibrator& v, const Vec2& q) {
@@ -103,7 +107,8 @@ class VibratorBody {
     const Vec2 d = q - c_;
     const double dc = d.norm();
     const double depth[3] = {R_ - dc, side(cuts_[0], q), side(cuts_[1], q)};
-    if (depth[0] >= 0.0 && depth[1] >= 0.0 && depth[2] >= 0.0) {  // inside: leave by the nearest face
+    if (depth[0] >= 0.0 && depth[1] >= 0.0 &&
+        depth[2] >= 0.0) {  // inside: leave by the nearest face
       int k = 0;
       for (int j = 1; j < 3; ++j)
         if (depth[j] < depth[k]) k = j;
@@ -136,7 +141,8 @@ class VibratorBody {
       consider(cuts_[k].point + s * u);
     }
     if (!std::isfinite(best.distance)) return best;  // an empty body (a circle inside its wall)
-    best.normal = best.distance > 0.0 ? Vec2((q - best.point) / best.distance) : Vec2(cuts_[0].normal);
+    best.normal =
+        best.distance > 0.0 ? Vec2((q - best.point) / best.distance) : Vec2(cuts_[0].normal);
     return best;
   }
 
@@ -164,9 +170,12 @@ class VibratorBody {
     ch.hi = mid + half;
     // Along the line, side(other, point + s u) = a + s b >= 0.
     const double a = side(other, cut.point), b = u.dot(other.normal);
-    if (b > 0.0) ch.lo = std::max(ch.lo, -a / b);
-    else if (b < 0.0) ch.hi = std::min(ch.hi, -a / b);
-    else if (a < 0.0) return ch;
+    if (b > 0.0)
+      ch.lo = std::max(ch.lo, -a / b);
+    else if (b < 0.0)
+      ch.hi = std::min(ch.hi, -a / b);
+    else if (a < 0.0)
+      return ch;
     ch.exists = ch.lo <= ch.hi;
     return ch;
   }

@@ -3,7 +3,9 @@
 namespace hopperflow::io {
 
 nlohmann::json result_json(const dem::RunResult& r) {
-  auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+  auto opt = [](const std::optional<double>& v) {
+    return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+  };
   return {{"status", r.status},
           {"diagnostic", r.diagnostic},
           {"dim", r.dim},

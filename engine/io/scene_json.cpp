@@ -13,8 +13,8 @@ using nlohmann::json;
 constexpr double kDeg = std::numbers::pi / 180.0;
 
 // Fields whose JSON value is in D.
-const char* const kLengthsInD[] = {"B", "W", "wall_height", "R_vib", "A", "h", "skin",
-                                   "remove_below"};
+const char* const kLengthsInD[] = {"B", "W", "wall_height", "R_vib",
+                                   "A", "h", "skin",        "remove_below"};
 
 }  // namespace
 
@@ -62,7 +62,8 @@ dem::Scene scene_from_json(const json& doc, const std::string& source) {
   num("c_n", s.c_n);
   if (doc.contains("k_t") && !doc["k_t"].is_null()) s.k_t = doc["k_t"].get<double>();
   num("mu", s.mu);
-  if (doc.contains("mu_wall") && !doc["mu_wall"].is_null()) s.mu_wall = doc["mu_wall"].get<double>();
+  if (doc.contains("mu_wall") && !doc["mu_wall"].is_null())
+    s.mu_wall = doc["mu_wall"].get<double>();
   if (doc.contains("vibrators")) s.vibrators = doc["vibrators"].get<bool>();
   num("f", s.f);
   num("t_open", s.t_open);
@@ -77,14 +78,15 @@ dem::Scene scene_from_json(const json& doc, const std::string& source) {
   num("fill_interval", s.fill_interval);
   num("stop_fraction", s.stop_fraction);
   if (doc.contains("fill_placement"))
-    s.fill_placement = doc["fill_placement"] == "heap" ? dem::FillPlacement::heap : dem::FillPlacement::top;
+    s.fill_placement =
+        doc["fill_placement"] == "heap" ? dem::FillPlacement::heap : dem::FillPlacement::top;
   if (doc.contains("vibrator_rest"))
-    s.vibrator_rest = doc["vibrator_rest"] == "flush" ? dem::VibratorRest::flush : dem::VibratorRest::protruding;
+    s.vibrator_rest =
+        doc["vibrator_rest"] == "flush" ? dem::VibratorRest::flush : dem::VibratorRest::protruding;
   if (doc.contains("force_dt")) s.force_dt = doc["force_dt"].get<bool>();
   // Lengths in D: default values are the struct's (in m) divided by the default D.
   const double D = s.d_max;
-  double* targets[] = {&s.B, &s.W, &s.wall_height, &s.R_vib, &s.A, &s.h, &s.skin,
-                       &s.remove_below};
+  double* targets[] = {&s.B, &s.W, &s.wall_height, &s.R_vib, &s.A, &s.h, &s.skin, &s.remove_below};
   const dem::Scene defaults;
   for (std::size_t k = 0; k < std::size(kLengthsInD); ++k) {
     double in_D = *targets[k] / defaults.d_max;

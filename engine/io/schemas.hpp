@@ -17,7 +17,6 @@ nlohmann::json read_json_file(const std::string& path, const std::string& field)
 
 // Validates `doc` against the embedded schema `schema_name`; throws InputError whose field is the
 // JSON pointer of the first offending value (e.g. "/axes/B/2") and whose rule is the schema's.
-void validate(const nlohmann::json& doc, const std::string& schema_name,
-              const std::string& source);
+void validate(const nlohmann::json& doc, const std::string& schema_name, const std::string& source);
 
 }  // namespace hopperflow::io

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+
 #include "render/png.hpp"
 
 namespace hopperflow::render {
@@ -12,7 +13,8 @@ namespace hopperflow::render {
 void write_heatmap_png(const HeatMap& m, const std::string& path) {
   const int cw = 150, ch = 60, left = 110, top = 80;
   const int width = left + cw * static_cast<int>(m.columns.size()) + 30;
-  const int height = top + ch * static_cast<int>(m.rows.size()) + 40 + 22 * static_cast<int>(m.legend.size());
+  const int height =
+      top + ch * static_cast<int>(m.rows.size()) + 40 + 22 * static_cast<int>(m.legend.size());
   cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, width, height);
   cairo_t* cr = cairo_create(surface);
   cairo_set_source_rgb(cr, 1, 1, 1);
@@ -33,8 +35,9 @@ void write_heatmap_png(const HeatMap& m, const std::string& path) {
     std::size_t cut = t.find(" (");
     if (cut == std::string::npos) {
       for (std::size_t i = 0; i < t.size(); ++i)
-        if (t[i] == ' ' && (cut == std::string::npos || std::abs(static_cast<double>(i) - t.size() / 2.0) <
-                                                           std::abs(static_cast<double>(cut) - t.size() / 2.0)))
+        if (t[i] == ' ' &&
+            (cut == std::string::npos || std::abs(static_cast<double>(i) - t.size() / 2.0) <
+                                             std::abs(static_cast<double>(cut) - t.size() / 2.0)))
           cut = i;
     }
     const std::string lines[2] = {cut == std::string::npos ? t : t.substr(0, cut),
@@ -58,7 +61,8 @@ void write_heatmap_png(const HeatMap& m, const std::string& path) {
   cairo_set_font_size(cr, 13);
   centred(m.column_label, left + cw * m.columns.size() / 2.0, 45);
   centred(m.row_label, 40, top - 15);
-  for (std::size_t c = 0; c < m.columns.size(); ++c) centred(m.columns[c], left + cw * (c + 0.5), top - 15);
+  for (std::size_t c = 0; c < m.columns.size(); ++c)
+    centred(m.columns[c], left + cw * (c + 0.5), top - 15);
   for (std::size_t r = 0; r < m.rows.size(); ++r) {
     centred(m.rows[r], 55, top + ch * (r + 0.5));
     for (std::size_t c = 0; c < m.columns.size(); ++c) {

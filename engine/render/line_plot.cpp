@@ -4,10 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <cstdio>
 #include <limits>
+#include <numbers>
 #include <stdexcept>
+
 #include "render/png.hpp"
 
 namespace hopperflow::render {
@@ -156,8 +157,10 @@ void write_png(const LinePlot& plot, const std::string& path) {
         cairo_fill(cr);
         continue;
       }
-      if (pen_down) cairo_line_to(cr, sx(h), sy(v));
-      else cairo_move_to(cr, sx(h), sy(v));
+      if (pen_down)
+        cairo_line_to(cr, sx(h), sy(v));
+      else
+        cairo_move_to(cr, sx(h), sy(v));
       pen_down = true;
     }
     cairo_stroke(cr);

@@ -11,8 +11,8 @@ namespace hopperflow::render {
 
 struct SnapshotData {
   std::string title;
-  std::vector<double> x, z, radius;    // particles, m (3D: projected on x-z, drawn back to front)
-  std::vector<unsigned char> colour;   // 0 or 1
+  std::vector<double> x, z, radius;   // particles, m (3D: projected on x-z, drawn back to front)
+  std::vector<unsigned char> colour;  // 0 or 1
   std::vector<std::array<double, 4>> segments;  // walls: x0, z0, x1, z1, m
   std::vector<std::array<double, 3>> circles;   // vibrators: centre x, z and radius, m
   std::vector<std::array<double, 4>> forces;    // contact point x, z and force fx, fz (N)

@@ -76,5 +76,6 @@ TEST_CASE("DEM mapping refuses meaningless geometry", "[arc][dem][errors]") {
   CHECK_THROWS_WITH(fill_height(g, 12.0), Catch::Contains("A"));
   g = paper_2d();
   CHECK_THROWS_WITH(fill_height(g, -1.0), Catch::Contains("B"));
-  CHECK_THROWS_WITH(predict_cell(g, paper_material(), 1.0, 12.0, 500.0), Catch::Contains("above the fill"));
+  CHECK_THROWS_WITH(predict_cell(g, paper_material(), 1.0, 12.0, 500.0),
+                    Catch::Contains("above the fill"));
 }

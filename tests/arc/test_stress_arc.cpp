@@ -31,8 +31,8 @@ Hopper hopper(double H, std::vector<VibratedSection> vib = {}) {
 // Independent oracle: integrate eq 8 as written, d(S R)/dx = -rho g dV/dx / sin(alpha + beta)
 // + E cos(beta) / cos(alpha), with E from eq 9, dV/dx from a Simpson quadrature of eq 4 and
 // classical RK4 in y = S R, from x_top (S = S_top) down to x.
-double integrate_eq8(StressState state, const Material& m, double alpha, double x_top,
-                     double S_top, double x, int steps) {
+double integrate_eq8(StressState state, const Material& m, double alpha, double x_top, double S_top,
+                     double x, int steps) {
   const double b = beta(state, m.phi, m.phi_w);
   const double j = J(state, m.phi);
   const double A1 = a1(alpha, b), A2 = a2(alpha, b);
@@ -76,8 +76,10 @@ TEST_CASE("beta and J match hand values for phi = 28 deg, phi_w = 17 deg", "[arc
 
 TEST_CASE("a wall as rough as the material takes the arcsin(1) limit", "[arc]") {
   const double phi = std::atan(0.53);
-  CHECK_THAT(beta(StressState::passive, phi, phi), WithinRel(0.5 * (std::numbers::pi / 2 + phi), 1e-12));
-  CHECK_THAT(beta(StressState::active, phi, phi), WithinRel(0.5 * (std::numbers::pi / 2 - phi), 1e-12));
+  CHECK_THAT(beta(StressState::passive, phi, phi),
+             WithinRel(0.5 * (std::numbers::pi / 2 + phi), 1e-12));
+  CHECK_THAT(beta(StressState::active, phi, phi),
+             WithinRel(0.5 * (std::numbers::pi / 2 - phi), 1e-12));
 }
 
 TEST_CASE("a1 and a2 follow eqs 2 and 3", "[arc]") {
@@ -108,12 +110,14 @@ TEST_CASE("closed form satisfies its own ODE x dS/dx = A1 S + A2 - A3 x", "[arc]
   const Coefficients c = coefficients(StressState::passive, table1_material(), 45.0 * kDeg);
   for (double x : {0.8, 0.4, 0.1}) {
     const double h = 1e-6;
-    const double numeric = (closed_form_S(c, x + h, 1.0, 0.0) - closed_form_S(c, x - h, 1.0, 0.0)) / (2 * h);
+    const double numeric =
+        (closed_form_S(c, x + h, 1.0, 0.0) - closed_form_S(c, x - h, 1.0, 0.0)) / (2 * h);
     CHECK_THAT(dS_dx(c, x, closed_form_S(c, x, 1.0, 0.0)), WithinRel(numeric, 1e-6));
   }
 }
 
-TEST_CASE("closed form is continuous through its removable singularities A1 = 0 and A1 = 1", "[arc]") {
+TEST_CASE("closed form is continuous through its removable singularities A1 = 0 and A1 = 1",
+          "[arc]") {
   Coefficients c{0, 0, 0, 0, 1.0, 300.0, 2000.0};
   const double at = closed_form_S(c, 0.5, 1.0, 10.0);
   c.A1 = 1.0 + 1e-7;
@@ -171,14 +175,16 @@ TEST_CASE("calibrate_T puts the passive arch where asked", "[arc]") {
 TEST_CASE("bad inputs are refused with the field named", "[arc][errors]") {
   Hopper h = hopper(1.0);
   h.material.phi_w = 30.0 * kDeg;  // rougher than the material
-  CHECK_THROWS_WITH(critical_x(h), Catch::Contains("phi_w") && Catch::Contains("must not exceed phi"));
+  CHECK_THROWS_WITH(critical_x(h),
+                    Catch::Contains("phi_w") && Catch::Contains("must not exceed phi"));
   h = hopper(1.0);
   h.wedge.alpha = 90.0 * kDeg;
   CHECK_THROWS_WITH(critical_x(h), Catch::Contains("alpha") && Catch::Contains("(0, 90)"));
   h.wedge.alpha = 0.0;
   CHECK_THROWS_AS(critical_x(h), InvalidInput);
   h = hopper(1.0, {{0.8, 1.2}});
-  CHECK_THROWS_WITH(critical_x(h), Catch::Contains("vibrated[0]") && Catch::Contains("inside the hopper"));
+  CHECK_THROWS_WITH(critical_x(h),
+                    Catch::Contains("vibrated[0]") && Catch::Contains("inside the hopper"));
   h = hopper(1.0, {{0.5, 0.4}});
   CHECK_THROWS_WITH(critical_x(h), Catch::Contains("vibrated[0]"));
   h = hopper(1.0, {{0.2, 0.4}, {0.3, 0.5}});

@@ -9,8 +9,9 @@ using namespace hopperflow::arc;
 
 TEST_CASE("fit of rho g H / T reproduces the passive row of Table 1", "[arc][table1]") {
   const Table1Result r = reproduce_table1();
-  const auto passive = std::find_if(r.rows.begin(), r.rows.end(),
-                                    [](const Table1Row& row) { return row.paper.name == "passive"; });
+  const auto passive = std::find_if(r.rows.begin(), r.rows.end(), [](const Table1Row& row) {
+    return row.paper.name == "passive";
+  });
   REQUIRE(passive != r.rows.end());
   CHECK(passive->x == Approx(0.193).margin(1e-6));
   CHECK(passive->outlet == Approx(0.386).margin(2e-6));

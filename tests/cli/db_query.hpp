@@ -1,9 +1,9 @@
 // Reading a sweep database from a test: one value of a query, as text.
 #pragma once
 
-#include <catch2/catch.hpp>
 #include <sqlite3.h>
 
+#include <catch2/catch.hpp>
 #include <string>
 
 #include "sweeps/store.hpp"

@@ -1,14 +1,15 @@
 // Runs the hopperflow program as a user would and captures its exit status and output.
 #pragma once
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
-#include <unistd.h>
 
 struct CommandResult {
   int status = -1;
@@ -18,8 +19,9 @@ struct CommandResult {
 };
 
 inline CommandResult run_hopperflow(const std::string& args) {
-  const std::string err_path = (std::filesystem::temp_directory_path() /
-                                ("hopperflow_test_err_" + std::to_string(getpid()))).string();
+  const std::string err_path =
+      (std::filesystem::temp_directory_path() / ("hopperflow_test_err_" + std::to_string(getpid())))
+          .string();
   const std::string cmd = std::string(HOPPERFLOW_BINARY) + " " + args + " 2>" + err_path;
   CommandResult r;
   FILE* pipe = popen(cmd.c_str(), "r");

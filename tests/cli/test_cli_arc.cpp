@@ -11,7 +11,8 @@ const std::string data = HOPPERFLOW_TEST_DATA "/arc/";
 TEST_CASE("hopperflow --help answers and exits 0", "[cli]") {
   const CommandResult r = run_hopperflow("--help");
   CHECK(r.status == 0);
-  CHECK_THAT(r.out, Catch::Contains("arc") && Catch::Contains("run") && Catch::Contains("Exit status"));
+  CHECK_THAT(r.out,
+             Catch::Contains("arc") && Catch::Contains("run") && Catch::Contains("Exit status"));
   CHECK(run_hopperflow("arc predict --help").status == 0);
 }
 
@@ -41,7 +42,8 @@ TEST_CASE("arc table1 prints markdown and csv", "[cli][table1]") {
 }
 
 TEST_CASE("arc predict reads a wedge from JSON", "[cli][predict]") {
-  const CommandResult r = run_hopperflow("arc predict --format json --input " + data + "table1-vib1.json");
+  const CommandResult r =
+      run_hopperflow("arc predict --format json --input " + data + "table1-vib1.json");
   REQUIRE(r.status == 0);
   const auto j = nlohmann::json::parse(r.out);
   CHECK(j["x_crit_unvibrated_m"].get<double>() == Approx(0.193).margin(2e-4));
@@ -56,7 +58,8 @@ TEST_CASE("arc predict --dem prints a (B, h) matrix", "[cli][predict]") {
   CHECK(j["cells"][2]["flows_unvibrated"] == true);  // B = 18 D is the calibration outlet
 }
 
-TEST_CASE("arc predict refuses bad input with exit 2 and the field named", "[cli][predict][errors]") {
+TEST_CASE("arc predict refuses bad input with exit 2 and the field named",
+          "[cli][predict][errors]") {
   struct Case {
     std::string args, expect;
   };
@@ -83,11 +86,13 @@ TEST_CASE("arc predict refuses bad input with exit 2 and the field named", "[cli
   }
 }
 
-TEST_CASE("an output folder that cannot be made is bad input for every command that writes one", "[cli][errors]") {
+TEST_CASE("an output folder that cannot be made is bad input for every command that writes one",
+          "[cli][errors]") {
   // /proc refuses new folders even to root: every command must say so with exit 2, not fail.
   const std::string scene = HOPPERFLOW_SOURCE_DIR "/sweeps/scenes/paper-2d.json";
-  for (const std::string& args : {std::string("arc profile --out /proc/hopperflow-out"),
-                                  "run " + scene + " --set N=60 --set t_end=0.06 --out /proc/hopperflow-out"}) {
+  for (const std::string& args :
+       {std::string("arc profile --out /proc/hopperflow-out"),
+        "run " + scene + " --set N=60 --set t_end=0.06 --out /proc/hopperflow-out"}) {
     const CommandResult r = run_hopperflow(args);
     INFO(args << "\n" << r.all());
     CHECK(r.status == 2);

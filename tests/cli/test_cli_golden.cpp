@@ -11,9 +11,11 @@
 
 namespace fs = std::filesystem;
 
-TEST_CASE("every committed results table regenerates byte for byte from its database", "[cli][golden]") {
+TEST_CASE("every committed results table regenerates byte for byte from its database",
+          "[cli][golden]") {
   int compared = 0;
-  for (const auto& entry : fs::recursive_directory_iterator(fs::path(HOPPERFLOW_SOURCE_DIR) / "results")) {
+  for (const auto& entry :
+       fs::recursive_directory_iterator(fs::path(HOPPERFLOW_SOURCE_DIR) / "results")) {
     if (entry.path().extension() != ".sqlite") continue;
     fs::path md = entry.path();
     md.replace_extension(".md");
@@ -30,7 +32,8 @@ TEST_CASE("every committed results table regenerates byte for byte from its data
   CHECK(compared >= 9);
 }
 
-TEST_CASE("every committed results database resumes under its sweep file: the hashes agree", "[cli][golden][hash]") {
+TEST_CASE("every committed results database resumes under its sweep file: the hashes agree",
+          "[cli][golden][hash]") {
   // tools/reproduce reruns a database whose stored hash differs from its sweep file's, so a
   // change that alters how unchanged scenes resolve (a new field written at its default, a moved
   // default) would silently cost the whole study. The two studies still of physics version 1
@@ -52,7 +55,8 @@ TEST_CASE("every committed results database resumes under its sweep file: the ha
   CHECK(checked >= 20);
 }
 
-TEST_CASE("the agreement with the paper is counted cell by cell as the rule says", "[cli][golden][agreement]") {
+TEST_CASE("the agreement with the paper is counted cell by cell as the rule says",
+          "[cli][golden][agreement]") {
   // The statistical Table 4 of physics version 1, counted by hand in its day: the paper's bracket
   // overlaps our interval, 0 reached by our interval, infinity(F) reached past F. Six of 14:
   // B = 18 D at h = 0; B = 14 D at h = 3, 6, 9 D; B = 12 D at h = 12 D; B = 10 D at h = 9 D.
@@ -60,6 +64,7 @@ TEST_CASE("the agreement with the paper is counted cell by cell as the rule says
   const CommandResult table = run_hopperflow("table --db " + db);
   REQUIRE(table.status == 0);
   CHECK_THAT(table.out, Catch::Contains("**6 of 14 paper cells agree**"));
-  CHECK_THAT(table.out, Catch::Contains("| 18 | yes |  |  |  |  |\n| 14 | no | yes | yes | yes |  |\n"
-                                        "| 12 | no | no | no | no | yes |\n| 10 | no | no | no | yes |  |\n"));
+  CHECK_THAT(table.out,
+             Catch::Contains("| 18 | yes |  |  |  |  |\n| 14 | no | yes | yes | yes |  |\n"
+                             "| 12 | no | no | no | no | yes |\n| 10 | no | no | no | yes |  |\n"));
 }

@@ -23,10 +23,13 @@ TEST_CASE("run prints one JSON object with the result fields", "[cli][run]") {
   CHECK(j["N"] == 60);
 }
 
-TEST_CASE("run --out writes the discharge curve, snapshots as PNG and VTK, and the result", "[cli][run]") {
-  const std::string dir = std::filesystem::temp_directory_path() / (std::string("hopperflow_cli_run_out") + "_" + std::to_string(getpid()));
+TEST_CASE("run --out writes the discharge curve, snapshots as PNG and VTK, and the result",
+          "[cli][run]") {
+  const std::string dir = std::filesystem::temp_directory_path() /
+                          (std::string("hopperflow_cli_run_out") + "_" + std::to_string(getpid()));
   std::filesystem::remove_all(dir);
-  const CommandResult r = run_hopperflow("run " + scene2d + quick + " --out " + dir + " --snapshots 0.01,0.03");
+  const CommandResult r =
+      run_hopperflow("run " + scene2d + quick + " --out " + dir + " --snapshots 0.01,0.03");
   REQUIRE(r.status == 0);
   CHECK(std::filesystem::file_size(dir + "/discharge.csv") > 100);
   CHECK(std::filesystem::exists(dir + "/result.json"));

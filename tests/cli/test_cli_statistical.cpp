@@ -2,18 +2,18 @@
 // seeds per probed frequency): table with intervals, resume after kill -9, shards merged = whole,
 // 1 thread = 2 threads, bad settings refused before anything is written, and databases of the
 // previous schema upgraded or refused.
-#include <catch2/catch.hpp>
 #include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <sys/wait.h>
 #include <thread>
-#include <unistd.h>
 
 #include "db_query.hpp"
 #include "run_command.hpp"
@@ -25,18 +25,27 @@ namespace {
 const std::string sweeps_dir = HOPPERFLOW_TEST_DATA "/sweeps/";
 const std::string tiny = sweeps_dir + "tiny-stat.json";
 
-std::string fresh(const std::string& name) { return fresh_temp_db("stat_" + name); }
+std::string fresh(const std::string& name) {
+  return fresh_temp_db("stat_" + name);
+}
 
 // Every run's result and every fitted curve, keyed so that the order of commits does not matter.
 std::string results(const std::string& db) {
-  return db_scalar(db, "SELECT group_concat(x, '|') FROM (SELECT cell_id || ',' || f || ',' || seed || ',' || "
-                    "discharged_fraction || ',' || IFNULL(t90, '') AS x FROM runs ORDER BY cell_id, f, seed)") +
+  return db_scalar(db,
+                   "SELECT group_concat(x, '|') FROM (SELECT cell_id || ',' || f || ',' || seed || "
+                   "',' || "
+                   "discharged_fraction || ',' || IFNULL(t90, '') AS x FROM runs ORDER BY cell_id, "
+                   "f, seed)") +
          "#" +
-         db_scalar(db, "SELECT group_concat(y, '|') FROM (SELECT cell_id || ',' || f || ',' || p || ',' || p_lo || "
-                    "',' || p_hi AS y FROM fit_curves ORDER BY cell_id, f)");
+         db_scalar(db,
+                   "SELECT group_concat(y, '|') FROM (SELECT cell_id || ',' || f || ',' || p || "
+                   "',' || p_lo || "
+                   "',' || p_hi AS y FROM fit_curves ORDER BY cell_id, f)");
 }
 
-std::string csv(const std::string& db) { return run_hopperflow("table --db " + db + " --format csv").out; }
+std::string csv(const std::string& db) {
+  return run_hopperflow("table --db " + db + " --format csv").out;
+}
 
 std::size_t runs_so_far(const std::string& db) {
   try {
@@ -47,8 +56,9 @@ std::size_t runs_so_far(const std::string& db) {
 }
 }  // namespace
 
-TEST_CASE("a statistical sweep ends with estimates, intervals and curves, and resumes without rerunning",
-          "[cli][statistical]") {
+TEST_CASE(
+    "a statistical sweep ends with estimates, intervals and curves, and resumes without rerunning",
+    "[cli][statistical]") {
   const std::string db = fresh("run");
   const CommandResult first = run_hopperflow("sweep " + tiny + " --db " + db + " --quiet");
   REQUIRE(first.status == 0);
@@ -56,13 +66,19 @@ TEST_CASE("a statistical sweep ends with estimates, intervals and curves, and re
   CHECK(runs >= 6 * 6);  // every cell: 3 seeds at f = 0 and f_max at least
   CHECK(db_scalar(db, "PRAGMA user_version") == std::to_string(hopperflow::sweeps::kSchemaVersion));
   // Every frequency probed holds whole blocks of replicates: seeds 1-3, then 4-6 if probed again.
-  CHECK(db_scalar(db, "SELECT COUNT(*) FROM (SELECT MIN(seed) AS lo, MAX(seed) AS hi, COUNT(*) AS n FROM runs "
-                      "GROUP BY cell_id, f) WHERE lo != 1 OR hi != n OR n % 3 != 0") == "0");
-  CHECK(db_scalar(db, "SELECT COUNT(*) FROM cells WHERE method = 'statistical' AND status = 'done'") == "6");
+  CHECK(
+      db_scalar(
+          db,
+          "SELECT COUNT(*) FROM (SELECT MIN(seed) AS lo, MAX(seed) AS hi, COUNT(*) AS n FROM runs "
+          "GROUP BY cell_id, f) WHERE lo != 1 OR hi != n OR n % 3 != 0") == "0");
+  CHECK(db_scalar(db,
+                  "SELECT COUNT(*) FROM cells WHERE method = 'statistical' AND status = 'done'") ==
+        "6");
   CHECK(db_scalar(db, "SELECT COUNT(DISTINCT cell_id) FROM fit_curves") == "6");
   // Every cell's stored run count is what its runs table holds.
-  CHECK(db_scalar(db, "SELECT COUNT(*) FROM cells c WHERE n_runs + n_unstable != "
-                   "(SELECT COUNT(*) FROM runs r WHERE r.cell_id = c.cell_id)") == "0");
+  CHECK(db_scalar(db,
+                  "SELECT COUNT(*) FROM cells c WHERE n_runs + n_unstable != "
+                  "(SELECT COUNT(*) FROM runs r WHERE r.cell_id = c.cell_id)") == "0");
   const CommandResult again = run_hopperflow("sweep " + tiny + " --db " + db + " --quiet");
   CHECK(again.status == 0);
   CHECK_THAT(again.err, Catch::Contains("0 runs simulated"));
@@ -72,20 +88,27 @@ TEST_CASE("a statistical sweep ends with estimates, intervals and curves, and re
   CHECK_THAT(md.out, Catch::Contains("where P(total | f) reaches 0.5, [90 % interval]") &&
                          Catch::Contains("(P ") && Catch::Contains("3 seeds per frequency"));
   const std::string table = csv(db);
-  CHECK_THAT(table, Catch::StartsWith("group,B,h,kind,f_crit,ci_lo,ci_hi,p_edge,p_edge_lo,p_edge_hi,mean_p,runs"));
+  CHECK_THAT(table,
+             Catch::StartsWith(
+                 "group,B,h,kind,f_crit,ci_lo,ci_hi,p_edge,p_edge_lo,p_edge_hi,mean_p,runs"));
   CHECK(std::count(table.begin(), table.end(), '\n') == 7);
-  const std::string pictures = (fs::temp_directory_path() / (std::string("hopperflow_stat_curves") + "_" + std::to_string(getpid()))).string();
+  const std::string pictures = (fs::temp_directory_path() / (std::string("hopperflow_stat_curves") +
+                                                             "_" + std::to_string(getpid())))
+                                   .string();
   fs::remove_all(pictures);
-  const CommandResult curves = run_hopperflow("table --db " + db + " --curves " + pictures + " --heatmap " +
-                                              pictures + "/heat.png");
+  const CommandResult curves = run_hopperflow("table --db " + db + " --curves " + pictures +
+                                              " --heatmap " + pictures + "/heat.png");
   CHECK(curves.status == 0);
   int png = 0;
-  for (const auto& e : fs::directory_iterator(pictures)) png += e.path().extension() == ".png" ? 1 : 0;
+  for (const auto& e : fs::directory_iterator(pictures))
+    png += e.path().extension() == ".png" ? 1 : 0;
   CHECK(png == 6 + 1);
-  CHECK_THAT(run_hopperflow("status --db " + db).out, Catch::Contains("6/6 settled") && Catch::Contains("complete"));
+  CHECK_THAT(run_hopperflow("status --db " + db).out,
+             Catch::Contains("6/6 settled") && Catch::Contains("complete"));
 }
 
-TEST_CASE("a statistical sweep gives identical results on one and on two threads", "[cli][statistical][determinism]") {
+TEST_CASE("a statistical sweep gives identical results on one and on two threads",
+          "[cli][statistical][determinism]") {
   const std::string a = fresh("t1"), b = fresh("t2");
   REQUIRE(run_hopperflow("sweep " + tiny + " --db " + a + " --threads 1 --quiet").status == 0);
   REQUIRE(run_hopperflow("sweep " + tiny + " --db " + b + " --threads 2 --quiet").status == 0);
@@ -94,17 +117,19 @@ TEST_CASE("a statistical sweep gives identical results on one and on two threads
   CHECK(run_hopperflow("table --db " + a).out == run_hopperflow("table --db " + b).out);
 }
 
-TEST_CASE("a statistical sweep killed with SIGKILL resumes to the same table", "[cli][statistical][resume]") {
+TEST_CASE("a statistical sweep killed with SIGKILL resumes to the same table",
+          "[cli][statistical][resume]") {
   const std::string reference = fresh("reference"), killed = fresh("killed");
   REQUIRE(run_hopperflow("sweep " + tiny + " --db " + reference + " --quiet").status == 0);
   const pid_t pid = fork();
   REQUIRE(pid >= 0);
   if (pid == 0) {
-    execl(HOPPERFLOW_BINARY, HOPPERFLOW_BINARY, "sweep", tiny.c_str(), "--db", killed.c_str(), "--quiet",
-          "--threads", "2", static_cast<char*>(nullptr));
+    execl(HOPPERFLOW_BINARY, HOPPERFLOW_BINARY, "sweep", tiny.c_str(), "--db", killed.c_str(),
+          "--quiet", "--threads", "2", static_cast<char*>(nullptr));
     _exit(127);
   }
-  for (int k = 0; k < 12000 && runs_so_far(killed) < 5; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  for (int k = 0; k < 12000 && runs_so_far(killed) < 5; ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
   kill(pid, SIGKILL);
   int status = 0;
   waitpid(pid, &status, 0);
@@ -116,7 +141,10 @@ TEST_CASE("a statistical sweep killed with SIGKILL resumes to the same table", "
   CHECK(results(killed) == results(reference));
   CHECK(csv(killed) == csv(reference));
   CHECK(db_scalar(killed, "PRAGMA integrity_check") == "ok");
-  CHECK(db_scalar(killed, "SELECT COUNT(*) - COUNT(DISTINCT cell_id || ':' || f || ':' || seed) FROM runs") == "0");
+  CHECK(
+      db_scalar(killed,
+                "SELECT COUNT(*) - COUNT(DISTINCT cell_id || ':' || f || ':' || seed) FROM runs") ==
+      "0");
 }
 
 TEST_CASE("statistical shards merged give the whole sweep", "[cli][statistical][shard]") {
@@ -125,7 +153,9 @@ TEST_CASE("statistical shards merged give the whole sweep", "[cli][statistical][
   std::string parts;
   for (int i = 0; i < 3; ++i) {
     const std::string part = fresh("part" + std::to_string(i));
-    REQUIRE(run_hopperflow("sweep " + tiny + " --quiet --shard " + std::to_string(i) + "/3 --db " + part).status == 0);
+    REQUIRE(run_hopperflow("sweep " + tiny + " --quiet --shard " + std::to_string(i) + "/3 --db " +
+                           part)
+                .status == 0);
     parts += " " + part;
   }
   REQUIRE(run_hopperflow("merge --into " + all + parts).status == 0);
@@ -137,7 +167,8 @@ TEST_CASE("statistical shards merged give the whole sweep", "[cli][statistical][
   CHECK(results(all) == results(whole));
 }
 
-TEST_CASE("bad statistical settings exit 2 naming the field, and write nothing", "[cli][statistical][errors]") {
+TEST_CASE("bad statistical settings exit 2 naming the field, and write nothing",
+          "[cli][statistical][errors]") {
   struct Case {
     std::string file, expect;
   };
@@ -148,7 +179,8 @@ TEST_CASE("bad statistical settings exit 2 naming the field, and write nothing",
   };
   for (const Case& c : cases) {
     const std::string db = fresh("bad");
-    const CommandResult r = run_hopperflow("sweep " + sweeps_dir + c.file + " --db " + db + " --quiet");
+    const CommandResult r =
+        run_hopperflow("sweep " + sweeps_dir + c.file + " --db " + db + " --quiet");
     INFO(c.file << "\n" << r.all());
     CHECK(r.status == 2);
     CHECK_THAT(r.err, Catch::Contains(c.expect));
@@ -159,8 +191,9 @@ TEST_CASE("bad statistical settings exit 2 naming the field, and write nothing",
   CHECK_THAT(budget.err, Catch::Contains("at least 2 x replicates (16)"));
 }
 
-TEST_CASE("a database of the previous schema is refused by readers with the command that upgrades it",
-          "[cli][statistical][schema]") {
+TEST_CASE(
+    "a database of the previous schema is refused by readers with the command that upgrades it",
+    "[cli][statistical][schema]") {
   const std::string db = fresh("schema1");
   fs::copy_file(sweeps_dir + "schema1.sqlite", db, fs::copy_options::overwrite_existing);
   auto bytes = [](const std::string& path) {
@@ -191,7 +224,8 @@ TEST_CASE("a database of the previous schema is refused by readers with the comm
     const CommandResult r = run_hopperflow(command);
     INFO(command << "\n" << r.all());
     CHECK(r.status == 2);
-    CHECK_THAT(r.err, Catch::Contains("database schema 1") && Catch::Contains("hopperflow upgrade --db " + db));
+    CHECK_THAT(r.err, Catch::Contains("database schema 1") &&
+                          Catch::Contains("hopperflow upgrade --db " + db));
   }
   const CommandResult up = run_hopperflow("upgrade --db " + db);
   REQUIRE(up.status == 0);
@@ -200,17 +234,24 @@ TEST_CASE("a database of the previous schema is refused by readers with the comm
   CHECK(db_scalar(db, "SELECT COUNT(*) FROM runs WHERE escaped != 0") == "0");
   CHECK(db_scalar(db, "PRAGMA user_version") == std::to_string(hopperflow::sweeps::kSchemaVersion));
   CHECK(db_scalar(db, "PRAGMA integrity_check") == "ok");
-  CHECK(db_scalar(db, "SELECT COUNT(*) FROM runs WHERE seed = 1") == db_scalar(db, "SELECT COUNT(*) FROM runs"));
-  CHECK(db_scalar(db, "SELECT COUNT(*) FROM curves c LEFT JOIN runs r USING (run_id) WHERE r.run_id IS NULL") == "0");
+  CHECK(db_scalar(db, "SELECT COUNT(*) FROM runs WHERE seed = 1") ==
+        db_scalar(db, "SELECT COUNT(*) FROM runs"));
+  CHECK(
+      db_scalar(
+          db,
+          "SELECT COUNT(*) FROM curves c LEFT JOIN runs r USING (run_id) WHERE r.run_id IS NULL") ==
+      "0");
   // The upgraded file reads as before, byte for byte.
   std::ifstream golden(sweeps_dir + "schema1.md");
-  const std::string expected((std::istreambuf_iterator<char>(golden)), std::istreambuf_iterator<char>());
+  const std::string expected((std::istreambuf_iterator<char>(golden)),
+                             std::istreambuf_iterator<char>());
   CHECK(run_hopperflow("table --db " + db).out == expected);
   CHECK_THAT(run_hopperflow("upgrade --db " + db).err, Catch::Contains("already has " + current));
   // A file from a newer hopperflow is never misread.
   {
     const hopperflow::sweeps::Store store(db);
-    REQUIRE(sqlite3_exec(store.handle(), "PRAGMA user_version = 99", nullptr, nullptr, nullptr) == SQLITE_OK);
+    REQUIRE(sqlite3_exec(store.handle(), "PRAGMA user_version = 99", nullptr, nullptr, nullptr) ==
+            SQLITE_OK);
   }
   const CommandResult newer = run_hopperflow("table --db " + db);
   CHECK(newer.status == 2);

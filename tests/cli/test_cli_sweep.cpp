@@ -1,14 +1,15 @@
 // `hopperflow sweep`, `table` and `status` end to end on a tiny sweep: bad files, resume after
 // kill -9, thread-count independence.
-#include <catch2/catch.hpp>
 #include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <filesystem>
-#include <sys/wait.h>
 #include <thread>
-#include <unistd.h>
 
 #include "run_command.hpp"
 #include "sweeps/store.hpp"
@@ -18,7 +19,9 @@ namespace fs = std::filesystem;
 namespace {
 const std::string sweeps_dir = HOPPERFLOW_TEST_DATA "/sweeps/";
 
-std::string fresh_db(const std::string& name) { return fresh_temp_db(name); }
+std::string fresh_db(const std::string& name) {
+  return fresh_temp_db(name);
+}
 
 std::size_t run_count(const std::string& db) {
   return hopperflow::sweeps::Store(db, true).runs().size();
@@ -34,7 +37,8 @@ std::size_t runs_so_far(const std::string& db) {
 }
 }  // namespace
 
-TEST_CASE("sweep refuses bad sweep files with exit 2, a clear message and no database", "[cli][sweep][errors]") {
+TEST_CASE("sweep refuses bad sweep files with exit 2, a clear message and no database",
+          "[cli][sweep][errors]") {
   struct Case {
     std::string file, expect;
   };
@@ -56,19 +60,21 @@ TEST_CASE("sweep refuses bad sweep files with exit 2, a clear message and no dat
   };
   for (const Case& c : cases) {
     const std::string db = fresh_db("bad");
-    const CommandResult r = run_hopperflow("sweep " + sweeps_dir + c.file + " --db " + db + " --quiet");
+    const CommandResult r =
+        run_hopperflow("sweep " + sweeps_dir + c.file + " --db " + db + " --quiet");
     INFO(c.file << "\n" << r.all());
     CHECK(r.status == 2);
     CHECK_THAT(r.err, Catch::Contains(c.expect));
     CHECK_FALSE(fs::exists(db));
   }
-  const CommandResult ro = run_hopperflow("sweep " + sweeps_dir + "tiny.json --db /proc/hopperflow.sqlite --quiet");
+  const CommandResult ro =
+      run_hopperflow("sweep " + sweeps_dir + "tiny.json --db /proc/hopperflow.sqlite --quiet");
   CHECK(ro.status == 2);
   CHECK_THAT(ro.err, Catch::Contains("--db"));
   for (const char* threads : {"0", "-3"}) {
     const std::string db = fresh_db("bad");
-    const CommandResult t =
-        run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + db + " --threads " + threads + " --quiet");
+    const CommandResult t = run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + db +
+                                           " --threads " + threads + " --quiet");
     INFO("--threads " << threads << "\n" << t.all());
     CHECK(t.status == 2);
     CHECK_THAT(t.err, Catch::Contains("--threads: must be >= 1"));
@@ -76,17 +82,21 @@ TEST_CASE("sweep refuses bad sweep files with exit 2, a clear message and no dat
   }
 }
 
-TEST_CASE("sweep runs, resumes without rerunning, and refuses another sweep's database", "[cli][sweep]") {
+TEST_CASE("sweep runs, resumes without rerunning, and refuses another sweep's database",
+          "[cli][sweep]") {
   const std::string db = fresh_db("tiny");
-  const CommandResult first = run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + db + " --quiet");
+  const CommandResult first =
+      run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + db + " --quiet");
   REQUIRE(first.status == 0);
   const std::size_t runs = run_count(db);
   CHECK(runs >= 6);
-  const CommandResult again = run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + db + " --quiet");
+  const CommandResult again =
+      run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + db + " --quiet");
   CHECK(again.status == 0);
   CHECK_THAT(again.err, Catch::Contains("0 runs simulated"));
   CHECK(run_count(db) == runs);
-  const CommandResult other = run_hopperflow("sweep " + sweeps_dir + "tiny-other.json --db " + db + " --quiet");
+  const CommandResult other =
+      run_hopperflow("sweep " + sweeps_dir + "tiny-other.json --db " + db + " --quiet");
   CHECK(other.status == 2);
   CHECK_THAT(other.err, Catch::Contains("another sweep"));
   CHECK(run_count(db) == runs);
@@ -102,8 +112,10 @@ TEST_CASE("sweep runs, resumes without rerunning, and refuses another sweep's da
 
 TEST_CASE("one thread and two threads give identical results", "[cli][sweep][determinism]") {
   const std::string db1 = fresh_db("threads1"), db2 = fresh_db("threads2");
-  REQUIRE(run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + db1 + " --threads 1 --quiet").status == 0);
-  REQUIRE(run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + db2 + " --threads 2 --quiet").status == 0);
+  REQUIRE(run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + db1 + " --threads 1 --quiet")
+              .status == 0);
+  REQUIRE(run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + db2 + " --threads 2 --quiet")
+              .status == 0);
   const auto a = hopperflow::sweeps::Store(db1, true).runs();
   const auto b = hopperflow::sweeps::Store(db2, true).runs();
   REQUIRE(a.size() == b.size());
@@ -117,9 +129,12 @@ TEST_CASE("one thread and two threads give identical results", "[cli][sweep][det
         run_hopperflow("table --db " + db2 + " --format csv").out);
 }
 
-TEST_CASE("a sweep killed with SIGKILL resumes to the same table, intact and without duplicates", "[cli][sweep][resume]") {
+TEST_CASE("a sweep killed with SIGKILL resumes to the same table, intact and without duplicates",
+          "[cli][sweep][resume]") {
   const std::string reference = fresh_db("reference"), killed = fresh_db("killed");
-  REQUIRE(run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + reference + " --quiet").status == 0);
+  REQUIRE(
+      run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + reference + " --quiet").status ==
+      0);
   const pid_t pid = fork();
   REQUIRE(pid >= 0);
   if (pid == 0) {
@@ -139,7 +154,8 @@ TEST_CASE("a sweep killed with SIGKILL resumes to the same table, intact and wit
   const std::size_t partial = run_count(killed);
   CHECK(partial >= 1);
   CHECK(partial < run_count(reference));  // it really was cut short
-  const CommandResult resumed = run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + killed + " --quiet");
+  const CommandResult resumed =
+      run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + killed + " --quiet");
   REQUIRE(resumed.status == 0);
   CHECK_THAT(resumed.err, Catch::Contains("reused"));
   CHECK(run_count(killed) == run_count(reference));
@@ -161,9 +177,12 @@ TEST_CASE("a sweep killed with SIGKILL resumes to the same table, intact and wit
   CHECK(scalar("SELECT COUNT(*) - COUNT(DISTINCT cell_id || ':' || f) FROM runs") == "0");
 }
 
-TEST_CASE("a sweep of unstable runs stores them as unstable with finite numbers and says so in the table", "[cli][sweep][stress]") {
+TEST_CASE(
+    "a sweep of unstable runs stores them as unstable with finite numbers and says so in the table",
+    "[cli][sweep][stress]") {
   const std::string db = fresh_db("unstable");
-  const CommandResult r = run_hopperflow("sweep " + sweeps_dir + "unstable.json --db " + db + " --quiet");
+  const CommandResult r =
+      run_hopperflow("sweep " + sweeps_dir + "unstable.json --db " + db + " --quiet");
   REQUIRE(r.status == 0);
   const hopperflow::sweeps::Store store(db, true);
   const auto runs = store.runs();
@@ -174,29 +193,33 @@ TEST_CASE("a sweep of unstable runs stores them as unstable with finite numbers 
     CHECK(std::isfinite(run.max_overlap));
   }
   sqlite3_stmt* st = nullptr;
-  REQUIRE(sqlite3_prepare_v2(store.handle(),
-                             "SELECT COUNT(*) FROM runs WHERE diagnostic IS NULL OR diagnostic = '' OR "
-                             "discharged_fraction IS NULL OR max_overlap IS NULL",
-                             -1, &st, nullptr) == SQLITE_OK);
+  REQUIRE(
+      sqlite3_prepare_v2(store.handle(),
+                         "SELECT COUNT(*) FROM runs WHERE diagnostic IS NULL OR diagnostic = '' OR "
+                         "discharged_fraction IS NULL OR max_overlap IS NULL",
+                         -1, &st, nullptr) == SQLITE_OK);
   REQUIRE(sqlite3_step(st) == SQLITE_ROW);
   CHECK(sqlite3_column_int(st, 0) == 0);
   sqlite3_finalize(st);
   CHECK_THAT(run_hopperflow("table --db " + db).out, Catch::Contains("unstable"));
 }
 
-TEST_CASE("a second sweep on a database that a running sweep holds is refused, and runs once it is free",
-          "[cli][sweep][lock]") {
+TEST_CASE(
+    "a second sweep on a database that a running sweep holds is refused, and runs once it is free",
+    "[cli][sweep][lock]") {
   const std::string db = fresh_db("locked");
   const pid_t pid = fork();
   REQUIRE(pid >= 0);
   if (pid == 0) {
     const std::string file = sweeps_dir + "tiny.json";
-    execl(HOPPERFLOW_BINARY, HOPPERFLOW_BINARY, "sweep", file.c_str(), "--db", db.c_str(), "--quiet", "--threads",
-          "1", static_cast<char*>(nullptr));
+    execl(HOPPERFLOW_BINARY, HOPPERFLOW_BINARY, "sweep", file.c_str(), "--db", db.c_str(),
+          "--quiet", "--threads", "1", static_cast<char*>(nullptr));
     _exit(127);
   }
-  for (int k = 0; k < 12000 && runs_so_far(db) < 1; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  const CommandResult second = run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + db + " --quiet");
+  for (int k = 0; k < 12000 && runs_so_far(db) < 1; ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  const CommandResult second =
+      run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + db + " --quiet");
   kill(pid, SIGKILL);
   int status = 0;
   waitpid(pid, &status, 0);
@@ -204,7 +227,8 @@ TEST_CASE("a second sweep on a database that a running sweep holds is refused, a
   CHECK(second.status == 2);
   CHECK_THAT(second.err, Catch::Contains("another `hopperflow sweep` is running"));
   // The lock went with the killed process: the same command now finishes the sweep.
-  const CommandResult resumed = run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + db + " --quiet");
+  const CommandResult resumed =
+      run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + db + " --quiet");
   CHECK(resumed.status == 0);
   CHECK_THAT(run_hopperflow("status --db " + db).out, Catch::Contains("complete"));
 }

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "dem/hopper.hpp"
 #include "dem/contact_law.hpp"
+#include "dem/hopper.hpp"
 #include "dem/impact.hpp"
 #include "dem/scene.hpp"
 #include "dem/system.hpp"
@@ -16,7 +16,9 @@ namespace {
 constexpr double kR = 0.475e-4;  // radius of a mean particle, m
 constexpr double kRho = 900.0;
 
-double sphere_mass(double r) { return kRho * 4.0 / 3.0 * std::numbers::pi * r * r * r; }
+double sphere_mass(double r) {
+  return kRho * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+}
 
 SystemSettings no_gravity(double k_na = 0.0, double c_n = 5e-5, double mu = 0.53) {
   SystemSettings s = system_settings(Scene{});
@@ -27,14 +29,19 @@ SystemSettings no_gravity(double k_na = 0.0, double c_n = 5e-5, double mu = 0.53
 }
 
 // Two equal particles approach head-on at speed v each; returns e and the contact duration.
-Impact pair_impact(double v, double dt) { return hopperflow::dem::pair_impact(no_gravity(), kR, kRho, v, dt); }
+Impact pair_impact(double v, double dt) {
+  return hopperflow::dem::pair_impact(no_gravity(), kR, kRho, v, dt);
+}
 
 // One particle hits a flat wall (segment along z = 0) at speed v.
-Impact wall_impact(double v, double dt) { return hopperflow::dem::wall_impact(no_gravity(), kR, kRho, v, dt); }
+Impact wall_impact(double v, double dt) {
+  return hopperflow::dem::wall_impact(no_gravity(), kR, kRho, v, dt);
+}
 
 }  // namespace
 
-TEST_CASE("paper's parameters give e = 0.12 particle-particle and 0.26 particle-wall", "[dem][law]") {
+TEST_CASE("paper's parameters give e = 0.12 particle-particle and 0.26 particle-wall",
+          "[dem][law]") {
   const double m = sphere_mass(kR);
   const SpringDashpot pp = spring_dashpot(10.0, 5e-5, m / 2);
   const SpringDashpot pw = spring_dashpot(10.0, 5e-5, m);
@@ -43,7 +50,8 @@ TEST_CASE("paper's parameters give e = 0.12 particle-particle and 0.26 particle-
   CHECK(pp.contact_time == Approx(17e-6).margin(1e-6));
 }
 
-TEST_CASE("pair impact: restitution and contact time match the linear spring-dashpot", "[dem][law]") {
+TEST_CASE("pair impact: restitution and contact time match the linear spring-dashpot",
+          "[dem][law]") {
   const double m = sphere_mass(kR);
   const SpringDashpot oracle = spring_dashpot(10.0, 5e-5, m / 2);
   const Impact measured = pair_impact(0.1, 1e-8);
@@ -53,7 +61,9 @@ TEST_CASE("pair impact: restitution and contact time match the linear spring-das
   // time and only the touching part of a step, so e over the phases of contact onset is within
   // 2 % (a half-step-old velocity made it 18 % low) and within 12 % at 2 us (37 % low before).
   auto spread = [&](double dt) {
-    return over_phases([&](double phase) { return hopperflow::dem::pair_impact(no_gravity(), kR, kRho, 0.1, dt, phase); });
+    return over_phases([&](double phase) {
+      return hopperflow::dem::pair_impact(no_gravity(), kR, kRho, 0.1, dt, phase);
+    });
   };
   const ImpactSpread production = spread(1e-6);
   CHECK(production.mean.restitution == Approx(oracle.restitution).epsilon(0.02));
@@ -63,7 +73,8 @@ TEST_CASE("pair impact: restitution and contact time match the linear spring-das
   CHECK(spread(2e-6).mean.restitution == Approx(oracle.restitution).epsilon(0.12));
 }
 
-TEST_CASE("the contact law in single precision gives the double-precision impact to float accuracy", "[dem][law][float]") {
+TEST_CASE("the contact law in single precision gives the double-precision impact to float accuracy",
+          "[dem][law][float]") {
   SystemSettings single = no_gravity();
   single.float_contacts = true;
   const Impact d = pair_impact(0.1, 1e-6);
@@ -73,19 +84,23 @@ TEST_CASE("the contact law in single precision gives the double-precision impact
   CHECK(f.restitution != d.restitution);  // it really ran in float
 }
 
-TEST_CASE("wall impact: restitution and contact time match the linear spring-dashpot", "[dem][law]") {
+TEST_CASE("wall impact: restitution and contact time match the linear spring-dashpot",
+          "[dem][law]") {
   const SpringDashpot oracle = spring_dashpot(10.0, 5e-5, sphere_mass(kR));
   const Impact measured = wall_impact(0.1, 1e-8);
   CHECK(measured.restitution == Approx(oracle.restitution).epsilon(0.01));
   CHECK(measured.contact_time == Approx(oracle.contact_time).epsilon(0.01));
   auto spread = [&](double dt) {
-    return over_phases([&](double phase) { return hopperflow::dem::wall_impact(no_gravity(), kR, kRho, 0.1, dt, phase); });
+    return over_phases([&](double phase) {
+      return hopperflow::dem::wall_impact(no_gravity(), kR, kRho, 0.1, dt, phase);
+    });
   };
   CHECK(spread(1e-6).mean.restitution == Approx(oracle.restitution).epsilon(0.02));
   CHECK(spread(2e-6).mean.restitution == Approx(oracle.restitution).epsilon(0.10));
 }
 
-TEST_CASE("cohesion: pull-off force is k_na r_c and vanishes at a gap of r_c", "[dem][law][cohesion]") {
+TEST_CASE("cohesion: pull-off force is k_na r_c and vanishes at a gap of r_c",
+          "[dem][law][cohesion]") {
   const ContactLaw law{10.0, 0.25, 5e-5, 20.0 / 7.0, 0.53};
   const double r_c = 0.01 * kR;
   ContactGeometry<2> g{Vec<2>(1.0, 0.0), 0.0, r_c, Vec<2>::Zero(), 0.0};
@@ -109,7 +124,8 @@ TEST_CASE("cohesion: pull-off force is k_na r_c and vanishes at a gap of r_c", "
   CHECK(contact_force<false>(law, g, 1e-6, hist).total().x() == 0.0);
 }
 
-TEST_CASE("cohesion: a resting pair settles at the equilibrium overlap k_na r_c / (k_n - k_na)", "[dem][law][cohesion]") {
+TEST_CASE("cohesion: a resting pair settles at the equilibrium overlap k_na r_c / (k_n - k_na)",
+          "[dem][law][cohesion]") {
   System<2> sys(no_gravity(0.25));
   sys.add_particle(0, Vec<2>(-kR, 0.0), kR, kRho, 0);
   sys.add_particle(1, Vec<2>(kR, 0.0), kR, kRho, 1);
@@ -120,7 +136,8 @@ TEST_CASE("cohesion: a resting pair settles at the equilibrium overlap k_na r_c 
   CHECK(sys.particles().v[0].norm() < 1e-9);
 }
 
-TEST_CASE("tangential spring is capped at mu F_ne and its displacement rewritten to the cap", "[dem][law][friction]") {
+TEST_CASE("tangential spring is capped at mu F_ne and its displacement rewritten to the cap",
+          "[dem][law][friction]") {
   const ContactLaw law{10.0, 0.25, 5e-5, 20.0 / 7.0, 0.53};
   const double delta = 1e-7;
   ContactGeometry<3> g{Vec<3>(0, 0, 1), delta, 0.01 * kR, Vec<3>(0.3, 0.0, 0.0), 0.0};
@@ -140,7 +157,8 @@ TEST_CASE("tangential spring is capped at mu F_ne and its displacement rewritten
   CHECK(hist.norm() == 0.0);
 }
 
-TEST_CASE("tangential history is rotated into the new tangent plane with its length kept", "[dem][law][friction]") {
+TEST_CASE("tangential history is rotated into the new tangent plane with its length kept",
+          "[dem][law][friction]") {
   const ContactLaw law{10.0, 0.0, 0.0, 20.0 / 7.0, 100.0};
   const Vec<3> n = Vec<3>(0.0, 0.6, 0.8);
   ContactGeometry<3> g{n, 1e-7, 0.0, Vec<3>::Zero(), 0.0};
@@ -158,9 +176,11 @@ TEST_CASE("Newton's third law: pair forces sum to zero", "[dem][law]") {
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b)
       for (int c = 0; c < 3; ++c)
-        sys.add_particle(id++, Vec<3>(a * 1.9 * kR + 1e-7 * b, b * 1.9 * kR, c * 1.9 * kR + 3e-7 * a),
-                          kR, kRho, 0);
-  for (std::size_t i = 0; i < sys.particles().size(); ++i) sys.set_velocity(i, Vec<3>(0.01 * (i % 3), -0.02 * (i % 2), 0.0));
+        sys.add_particle(id++,
+                         Vec<3>(a * 1.9 * kR + 1e-7 * b, b * 1.9 * kR, c * 1.9 * kR + 3e-7 * a), kR,
+                         kRho, 0);
+  for (std::size_t i = 0; i < sys.particles().size(); ++i)
+    sys.set_velocity(i, Vec<3>(0.01 * (i % 3), -0.02 * (i % 2), 0.0));
   sys.step(1e-6);
   sys.step(1e-6);  // with tangential history
   // After the step, momentum changed only through internal forces: sum m dv = 0.
@@ -173,7 +193,8 @@ TEST_CASE("Newton's third law: pair forces sum to zero", "[dem][law]") {
   CHECK(total.norm() < 1e-12 * max_f.norm() * sys.particles().size());
 }
 
-TEST_CASE("energy is conserved without damping or friction (drift below 0.5 % over 2e4 steps)", "[dem][law][energy]") {
+TEST_CASE("energy is conserved without damping or friction (drift below 0.5 % over 2e4 steps)",
+          "[dem][law][energy]") {
   SystemSettings set = no_gravity(0.0, 0.0, 0.0);
   set.g = 9.81;
   System<2> sys(set);
@@ -183,8 +204,10 @@ TEST_CASE("energy is conserved without damping or friction (drift below 0.5 % ov
   sys.add_segment({Vec2(L, 0), Vec2(L, 4 * L)});
   int id = 0;
   for (int a = 0; a < 6; ++a)
-    for (int b = 0; b < 6; ++b) sys.add_particle(id++, Vec<2>(-L + 2.5 * kR + a * 3.1 * kR, kR * (2 + 3.1 * b)), kR, kRho, 0);
-  for (std::size_t i = 0; i < sys.particles().size(); ++i) sys.set_velocity(i, Vec<2>(0.05 * std::sin(i), 0.05 * std::cos(3.0 * i)));
+    for (int b = 0; b < 6; ++b)
+      sys.add_particle(id++, Vec<2>(-L + 2.5 * kR + a * 3.1 * kR, kR * (2 + 3.1 * b)), kR, kRho, 0);
+  for (std::size_t i = 0; i < sys.particles().size(); ++i)
+    sys.set_velocity(i, Vec<2>(0.05 * std::sin(i), 0.05 * std::cos(3.0 * i)));
   auto energy = [&] {
     const auto& p = sys.particles();
     double e = 0.0;
@@ -211,7 +234,8 @@ TEST_CASE("energy is conserved without damping or friction (drift below 0.5 % ov
   CHECK(worst < 5e-3);
 }
 
-TEST_CASE("friction: a non-rotating particle sticks on an incline below atan(mu) and slides above", "[dem][law][friction]") {
+TEST_CASE("friction: a non-rotating particle sticks on an incline below atan(mu) and slides above",
+          "[dem][law][friction]") {
   const double mu = 0.53;
   for (double offset_deg : {-3.0, 3.0}) {
     const double theta = std::atan(mu) + offset_deg * std::numbers::pi / 180.0;
@@ -244,7 +268,8 @@ TEST_CASE("friction: a non-rotating particle sticks on an incline below atan(mu)
   }
 }
 
-TEST_CASE("a dt above the stability estimate is refused with the estimate in the message", "[dem][stability]") {
+TEST_CASE("a dt above the stability estimate is refused with the estimate in the message",
+          "[dem][stability]") {
   Scene s;
   const double estimate = stable_time_step(s);
   CHECK(estimate > 2.9e-6);  // 0.72 / omega0 for the lightest pair (linear analysis, 2.99 us)
@@ -253,8 +278,10 @@ TEST_CASE("a dt above the stability estimate is refused with the estimate in the
   // it one does.
   auto worst_e = [&](double dt) {
     return over_phases([&](double phase) {
-             return hopperflow::dem::pair_impact(no_gravity(), 0.5 * s.d_min, s.rho, 0.1, dt, phase);
-           }).high.restitution;
+             return hopperflow::dem::pair_impact(no_gravity(), 0.5 * s.d_min, s.rho, 0.1, dt,
+                                                 phase);
+           })
+        .high.restitution;
   };
   CHECK(worst_e(estimate) < 1.0);
   CHECK(worst_e(1.5 * estimate) > 1.0);

@@ -1,6 +1,6 @@
 // The hopper scene end to end, on small and short runs.
-#include <catch2/catch.hpp>
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -22,7 +22,8 @@ Scene small_scene() {
 }
 }  // namespace
 
-TEST_CASE("the same seed gives bitwise the same run, another seed another run", "[dem][hopper][determinism]") {
+TEST_CASE("the same seed gives bitwise the same run, another seed another run",
+          "[dem][hopper][determinism]") {
   const Scene s = small_scene();
   const RunResult a = run_scene(s), b = run_scene(s);
   REQUIRE(a.curve.size() == b.curve.size());
@@ -40,7 +41,8 @@ TEST_CASE("the same seed gives bitwise the same run, another seed another run", 
   CHECK(differs);
 }
 
-TEST_CASE("fill enters in rows, settles on the gate, and cohesionless material discharges", "[dem][hopper]") {
+TEST_CASE("fill enters in rows, settles on the gate, and cohesionless material discharges",
+          "[dem][hopper]") {
   Scene s = small_scene();
   s.k_na = 0.0;
   s.t_end = 0.13;
@@ -83,8 +85,10 @@ FillWatch watch_fill(FillPlacement placement, double fill_speed) {
 }
 }  // namespace
 
-TEST_CASE("the heap placement fills gently: rows enter just above the heap, land slowly and settle inside the hopper",
-          "[dem][hopper][fill]") {
+TEST_CASE(
+    "the heap placement fills gently: rows enter just above the heap, land slowly and settle "
+    "inside the hopper",
+    "[dem][hopper][fill]") {
   const FillWatch top = watch_fill(FillPlacement::top, 0.1);
   const FillWatch heap = watch_fill(FillPlacement::heap, 0.0);
   const double D = Scene{}.d_max;
@@ -133,7 +137,8 @@ TEST_CASE("2D motion equals 3D motion restricted to one plane", "[dem][hopper][d
   }
 }
 
-TEST_CASE("an overlap past the bound stops the run as unstable with a diagnostic", "[dem][hopper][stability]") {
+TEST_CASE("an overlap past the bound stops the run as unstable with a diagnostic",
+          "[dem][hopper][stability]") {
   Scene s = small_scene();
   s.k_n = 0.005;  // far too soft: impacts sink particles half a radius into each other
   s.k_na = 0.0;
@@ -146,7 +151,8 @@ TEST_CASE("an overlap past the bound stops the run as unstable with a diagnostic
   CHECK(std::isfinite(r.discharged_fraction));
 }
 
-TEST_CASE("a forced time step past the critical one ends unstable, never in NaN", "[dem][hopper][stability]") {
+TEST_CASE("a forced time step past the critical one ends unstable, never in NaN",
+          "[dem][hopper][stability]") {
   Scene s = small_scene();
   s.dt = 1.2e-5;  // about 2.5 times the stability estimate
   s.force_dt = true;
@@ -157,7 +163,8 @@ TEST_CASE("a forced time step past the critical one ends unstable, never in NaN"
   CHECK_FALSE(r.diagnostic.empty());
 }
 
-TEST_CASE("3D hopper with front and back walls runs and keeps particles inside the slab", "[dem][hopper][3d]") {
+TEST_CASE("3D hopper with front and back walls runs and keeps particles inside the slab",
+          "[dem][hopper][3d]") {
   Scene s = small_scene();
   s.dim = 3;
   s.N = 150;
@@ -172,7 +179,8 @@ TEST_CASE("3D hopper with front and back walls runs and keeps particles inside t
   CHECK(r.max_overlap_ratio < 0.1);
 }
 
-TEST_CASE("a run continued from the checkpoint at t_vib with another f equals a fresh run at f", "[dem][hopper][checkpoint]") {
+TEST_CASE("a run continued from the checkpoint at t_vib with another f equals a fresh run at f",
+          "[dem][hopper][checkpoint]") {
   Scene s = small_scene();
   s.f = 0.0;
   HopperRun<2> checkpoint(s);
@@ -206,7 +214,10 @@ TEST_CASE("an unstable run reports finite energies and fractions", "[dem][hopper
   }
 }
 
-TEST_CASE("the protocol runs in seconds: the same fill at dt = 0.5 and 1 us inserts the same rows at the same times", "[dem][hopper][protocol]") {
+TEST_CASE(
+    "the protocol runs in seconds: the same fill at dt = 0.5 and 1 us inserts the same rows at the "
+    "same times",
+    "[dem][hopper][protocol]") {
   // The times (at the start of the step) at which the particle count grows during the fill.
   const Scene base = small_scene();
   auto insertions = [&](double dt) {
@@ -237,7 +248,8 @@ TEST_CASE("the protocol runs in seconds: the same fill at dt = 0.5 and 1 us inse
   CHECK(first_coarse == first_fine);
 }
 
-TEST_CASE("t10, t50 and t90 are resolved to the count interval at any dt", "[dem][hopper][protocol]") {
+TEST_CASE("t10, t50 and t90 are resolved to the count interval at any dt",
+          "[dem][hopper][protocol]") {
   Scene s = small_scene();
   s.k_na = 0.0;
   s.t_end = 0.13;
@@ -252,7 +264,10 @@ TEST_CASE("t10, t50 and t90 are resolved to the count interval at any dt", "[dem
   }
 }
 
-TEST_CASE("a particle behind a wall or out of the slab has escaped, one in the hopper or below the orifice has not", "[dem][hopper][escape]") {
+TEST_CASE(
+    "a particle behind a wall or out of the slab has escaped, one in the hopper or below the "
+    "orifice has not",
+    "[dem][hopper][escape]") {
   Scene s;
   s.B = 12e-4;
   const double wall = 20e-4, edge = 0.5 * s.B + 10e-4 * std::tan(s.alpha);  // the wall at z = 10 D
@@ -260,7 +275,7 @@ TEST_CASE("a particle behind a wall or out of the slab has escaped, one in the h
   CHECK_FALSE(escaped_hopper(s, wall, edge - 0.1e-4, 0.0, 10e-4));
   CHECK(escaped_hopper(s, wall, edge + 0.1e-4, 0.0, 10e-4));
   CHECK(escaped_hopper(s, wall, -edge - 0.1e-4, 0.0, 10e-4));
-  CHECK_FALSE(escaped_hopper(s, wall, 1e-2, 0.0, -1e-4));     // below the orifice: falling out
+  CHECK_FALSE(escaped_hopper(s, wall, 1e-2, 0.0, -1e-4));        // below the orifice: falling out
   CHECK_FALSE(escaped_hopper(s, wall, 1e-2, 0.0, wall + 1e-4));  // above the top: may fall back in
   Scene slab = s;
   slab.dim = 3;
@@ -269,7 +284,10 @@ TEST_CASE("a particle behind a wall or out of the slab has escaped, one in the h
   CHECK_FALSE(escaped_hopper(slab, wall, 0.0, 0.5 * slab.W, 10e-4));
 }
 
-TEST_CASE("particles flung over the top of an over-filled hopper are counted as escaped, never as discharged", "[dem][hopper][escape]") {
+TEST_CASE(
+    "particles flung over the top of an over-filled hopper are counted as escaped, never as "
+    "discharged",
+    "[dem][hopper][escape]") {
   // Filled to the top of a 10 D wall, with large vibrators high on the walls shaking at 150 Hz.
   Scene s;
   s.N = 400;
@@ -291,7 +309,10 @@ TEST_CASE("particles flung over the top of an over-filled hopper are counted as 
   }
 }
 
-TEST_CASE("golden run: positions after 20000 steps of a small vibrated cohesive scene match the stored reference", "[dem][hopper][golden]") {
+TEST_CASE(
+    "golden run: positions after 20000 steps of a small vibrated cohesive scene match the stored "
+    "reference",
+    "[dem][hopper][golden]") {
   // 60 cohesive particles fill a B = 12 D hopper, the gate opens at 10 ms, the vibrators start at
   // 12 ms (h = 0, 150 Hz), and at 20 ms (20000 steps) every position is compared with
   // tests/data/golden/hopper-20000.txt to 1e-9 D. Any change to the physics changes these numbers:

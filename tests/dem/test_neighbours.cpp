@@ -30,7 +30,8 @@ std::set<std::pair<int, int>> as_set(const std::vector<Pair<Dim>>& pairs) {
 
 }  // namespace
 
-TEMPLATE_TEST_CASE_SIG("cell list equals brute force", "[dem][neighbours]", ((int Dim), Dim), 2, 3) {
+TEMPLATE_TEST_CASE_SIG("cell list equals brute force", "[dem][neighbours]", ((int Dim), Dim), 2,
+                       3) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     const Particles<Dim> p = random_cloud<Dim>(Dim == 2 ? 600 : 1500, 30e-4, seed);
     const auto fast = cell_list_pairs(p, 0.01, 1e-5);

@@ -23,7 +23,8 @@ Scene small_scene() {
 bool same_run(const RunResult& a, const RunResult& b) {
   if (a.curve.size() != b.curve.size() || a.discharged != b.discharged) return false;
   for (std::size_t k = 0; k < a.curve.size(); ++k)
-    if (a.curve[k].fraction != b.curve[k].fraction || a.curve[k].kinetic_energy != b.curve[k].kinetic_energy)
+    if (a.curve[k].fraction != b.curve[k].fraction ||
+        a.curve[k].kinetic_energy != b.curve[k].kinetic_energy)
       return false;
   return a.max_overlap_ratio == b.max_overlap_ratio;
 }
@@ -44,7 +45,8 @@ void check_clear(const RunResult& r) {
 }
 }  // namespace
 
-TEST_CASE("skipping unneeded work changes nothing: each shortcut off gives bitwise the same run", "[dem][shortcuts]") {
+TEST_CASE("skipping unneeded work changes nothing: each shortcut off gives bitwise the same run",
+          "[dem][shortcuts]") {
   const Scene s = small_scene();
   const RunResult reference = run_scene(s);
   Scene every_step = s;
@@ -60,7 +62,8 @@ TEST_CASE("skipping unneeded work changes nothing: each shortcut off gives bitwi
   CHECK(same_run(run_scene(dry_cohesive_kernel), run_scene(dry)));
 }
 
-TEST_CASE("a run stops once the stop fraction has discharged, with the same t10, t50 and t90", "[dem][shortcuts]") {
+TEST_CASE("a run stops once the stop fraction has discharged, with the same t10, t50 and t90",
+          "[dem][shortcuts]") {
   Scene s = small_scene();
   s.k_na = 0.0;  // cohesionless: discharges totally
   s.t_end = 0.3;
@@ -82,7 +85,9 @@ TEST_CASE("a run stops once the stop fraction has discharged, with the same t10,
   CHECK(kept.t90.has_value());
 }
 
-TEST_CASE("stress: stiff cohesion, fast vibration, fast drops and an over-filled hopper end clearly", "[dem][stress]") {
+TEST_CASE(
+    "stress: stiff cohesion, fast vibration, fast drops and an over-filled hopper end clearly",
+    "[dem][stress]") {
   SECTION("k_na ten times the paper's") {
     Scene s = small_scene();
     s.k_na = 2.5;

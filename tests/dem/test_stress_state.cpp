@@ -11,7 +11,8 @@ TEST_CASE("a column resting on a floor carries vertical forces: active, 90 deg",
   set.particle_law.k_na = 0.0;
   System<2> sys(set);
   sys.add_segment({Vec2(-1e-3, 0.0), Vec2(1e-3, 0.0)});
-  for (int i = 0; i < 6; ++i) sys.add_particle(i, Vec<2>(0.0, 0.5e-4 + i * 1.0e-4), 0.5e-4, 900.0, 0);
+  for (int i = 0; i < 6; ++i)
+    sys.add_particle(i, Vec<2>(0.0, 0.5e-4 + i * 1.0e-4), 0.5e-4, 900.0, 0);
   for (int k = 0; k < 20000; ++k) sys.step(1e-6);
   const auto bands = force_orientation_bands(sys, 3e-4, 6e-4, 1.0);
   REQUIRE(bands.size() == 2);
@@ -22,7 +23,8 @@ TEST_CASE("a column resting on a floor carries vertical forces: active, 90 deg",
   }
 }
 
-TEST_CASE("a row squeezed between two walls carries horizontal forces: passive, 0 deg", "[dem][stress]") {
+TEST_CASE("a row squeezed between two walls carries horizontal forces: passive, 0 deg",
+          "[dem][stress]") {
   SystemSettings set = system_settings(Scene{});
   set.particle_law.k_na = 0.0;
   set.g = 0.0;

@@ -40,7 +40,8 @@ TEST_CASE("vibrator radial velocity is the derivative of its radius", "[dem][wal
   CHECK(radius(v, 0.1 + 0.25 / 70.0) == Approx(v.R + v.A));  // quarter period
 }
 
-TEST_CASE("vibrators sit R_vib - A outside the wall at height h and protrude A at rest", "[dem][walls]") {
+TEST_CASE("vibrators sit R_vib - A outside the wall at height h and protrude A at rest",
+          "[dem][walls]") {
   Scene s;
   s.B = 12e-4;
   s.h = 6e-4;
@@ -52,26 +53,28 @@ TEST_CASE("vibrators sit R_vib - A outside the wall at height h and protrude A a
     CHECK((foot - v.centre).norm() == Approx(s.R_vib - s.A));
     CHECK(foot.y() == Approx(s.h));
     CHECK(radius(v, 0.0) - (foot - v.centre).norm() == Approx(s.A));  // protrusion at rest
-    CHECK_FALSE(inside_hopper(v, v.centre));                           // centre outside
+    CHECK_FALSE(inside_hopper(v, v.centre));                          // centre outside
   }
 }
 
-TEST_CASE("a vibrator flush at rest starts from its innermost point, continuously", "[dem][walls]") {
+TEST_CASE("a vibrator flush at rest starts from its innermost point, continuously",
+          "[dem][walls]") {
   Vibrator v = paper_vibrator(true);
   CHECK(radius(v, 0.05) == v.R - v.A);
   CHECK(radial_velocity(v, 0.05) == 0.0);
   CHECK(radius(v, 0.1) == Approx(v.R - v.A));  // no jump at the start
   CHECK(radial_velocity(v, 0.1) == Approx(0.0).margin(1e-12));
   const double period = 1.0 / 70.0;
-  CHECK(radius(v, 0.1 + 0.25 * period) == Approx(v.R));         // crosses the mean outwards
+  CHECK(radius(v, 0.1 + 0.25 * period) == Approx(v.R));  // crosses the mean outwards
   CHECK(radial_velocity(v, 0.1 + 0.25 * period) > 0.0);
-  CHECK(radius(v, 0.1 + 0.5 * period) == Approx(v.R + v.A));    // outermost half a period in
+  CHECK(radius(v, 0.1 + 0.5 * period) == Approx(v.R + v.A));  // outermost half a period in
   check_velocity_is_derivative(v);
   v.f = 0.0;  // unvibrated: flush throughout
   CHECK(radius(v, 0.3) == v.R - v.A);
 }
 
-TEST_CASE("the scene's vibrator_rest reaches the vibrators: flush touches the wall, no protrusion", "[dem][walls]") {
+TEST_CASE("the scene's vibrator_rest reaches the vibrators: flush touches the wall, no protrusion",
+          "[dem][walls]") {
   Scene s;
   s.B = 12e-4;
   s.h = 6e-4;
@@ -94,7 +97,8 @@ TEST_CASE("the gate holds the fill, then releases it at t_open", "[dem][walls]")
   SystemSettings set = system_settings(Scene{});
   System<2> sys(set);
   sys.add_segment({Vec2(-5e-4, 0.0), Vec2(5e-4, 0.0)}, 0.02);
-  for (int i = 0; i < 5; ++i) sys.add_particle(i, Vec<2>((i - 2) * 1.2e-4, 0.6e-4), 0.475e-4, 900.0, 0);
+  for (int i = 0; i < 5; ++i)
+    sys.add_particle(i, Vec<2>((i - 2) * 1.2e-4, 0.6e-4), 0.475e-4, 900.0, 0);
   double lowest = 1.0;
   while (sys.time < 0.02) {
     sys.step(1e-6);
@@ -136,12 +140,14 @@ Scene low_vibrators() {
 
 }  // namespace
 
-TEST_CASE("a vibrator at h = 0 touches what is inside the hopper and nothing below the orifice", "[dem][walls]") {
+TEST_CASE("a vibrator at h = 0 touches what is inside the hopper and nothing below the orifice",
+          "[dem][walls]") {
   const Scene s = low_vibrators();
   const Vibrator v = vibrators_of(s)[1];  // the right one
   // Below the orifice level, deep inside the circle: untouched.
-  for (const Vec2& q : {Vec2(0.5 * s.B + 0.2 * kD, -0.6 * kD), Vec2(0.5 * s.B - 0.1 * kD, -0.55 * kD),
-                        Vec2(0.5 * s.B + 0.6 * kD, -1.2 * kD)}) {
+  for (const Vec2& q :
+       {Vec2(0.5 * s.B + 0.2 * kD, -0.6 * kD), Vec2(0.5 * s.B - 0.1 * kD, -0.55 * kD),
+        Vec2(0.5 * s.B + 0.6 * kD, -1.2 * kD)}) {
     REQUIRE((q - v.centre).norm() < v.R + v.A);
     CHECK(vibrator_force(s, q).norm() == 0.0);
     // At full swing too (a quarter period after the start).
@@ -150,10 +156,12 @@ TEST_CASE("a vibrator at h = 0 touches what is inside the hopper and nothing bel
     CHECK(vibrator_force(moving, q, 0.25 / s.f).norm() == 0.0);
   }
   // Behind the wall, inside the circle: untouched.
-  const Vec2 behind = v.wall_point + 0.3 * kD * Vec2(v.inward.y(), -v.inward.x()) - 0.6 * kD * v.inward;
+  const Vec2 behind =
+      v.wall_point + 0.3 * kD * Vec2(v.inward.y(), -v.inward.x()) - 0.6 * kD * v.inward;
   REQUIRE((behind - v.centre).norm() < v.R);
   CHECK(vibrator_force(s, behind).norm() == 0.0);
-  // Beside the protruding cap, 0.05 D into it along the wall normal: pushed straight out with k_n delta.
+  // Beside the protruding cap, 0.05 D into it along the wall normal: pushed straight out with k_n
+  // delta.
   const Vec2 apex = v.centre + v.R * v.inward;
   REQUIRE(apex.y() > 0.0);
   const Vec2 f = vibrator_force(s, apex + (kR - 0.05 * kD) * v.inward);
@@ -161,7 +169,10 @@ TEST_CASE("a vibrator at h = 0 touches what is inside the hopper and nothing bel
   CHECK(f.normalized().dot(v.inward) == Approx(1.0).epsilon(1e-12));
 }
 
-TEST_CASE("the vibrator's contact body is convex: circling its corner at a fixed distance, the force keeps its size", "[dem][walls]") {
+TEST_CASE(
+    "the vibrator's contact body is convex: circling its corner at a fixed distance, the force "
+    "keeps its size",
+    "[dem][walls]") {
   // The corner where the arc meets the orifice level: around it the nearest point moves from the
   // arc to the corner to the flat face, and the overlap stays what the distance says.
   const Scene s = low_vibrators();
@@ -186,7 +197,9 @@ TEST_CASE("the vibrator's contact body is convex: circling its corner at a fixed
   CHECK(highest == Approx(10.0 * 0.05 * kD).epsilon(1e-6));
 }
 
-TEST_CASE("a particle resting on a vibrator that starts to grow is pushed out with the surface's speed", "[dem][walls]") {
+TEST_CASE(
+    "a particle resting on a vibrator that starts to grow is pushed out with the surface's speed",
+    "[dem][walls]") {
   // The surface moves out at U = 2 pi f A when vibration starts; a particle at rest on it leaves
   // at (1 + e) U, e the particle-wall restitution (the surface barely slows during a contact).
   Scene s;
@@ -209,8 +222,9 @@ TEST_CASE("a particle resting on a vibrator that starts to grow is pushed out wi
   CHECK(u.normalized().dot(v.inward) == Approx(1.0).epsilon(1e-9));
 }
 
-TEST_CASE("a System keeps its lists true to its state: particles added after steps, walls in any order",
-          "[dem][system][invariants]") {
+TEST_CASE(
+    "a System keeps its lists true to its state: particles added after steps, walls in any order",
+    "[dem][system][invariants]") {
   SystemSettings set = system_settings(Scene{});
   set.particle_law.k_na = 0.0;
   System<2> sys(set);
@@ -234,7 +248,8 @@ TEST_CASE("a System keeps its lists true to its state: particles added after ste
     s.add_segment({Vec2(-5e-4, 0.0), Vec2(-5e-4, 1e-3)});
     if (!vibrator_first) s.add_vibrator(vibs[0]);
     // The first particle leans on the side wall, the rest lie on the floor.
-    for (int i = 0; i < 4; ++i) s.add_particle(i, Vec<2>(-4.55e-4 + 1.1e-4 * i, 0.6e-4), 0.5e-4, 900.0, 0);
+    for (int i = 0; i < 4; ++i)
+      s.add_particle(i, Vec<2>(-4.55e-4 + 1.1e-4 * i, 0.6e-4), 0.5e-4, 900.0, 0);
     for (int k = 0; k < 3000; ++k) s.step(1e-6);
     return s.particles().x;
   };

@@ -2,7 +2,6 @@
 // System a run builds must all say what Scene says, and the derived rules (k_t, mu_wall) must hold
 // for a Scene made in C++ as for one read from JSON.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -26,7 +25,8 @@ bool same(const json& a, const json& b) {
 
 }  // namespace
 
-TEST_CASE("the scene schema's defaults are dem::Scene's, field for field", "[io][scene][defaults]") {
+TEST_CASE("the scene schema's defaults are dem::Scene's, field for field",
+          "[io][scene][defaults]") {
   const json schema = json::parse(hopperflow::io::embedded_schemas().at("scene.schema.json"));
   const json written = hopperflow::io::scene_to_json(Scene{});
   int checked = 0;
@@ -52,11 +52,13 @@ TEST_CASE("the scene schema's defaults are dem::Scene's, field for field", "[io]
     CHECK(schema["properties"].contains(name));
   }
   // Read back from an empty document, the JSON edge gives Scene{}'s resolved fields.
-  const json empty_read = hopperflow::io::scene_to_json(hopperflow::io::scene_from_json(json::object(), "test"));
+  const json empty_read =
+      hopperflow::io::scene_to_json(hopperflow::io::scene_from_json(json::object(), "test"));
   CHECK(empty_read == written);
 }
 
-TEST_CASE("k_t and mu_wall follow k_n and mu unless set, in C++ as from JSON", "[io][scene][defaults]") {
+TEST_CASE("k_t and mu_wall follow k_n and mu unless set, in C++ as from JSON",
+          "[io][scene][defaults]") {
   Scene s;
   s.k_n = 20.0;
   s.mu = 0.3;
@@ -76,6 +78,7 @@ TEST_CASE("k_t and mu_wall follow k_n and mu unless set, in C++ as from JSON", "
   const Scene from_json = hopperflow::io::scene_from_json({{"k_n", 20.0}, {"mu", 0.3}}, "test");
   CHECK(from_json.tangential_stiffness() == 2.0 / 7.0 * 20.0);
   CHECK(from_json.wall_friction() == 0.3);
-  const Scene explicit_null = hopperflow::io::scene_from_json({{"k_t", nullptr}, {"k_n", 20.0}}, "test");
+  const Scene explicit_null =
+      hopperflow::io::scene_from_json({{"k_t", nullptr}, {"k_n", 20.0}}, "test");
   CHECK(explicit_null.tangential_stiffness() == 2.0 / 7.0 * 20.0);
 }

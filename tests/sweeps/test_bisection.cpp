@@ -25,7 +25,8 @@ TEST_CASE("bisection brackets a monotone threshold to the tolerance", "[sweeps][
       int calls = 0;
       FcritSettings s;
       s.tolerance = tol;
-      const FcritResult r = find_fcrit(s, 0.1, model([=](double f) { return f >= threshold; }, &calls));
+      const FcritResult r =
+          find_fcrit(s, 0.1, model([=](double f) { return f >= threshold; }, &calls));
       INFO("threshold " << threshold << " tolerance " << tol);
       REQUIRE(r.kind == FcritResult::bracket);
       CHECK(r.lo < threshold);
@@ -50,7 +51,8 @@ TEST_CASE("bisection probes sit on the tolerance grid", "[sweeps][bisection]") {
 
 TEST_CASE("a cell that flows unvibrated has f_crit = 0 after one probe", "[sweeps][bisection]") {
   int calls = 0;
-  const FcritResult r = find_fcrit(FcritSettings{}, 0.1, model([](double) { return true; }, &calls));
+  const FcritResult r =
+      find_fcrit(FcritSettings{}, 0.1, model([](double) { return true; }, &calls));
   CHECK(r.kind == FcritResult::zero);
   CHECK(calls == 1);
   CHECK(r.text(150) == "0");
@@ -58,16 +60,19 @@ TEST_CASE("a cell that flows unvibrated has f_crit = 0 after one probe", "[sweep
 
 TEST_CASE("a cell that never flows is infinity(f_max) after two probes", "[sweeps][bisection]") {
   int calls = 0;
-  const FcritResult r = find_fcrit(FcritSettings{}, 0.1, model([](double) { return false; }, &calls));
+  const FcritResult r =
+      find_fcrit(FcritSettings{}, 0.1, model([](double) { return false; }, &calls));
   CHECK(r.kind == FcritResult::infinite);
   CHECK(calls == 2);
   CHECK(r.text(150) == "\u221e(150)");
 }
 
-TEST_CASE("a probe above the bracket that fails marks the cell non-monotonic", "[sweeps][bisection]") {
+TEST_CASE("a probe above the bracket that fails marks the cell non-monotonic",
+          "[sweeps][bisection]") {
   int calls = 0;
   // Total from 50 Hz on, except at 55 Hz (B = 14 D in the paper is of this kind).
-  const FcritResult r = find_fcrit(FcritSettings{}, 0.1, model([](double f) { return f >= 50 && f != 55; }, &calls));
+  const FcritResult r =
+      find_fcrit(FcritSettings{}, 0.1, model([](double f) { return f >= 50 && f != 55; }, &calls));
   CHECK(r.kind == FcritResult::bracket);
   CHECK(r.lo == 45.0);
   CHECK(r.hi == 50.0);
@@ -76,7 +81,8 @@ TEST_CASE("a probe above the bracket that fails marks the cell non-monotonic", "
   // Without the check the same model looks monotone.
   FcritSettings no_check;
   no_check.check_above = false;
-  CHECK_FALSE(find_fcrit(no_check, 0.1, model([](double f) { return f >= 50 && f != 55; }, &calls)).non_monotonic);
+  CHECK_FALSE(find_fcrit(no_check, 0.1, model([](double f) { return f >= 50 && f != 55; }, &calls))
+                  .non_monotonic);
 }
 
 TEST_CASE("a total but much slower discharge is flagged c", "[sweeps][bisection]") {

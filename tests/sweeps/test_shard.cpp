@@ -1,7 +1,6 @@
 // Shards: parsing I/N and the split of a sweep's cells.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <set>
 
 #include "common/input_error.hpp"
@@ -18,7 +17,8 @@ TEST_CASE("shard I/N parses and refuses what is not a shard", "[sweeps][shard]")
     CHECK_THROWS_WITH(parse_shard(bad), Catch::Contains("--shard"));
 }
 
-TEST_CASE("the shards of a sweep partition its cells, each cell in exactly one", "[sweeps][shard]") {
+TEST_CASE("the shards of a sweep partition its cells, each cell in exactly one",
+          "[sweeps][shard]") {
   std::vector<Cell> cells(13);
   for (int k = 0; k < 13; ++k) cells[static_cast<std::size_t>(k)].index = k;
   for (int n : {1, 2, 4, 5, 13, 20}) {
@@ -27,18 +27,22 @@ TEST_CASE("the shards of a sweep partition its cells, each cell in exactly one",
       const std::vector<Cell> part = cells_of(cells, Shard{i, n}, "0d85b0c0003a2917");
       CHECK(part.size() <= static_cast<std::size_t>((13 + n - 1) / n));  // round robin: balanced
       CHECK(part.size() >= static_cast<std::size_t>(13 / n));
-      CHECK(std::is_sorted(part.begin(), part.end(), [](const Cell& a, const Cell& b) { return a.index < b.index; }));
+      CHECK(std::is_sorted(part.begin(), part.end(),
+                           [](const Cell& a, const Cell& b) { return a.index < b.index; }));
       for (const Cell& c : part) seen.insert(c.index);
     }
     CHECK(seen.size() == 13);
     if (n == 4) {  // shuffled: shard 0 of 4 is not simply every fourth cell
       std::vector<int> first;
-      for (const Cell& c : cells_of(cells, Shard{0, 4}, "0d85b0c0003a2917")) first.push_back(c.index);
+      for (const Cell& c : cells_of(cells, Shard{0, 4}, "0d85b0c0003a2917"))
+        first.push_back(c.index);
       CHECK(first != std::vector<int>{0, 4, 8, 12});
       // Deterministic: the same split every time, and another sweep's hash shuffles otherwise.
       std::vector<int> again, other;
-      for (const Cell& c : cells_of(cells, Shard{0, 4}, "0d85b0c0003a2917")) again.push_back(c.index);
-      for (const Cell& c : cells_of(cells, Shard{0, 4}, "5503bc0542a99ddf")) other.push_back(c.index);
+      for (const Cell& c : cells_of(cells, Shard{0, 4}, "0d85b0c0003a2917"))
+        again.push_back(c.index);
+      for (const Cell& c : cells_of(cells, Shard{0, 4}, "5503bc0542a99ddf"))
+        other.push_back(c.index);
       CHECK(again == first);
       CHECK(other != first);
     }

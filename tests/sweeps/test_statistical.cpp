@@ -1,8 +1,8 @@
 // The statistical f_crit (SPEC section 4) on synthetic cells whose P(total | f) is known: the
 // interval covers the truth as often as it claims, the estimate is unbiased, the edge cases end
 // as specified, and the adaptive search needs fewer runs than a plain grid for the same width.
-#include <catch2/catch.hpp>
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <map>
 #include <set>
@@ -28,23 +28,26 @@ StatisticalResult run_rule(const StatisticalSettings& s, Total total, bool rever
 
 void check_coverage(const CoverageStudy& c, double confidence) {
   INFO("coverage " << c.coverage << ", bias " << c.bias << " +- " << c.bias_se << " Hz, sd " << c.sd
-                   << ", median runs " << c.median_runs << ", mean design effect " << c.mean_design_effect);
+                   << ", median runs " << c.median_runs << ", mean design effect "
+                   << c.mean_design_effect);
   // 0.9 +- 0.04 over 500 cells is three binomial standard errors.
   CHECK(std::abs(c.coverage - confidence) <= 0.04);
   CHECK(std::abs(c.bias) <= 3.0 * c.bias_se);
 }
 }  // namespace
 
-TEST_CASE("the f_crit interval covers the true f_crit of synthetic cells as often as it claims, unbiased",
-          "[sweeps][statistical][coverage]") {
+TEST_CASE(
+    "the f_crit interval covers the true f_crit of synthetic cells as often as it claims, unbiased",
+    "[sweeps][statistical][coverage]") {
   StatisticalSettings s;  // 8 replicates, level 0.5, 90 %, ci_width 20 Hz, 64 runs
   const CoverageStudy c = coverage_study(500, 0.0, s, 150.0, 5.0, 11);
   check_coverage(c, s.confidence);
   CHECK(c.mean_design_effect < 1.2);  // independent runs: hardly any correlation measured
 }
 
-TEST_CASE("coverage holds when every replicate flows exactly above its own threshold (common packings)",
-          "[sweeps][statistical][coverage]") {
+TEST_CASE(
+    "coverage holds when every replicate flows exactly above its own threshold (common packings)",
+    "[sweeps][statistical][coverage]") {
   StatisticalSettings s;
   const CoverageStudy c = coverage_study(500, 1.0, s, 150.0, 5.0, 12);
   check_coverage(c, s.confidence);
@@ -92,11 +95,13 @@ TEST_CASE("a cell that always flows reports 0 with P(total | 0), one that never 
   CHECK_THAT(never.text(150), Catch::StartsWith("\u221e(150) (P "));
 }
 
-TEST_CASE("a sharp threshold is found inside its interval with the runs near it", "[sweeps][statistical]") {
+TEST_CASE("a sharp threshold is found inside its interval with the runs near it",
+          "[sweeps][statistical]") {
   StatisticalSettings s;
   s.ci_width = 10.0;
   std::vector<std::vector<RunRequest>> rounds;
-  const StatisticalResult r = run_rule(s, [](double f, int) { return f >= 62.0; }, false, &rounds);
+  const StatisticalResult r = run_rule(
+      s, [](double f, int) { return f >= 62.0; }, false, &rounds);
   INFO(r.text(150));
   REQUIRE(r.kind == StatisticalResult::finite);
   CHECK(r.lo <= 62.0);
@@ -111,7 +116,8 @@ TEST_CASE("a sharp threshold is found inside its interval with the runs near it"
   }
 }
 
-TEST_CASE("runs that flow at low f and stop at high f are flagged non-monotonic", "[sweeps][statistical]") {
+TEST_CASE("runs that flow at low f and stop at high f are flagged non-monotonic",
+          "[sweeps][statistical]") {
   StatisticalSettings s;
   const StatisticalResult r = run_rule(s, [](double f, int) { return f < 75.0; });
   CHECK(r.non_monotonic);
@@ -119,8 +125,10 @@ TEST_CASE("runs that flow at low f and stop at high f are flagged non-monotonic"
   CHECK_THAT(r.text(150), Catch::Contains("(non-monotonic)"));
 }
 
-TEST_CASE("the monotonicity test rejects a reversal beyond chance and accepts noise", "[sweeps][statistical]") {
-  CHECK(monotonicity_p_value({{0, 8, 0}, {50, 8, 4}, {100, 8, 8}}) == 1.0);  // monotone: nothing to test
+TEST_CASE("the monotonicity test rejects a reversal beyond chance and accepts noise",
+          "[sweeps][statistical]") {
+  CHECK(monotonicity_p_value({{0, 8, 0}, {50, 8, 4}, {100, 8, 8}}) ==
+        1.0);  // monotone: nothing to test
   CHECK(monotonicity_p_value({{0, 8, 1}, {50, 8, 0}, {100, 8, 8}}) > 0.2);   // one run of chance
   CHECK(monotonicity_p_value({{0, 8, 8}, {50, 8, 0}, {100, 8, 8}}) < 0.01);  // all at 0, none at 50
   CHECK(monotonicity_p_value({{0, 16, 12}, {150, 16, 2}}) < 0.01);
@@ -147,7 +155,9 @@ TEST_CASE("unstable runs are left out of the fit and counted", "[sweeps][statist
 TEST_CASE("the search is deterministic: the same answers in another order give the same requests",
           "[sweeps][statistical]") {
   StatisticalSettings s;
-  auto rule = [](double f, int r) { return f >= 40.0 + 7.0 * r; };  // each packing its own threshold
+  auto rule = [](double f, int r) {
+    return f >= 40.0 + 7.0 * r;
+  };  // each packing its own threshold
   std::vector<std::vector<RunRequest>> a, b;
   const StatisticalResult ra = run_rule(s, rule, false, &a);
   const StatisticalResult rb = run_rule(s, rule, true, &b);
@@ -163,30 +173,36 @@ TEST_CASE("a probed frequency chosen again gets new seeds, a new one the common 
   s.ci_width = 1.0;  // never reached: the budget ends the search
   s.max_runs = 200;
   std::vector<std::vector<RunRequest>> rounds;
-  const StatisticalResult r = run_rule(s, [](double f, int rep) { return f >= 60.0 + (rep % 2 ? 10 : -10); }, false, &rounds);
+  const StatisticalResult r = run_rule(
+      s, [](double f, int rep) { return f >= 60.0 + (rep % 2 ? 10 : -10); }, false, &rounds);
   CHECK(r.runs == 200);
   std::map<double, int> blocks;
   for (std::size_t k = 1; k < rounds.size(); ++k) {
     const int block = blocks[rounds[k].front().f]++;
-    for (int i = 0; i < s.replicates; ++i) CHECK(rounds[k][static_cast<std::size_t>(i)].replicate == block * s.replicates + i);
+    for (int i = 0; i < s.replicates; ++i)
+      CHECK(rounds[k][static_cast<std::size_t>(i)].replicate == block * s.replicates + i);
   }
 }
 
-TEST_CASE("the adaptive search needs fewer runs than a grid of frequencies x replicates for the same width",
-          "[sweeps][statistical][design]") {
+TEST_CASE(
+    "the adaptive search needs fewer runs than a grid of frequencies x replicates for the same "
+    "width",
+    "[sweeps][statistical][design]") {
   StatisticalSettings s;
   const std::vector<DesignRow> rows = compare_designs(200, 0.0, s, 150.0, 5.0, 21);
   const DesignRow& adaptive = rows.front();
   REQUIRE(adaptive.design == "adaptive");
   const DesignRow* cheapest = nullptr;
   for (const DesignRow& r : rows)
-    if (r.design != "adaptive" && r.reached >= adaptive.reached && (!cheapest || r.runs_per_cell < cheapest->runs_per_cell))
+    if (r.design != "adaptive" && r.reached >= adaptive.reached &&
+        (!cheapest || r.runs_per_cell < cheapest->runs_per_cell))
       cheapest = &r;
   INFO("adaptive: " << adaptive.runs_per_cell << " runs, " << adaptive.reached << " reached");
   REQUIRE(cheapest != nullptr);
   INFO("cheapest grid as good: " << cheapest->design << ", " << cheapest->runs_per_cell << " runs");
   CHECK(adaptive.runs_per_cell < cheapest->runs_per_cell);
-  CHECK(adaptive.reached > 0.75);  // the flattest truths (s up to f_max / 2) cannot be resolved in 16 rounds
+  CHECK(adaptive.reached >
+        0.75);  // the flattest truths (s up to f_max / 2) cannot be resolved in 16 rounds
 }
 
 TEST_CASE("bad statistical settings are refused by the search", "[sweeps][statistical]") {
@@ -197,8 +213,9 @@ TEST_CASE("bad statistical settings are refused by the search", "[sweeps][statis
   CHECK_THROWS(LogisticPosterior(150.0, 0.0));
 }
 
-TEST_CASE("the lowest flowing frequency is flagged c when it empties much slower than those above it",
-          "[sweeps][statistical]") {
+TEST_CASE(
+    "the lowest flowing frequency is flagged c when it empties much slower than those above it",
+    "[sweeps][statistical]") {
   StatisticalSettings s;
   s.ci_width = 5.0;
   auto run = [&](double slow_delay) {
@@ -221,7 +238,8 @@ TEST_CASE("the lowest flowing frequency is flagged c when it empties much slower
   CHECK_FALSE(run(0.06).first.slow_f.has_value());  // 1.2 x the faster ones: not "significantly"
 }
 
-TEST_CASE("the Clopper-Pearson interval of P(total) has its textbook values and edges", "[sweeps][probability]") {
+TEST_CASE("the Clopper-Pearson interval of P(total) has its textbook values and edges",
+          "[sweeps][probability]") {
   // 5 of 10 at 95 %: [0.1871, 0.8129] (Clopper & Pearson 1934; e.g. Agresti & Coull 1998).
   const BinomialEstimate half = clopper_pearson(5, 10, 0.95);
   CHECK(half.p == 0.5);
@@ -235,7 +253,8 @@ TEST_CASE("the Clopper-Pearson interval of P(total) has its textbook values and 
   CHECK(all.hi == 1.0);
   CHECK(all.lo == Approx(edge).epsilon(1e-9));
   // Mirror symmetry, and a wider interval at a higher confidence.
-  const BinomialEstimate three = clopper_pearson(3, 16, 0.9), thirteen = clopper_pearson(13, 16, 0.9);
+  const BinomialEstimate three = clopper_pearson(3, 16, 0.9),
+                         thirteen = clopper_pearson(13, 16, 0.9);
   CHECK(three.lo == Approx(1.0 - thirteen.hi).epsilon(1e-9));
   CHECK(three.hi == Approx(1.0 - thirteen.lo).epsilon(1e-9));
   const BinomialEstimate wide = clopper_pearson(3, 16, 0.99);

@@ -1,6 +1,7 @@
 // The SQLite record: what goes in comes out, once.
-#include <catch2/catch.hpp>
 #include <unistd.h>
+
+#include <catch2/catch.hpp>
 #include <filesystem>
 
 #include "sweeps/store.hpp"
@@ -9,11 +10,14 @@ using namespace hopperflow::sweeps;
 using nlohmann::json;
 
 TEST_CASE("store round-trip: definition, cells, runs, curves and f_crit", "[sweeps][store]") {
-  const std::string path = (std::filesystem::temp_directory_path() / ("hopperflow_store_test_" + std::to_string(getpid()) + ".sqlite")).string();
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("hopperflow_store_test_" + std::to_string(getpid()) + ".sqlite"))
+                               .string();
   for (const char* ext : {"", "-wal", "-shm"}) std::filesystem::remove(path + ext);
   const SweepSpec spec = sweep_from_json(json::parse(R"({
       "scene": {"N": 50, "t_open": 0.02, "t_vib": 0.03, "t_end": 0.05, "wall_height": 12},
-      "axes": {"B": [10, 12], "h": [3]}, "mode": "fcrit"})"), "t:", ".");
+      "axes": {"B": [10, 12], "h": [3]}, "mode": "fcrit"})"),
+                                         "t:", ".");
   const std::vector<Cell> cells = expand(spec);
   {
     Store store(path);
@@ -27,7 +31,8 @@ TEST_CASE("store round-trip: definition, cells, runs, curves and f_crit", "[swee
     r.steps = 1000;
     r.curve = {{0.0, 0.0, 1e-12}, {0.001, 0.5, 2e-12}};
     store.add_run(1, 70.0, 1, json{{"B", 12}, {"f", 70}}, r, FlowClass::partial, "test");
-    store.add_run(1, 70.0, 1, json{{"B", 12}, {"f", 70}}, r, FlowClass::partial, "test");  // kept once
+    store.add_run(1, 70.0, 1, json{{"B", 12}, {"f", 70}}, r, FlowClass::partial,
+                  "test");  // kept once
     FcritResult fc;
     fc.kind = FcritResult::bracket;
     fc.lo = 60;
@@ -54,5 +59,6 @@ TEST_CASE("store round-trip: definition, cells, runs, curves and f_crit", "[swee
   other["axes"]["h"] = json::array({6});
   const SweepSpec spec2 = sweep_from_json(other, "t:", ".");
   Store writable(path);
-  CHECK_THROWS_WITH(writable.attach(spec2, expand(spec2), "test"), Catch::Contains("another sweep"));
+  CHECK_THROWS_WITH(writable.attach(spec2, expand(spec2), "test"),
+                    Catch::Contains("another sweep"));
 }

@@ -50,27 +50,39 @@ TEST_CASE("sweep errors name the JSON path", "[sweeps][spec][errors]") {
   CHECK_THROWS_WITH(sweep_from_json(bad, "t:", "."), Catch::Contains("/axes/B"));
   bad = base();
   bad["axes"]["B"] = json::array({10, -2});
-  CHECK_THROWS_WITH(sweep_from_json(bad, "t:", "."), Catch::Contains("B=-2") && Catch::Contains("/B"));
+  CHECK_THROWS_WITH(sweep_from_json(bad, "t:", "."),
+                    Catch::Contains("B=-2") && Catch::Contains("/B"));
   bad = base();
   bad["axes"]["f"] = json::array({10});
   CHECK_THROWS_WITH(sweep_from_json(bad, "t:", "."), Catch::Contains("/axes/f"));
 }
 
-TEST_CASE("the sweep hash covers the resolved scene and settings, not the file's text", "[sweeps][spec]") {
+TEST_CASE("the sweep hash covers the resolved scene and settings, not the file's text",
+          "[sweeps][spec]") {
   const auto spec = [](const std::string& text) {
     return sweep_from_json(nlohmann::json::parse(text), "t:", ".");
   };
-  const std::string scene = R"("scene": {"N": 50, "t_open": 0.02, "t_vib": 0.03, "t_end": 0.05, "wall_height": 12)";
-  const auto plain = spec("{" + scene + "}, \"axes\": {\"B\": [10], \"h\": [3]}, \"mode\": \"fcrit\"}");
+  const std::string scene =
+      R"("scene": {"N": 50, "t_open": 0.02, "t_vib": 0.03, "t_end": 0.05, "wall_height": 12)";
+  const auto plain =
+      spec("{" + scene + "}, \"axes\": {\"B\": [10], \"h\": [3]}, \"mode\": \"fcrit\"}");
   // Defaults written out: the same runs, the same sweep.
-  const auto explicit_defaults = spec("{" + scene + R"(, "mu": 0.53, "seed": 1}, "axes": {"B": [10], "h": [3]}, "mode": "fcrit",
+  const auto explicit_defaults = spec(
+      "{" + scene + R"(, "mu": 0.53, "seed": 1}, "axes": {"B": [10], "h": [3]}, "mode": "fcrit",
       "fcrit": {"method": "statistical", "replicates": 8, "level": 0.5}, "thresholds": {"total": 0.9}, "name": "x"})");
   CHECK(plain.hash == explicit_defaults.hash);
   // A value that changes a run, in the scene or in the search, is another sweep.
-  CHECK(spec("{" + scene + R"(, "mu": 0.5}, "axes": {"B": [10], "h": [3]}, "mode": "fcrit"})").hash != plain.hash);
-  CHECK(spec("{" + scene + R"(}, "axes": {"B": [10], "h": [3]}, "mode": "fcrit", "fcrit": {"replicates": 4}})").hash != plain.hash);
-  CHECK(spec("{" + scene + R"(}, "axes": {"B": [10], "h": [3]}, "mode": "fcrit", "fcrit": {"method": "bisection"}})").hash !=
-        plain.hash);
+  CHECK(
+      spec("{" + scene + R"(, "mu": 0.5}, "axes": {"B": [10], "h": [3]}, "mode": "fcrit"})").hash !=
+      plain.hash);
+  CHECK(spec("{" + scene +
+             R"(}, "axes": {"B": [10], "h": [3]}, "mode": "fcrit", "fcrit": {"replicates": 4}})")
+            .hash != plain.hash);
+  CHECK(
+      spec(
+          "{" + scene +
+          R"(}, "axes": {"B": [10], "h": [3]}, "mode": "fcrit", "fcrit": {"method": "bisection"}})")
+          .hash != plain.hash);
   // The stored definition is resolved: it names every setting of the search.
   CHECK(plain.definition["fcrit"]["method"] == "statistical");
   CHECK(plain.definition["fcrit"]["replicates"] == 8);

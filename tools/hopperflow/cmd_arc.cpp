@@ -53,8 +53,12 @@ int table1(Format format) {
       }
       rows.push_back(j);
     }
-    json out{{"alpha_deg", 45.0}, {"phi_deg", 28.0}, {"phi_w_deg", 17.0}, {"T_Pa", 2500.0},
-             {"rho_g_H_over_T", r.rho_g_H_over_T}, {"rows", rows}};
+    json out{{"alpha_deg", 45.0},
+             {"phi_deg", 28.0},
+             {"phi_w_deg", 17.0},
+             {"T_Pa", 2500.0},
+             {"rho_g_H_over_T", r.rho_g_H_over_T},
+             {"rows", rows}};
     std::cout << out.dump(2) << "\n";
     return 0;
   }
@@ -63,10 +67,9 @@ int table1(Format format) {
     for (const arc::Table1Row& row : r.rows) {
       const bool vib = row.paper.vibrated && row.paper.name != "active";
       std::cout << row.paper.name << "," << (vib ? fixed(row.paper.vibrated->x_bottom, 2) : "")
-                << "," << (vib ? fixed(row.paper.vibrated->x_top, 2) : "") << ","
-                << fixed(row.x, 4) << "," << row.paper.paper_x << ","
-                << fixed(row.x - row.paper.paper_x, 4) << "," << fixed(row.outlet, 4) << ","
-                << row.paper.paper_outlet << "\n";
+                << "," << (vib ? fixed(row.paper.vibrated->x_top, 2) : "") << "," << fixed(row.x, 4)
+                << "," << row.paper.paper_x << "," << fixed(row.x - row.paper.paper_x, 4) << ","
+                << fixed(row.outlet, 4) << "," << row.paper.paper_outlet << "\n";
     }
     return 0;
   }
@@ -99,15 +102,16 @@ int profile(const std::string& out_dir, int points) {
   std::vector<std::vector<arc::ProfilePoint>> curves;
   const double x_min = 0.02;  // x/H; S of the passive states diverges towards the apex
   for (const arc::Table1Case& c : cases)
-    curves.push_back(arc::profile(arc::table1_hopper(fit.rho_g_H_over_T, c.vibrated), points,
-                                  x_min));
+    curves.push_back(
+        arc::profile(arc::table1_hopper(fit.rho_g_H_over_T, c.vibrated), points, x_min));
 
   const std::string csv_path = out_dir + "/fig3_profiles.csv";
   std::ostringstream csv;
   csv << "# Stress-arc S(x) for Fig 3 / Table 1: alpha 45 deg, phi 28 deg, phi_w 17 deg, "
          "T 2500 Pa, H 1 m, rho g H / T = "
       << fit.rho_g_H_over_T << "\nx_m";
-  for (const arc::Table1Case& c : cases) csv << "," << (c.name == "passive" ? "base" : c.name) << "_Pa";
+  for (const arc::Table1Case& c : cases)
+    csv << "," << (c.name == "passive" ? "base" : c.name) << "_Pa";
   csv << "\n";
   csv.precision(8);
   for (int i = 0; i < points; ++i) {
@@ -258,8 +262,9 @@ int predict_wedge(const PredictOptions& o) {
   }
   std::cout << "wedge alpha = " << o.alpha_deg << " deg, H = " << h.wedge.H
             << " m; phi = " << fixed(h.material.phi / kDeg, 2)
-            << " deg, phi_w = " << fixed(h.material.phi_w / kDeg, 2) << " deg, T = "
-            << fixed(h.material.T, 3) << " Pa, rho_b = " << h.material.rho_b << " kg/m^3\n"
+            << " deg, phi_w = " << fixed(h.material.phi_w / kDeg, 2)
+            << " deg, T = " << fixed(h.material.T, 3) << " Pa, rho_b = " << h.material.rho_b
+            << " kg/m^3\n"
             << "unvibrated: critical arch x = " << fixed(x_still, 5)
             << " m, critical outlet = " << fixed(x_still * t, 5) << " m\n";
   if (!h.vibrated.empty())
@@ -332,8 +337,8 @@ int predict_dem(const PredictOptions& o) {
             << " deg, phi_w = " << fixed(m.phi_w / kDeg, 2) << " deg, R_vib = " << g.R_vib
             << " D, A = " << g.A << " D)\n"
             << "T = " << fixed(T, 5) << " Pa"
-            << (o.T ? " (given)" : " (calibrated: unvibrated critical outlet = " +
-                                       fixed(o.B_crit, 2) + " D)")
+            << (o.T ? " (given)"
+                    : " (calibrated: unvibrated critical outlet = " + fixed(o.B_crit, 2) + " D)")
             << "; flow = the vibrated critical arch lies at or below the orifice\n\n";
   std::cout << "| B \\ h (D) |";
   for (double h : o.h) std::cout << " " << h << " |";
@@ -360,8 +365,9 @@ void add_arc_commands(CLI::App& app, Action& action) {
   arc->require_subcommand(1);
 
   auto* t1 = arc->add_subcommand(
-      "table1", "Reproduce Table 1: fit rho g H / T to the passive row, print every row beside "
-                "the paper's value");
+      "table1",
+      "Reproduce Table 1: fit rho g H / T to the passive row, print every row beside "
+      "the paper's value");
   static Format t1_format = Format::md;
   add_format_option(*t1, t1_format);
   t1->callback([&action] { action = [] { return table1(t1_format); }; });
@@ -383,7 +389,8 @@ void add_arc_commands(CLI::App& app, Action& action) {
       ->default_val(30.0);
   pred->add_option("--phi", o.phi_deg, "Angle of the yield locus, deg (default atan(mu))");
   pred->add_option("--mu", o.mu,
-                  "Friction coefficient; phi = atan(mu) (default " + format_number(kDemScene.mu) + ", the DEM's)");
+                   "Friction coefficient; phi = atan(mu) (default " + format_number(kDemScene.mu) +
+                       ", the DEM's)");
   pred->add_option("--phi-w", o.phi_w_deg, "Wall friction angle, deg (default phi)");
   pred->add_option("--mu-wall", o.mu_wall, "Wall friction coefficient; phi_w = atan(mu_wall)");
   pred->add_option("--T", o.T, "Cohesive stress T = c / tan(phi), Pa");
@@ -392,7 +399,8 @@ void add_arc_commands(CLI::App& app, Action& action) {
   pred->add_option("--rho-b", o.rho_b, "Bulk density, kg/m^3 (wedge mode)");
   pred->add_option("--H", o.H, "Height of the material surface above the apex, m (wedge mode)");
   pred->add_option("--vib", o.vib, "Vibrated section FROM:TO, m above the apex (repeatable)");
-  CLI::Option* dem = pred->add_flag("--dem", o.dem, "DEM-hopper mode: lengths in particle diameters D");
+  CLI::Option* dem =
+      pred->add_flag("--dem", o.dem, "DEM-hopper mode: lengths in particle diameters D");
   pred->add_option("--input", o.input,
                    "Wedge mode: read the hopper from a JSON file (schemas/arc-hopper.schema.json)")
       ->excludes(dem);
@@ -411,8 +419,9 @@ void add_arc_commands(CLI::App& app, Action& action) {
   pred->add_option("--D", o.D, "DEM mode: particle diameter unit D, m")->capture_default_str();
   pred->add_option("--rho", o.rho_p, "DEM mode: particle density, kg/m^3")->capture_default_str();
   pred->add_option("--packing", o.packing,
-                   "DEM mode: solid fraction of the fill (default " + format_number(settled_packing(2)) + " in 2D, " +
-                      format_number(settled_packing(3)) + " in 3D)");
+                   "DEM mode: solid fraction of the fill (default " +
+                       format_number(settled_packing(2)) + " in 2D, " +
+                       format_number(settled_packing(3)) + " in 3D)");
   add_format_option(*pred, o.format, "md|json");
   pred->callback([&action] {
     action = [] {

@@ -1,5 +1,5 @@
-// hopperflow bench accuracy | impact | savings | scaling | stress: what the numerics cost and what they
-// change, measured on this machine, single thread (docs/performance.md).
+// hopperflow bench accuracy | impact | savings | scaling | stress: what the numerics cost and what
+// they change, measured on this machine, single thread (docs/performance.md).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -9,8 +9,8 @@
 #include <iostream>
 #include <limits>
 #include <map>
-#include <numbers>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <numeric>
 #include <sstream>
 
@@ -39,11 +39,14 @@ struct BenchOptions {
   bool quick = false;
 };
 
-dem::Scene load(const BenchOptions& o, const std::string& name, const std::vector<std::string>& sets) {
+dem::Scene load(const BenchOptions& o, const std::string& name,
+                const std::vector<std::string>& sets) {
   const std::string path = (std::filesystem::path(o.scenes) / (name + ".json")).string();
   if (!std::filesystem::exists(path))
-    throw InputError("--scenes", "no '" + path + "' (run from the repository root, or give the folder)");
-  return io::scene_from_json(io::apply_overrides(io::read_json_file(path, "--scenes"), sets), path + ":");
+    throw InputError("--scenes",
+                     "no '" + path + "' (run from the repository root, or give the folder)");
+  return io::scene_from_json(io::apply_overrides(io::read_json_file(path, "--scenes"), sets),
+                             path + ":");
 }
 
 double median(std::vector<double> v) {
@@ -59,9 +62,13 @@ double mean(const std::vector<double>& v) {
 }
 
 // fixed() for tables, with a dash for what was not measured (NaN).
-std::string num(double v, int digits = 3) { return std::isfinite(v) ? fixed(v, digits) : "–"; }
+std::string num(double v, int digits = 3) {
+  return std::isfinite(v) ? fixed(v, digits) : "–";
+}
 
-dem::RunResult run(const dem::Scene& s) { return dem::run_scene(s); }
+dem::RunResult run(const dem::Scene& s) {
+  return dem::run_scene(s);
+}
 
 // Discharged fraction at time t from a run's curve (1 ms samples; the last value holds after
 // the run stopped).
@@ -69,7 +76,8 @@ double fraction_at(const dem::RunResult& r, double t) {
   const auto& c = r.curve;
   if (c.empty()) return 0.0;
   if (t >= c.back().t) return c.back().fraction;
-  const auto it = std::upper_bound(c.begin(), c.end(), t, [](double x, const dem::CurvePoint& p) { return x < p.t; });
+  const auto it = std::upper_bound(c.begin(), c.end(), t,
+                                   [](double x, const dem::CurvePoint& p) { return x < p.t; });
   if (it == c.begin()) return c.front().fraction;
   const auto& b = *it;
   const auto& a = *(it - 1);
@@ -77,13 +85,16 @@ double fraction_at(const dem::RunResult& r, double t) {
 }
 
 std::string flow_class(const dem::RunResult& r) {
-  return std::string(sweeps::to_string(sweeps::classify(r.discharged_fraction, sweeps::Thresholds{})));
+  return std::string(
+      sweeps::to_string(sweeps::classify(r.discharged_fraction, sweeps::Thresholds{})));
 }
 
 bool same_curve(const dem::RunResult& a, const dem::RunResult& b) {
-  if (a.curve.size() != b.curve.size() || a.discharged != b.discharged || a.t50 != b.t50) return false;
+  if (a.curve.size() != b.curve.size() || a.discharged != b.discharged || a.t50 != b.t50)
+    return false;
   for (std::size_t k = 0; k < a.curve.size(); ++k)
-    if (a.curve[k].fraction != b.curve[k].fraction || a.curve[k].kinetic_energy != b.curve[k].kinetic_energy)
+    if (a.curve[k].fraction != b.curve[k].fraction ||
+        a.curve[k].kinetic_energy != b.curve[k].kinetic_energy)
       return false;
   return true;
 }
@@ -129,13 +140,19 @@ int accuracy(const BenchOptions& o) {
   std::vector<std::pair<std::string, std::vector<render::Series>>> curve_plots;
   md << "## Time step against error (2D, " << o.seeds << " seeds, reference dt = " << ref_dt * 1e6
      << " µs)\n\n";
-  md << "Single runs are chaotic: the same seed at another dt is another sample. So the discharge curves are "
-        "averaged over the seeds at each dt, and the error is max over t of |mean fraction(t) − mean "
-        "fraction_ref(t)| (1 ms grid). Seed-to-seed spread: max over t of the standard deviation of "
-        "single reference runs; noise: max over t of the standard error of the difference of the two means "
-        "(what the error would be from sampling alone). t50: mean over the seeds that reached it. Cost: "
+  md << "Single runs are chaotic: the same seed at another dt is another sample. So the discharge "
+        "curves are "
+        "averaged over the seeds at each dt, and the error is max over t of |mean fraction(t) − "
+        "mean "
+        "fraction_ref(t)| (1 ms grid). Seed-to-seed spread: max over t of the standard deviation "
+        "of "
+        "single reference runs; noise: max over t of the standard error of the difference of the "
+        "two means "
+        "(what the error would be from sampling alone). t50: mean over the seeds that reached it. "
+        "Cost: "
         "median over seeds, single thread, runs to the end (no early stop).\n\n";
-  md << "| case | dt (µs) | error of mean curve | noise (1 s.e.) | total runs | mean t50 (ms) | Δ t50 (ms) | largest overlap | ns / particle-step | s / run |\n";
+  md << "| case | dt (µs) | error of mean curve | noise (1 s.e.) | total runs | mean t50 (ms) | Δ "
+        "t50 (ms) | largest overlap | ns / particle-step | s / run |\n";
   md << "|---|---|---|---|---|---|---|---|---|---|\n";
   std::ostringstream choice;
   std::size_t ci = 0;
@@ -164,8 +181,8 @@ int accuracy(const BenchOptions& o) {
         s.float_contacts = key < 0.0;
         s.seed = static_cast<std::uint64_t>(seed);
         s.force_dt = dt > stable;
-        std::fprintf(stderr, "\rbench accuracy: %s, dt = %.2f us%s, seed %d   ", c.name.c_str(), dt * 1e6,
-                     key < 0.0 ? " float" : "", seed);
+        std::fprintf(stderr, "\rbench accuracy: %s, dt = %.2f us%s, seed %d   ", c.name.c_str(),
+                     dt * 1e6, key < 0.0 ? " float" : "", seed);
         runs.push_back(run(s));
       }
       Stats st;
@@ -173,7 +190,8 @@ int accuracy(const BenchOptions& o) {
       st.var.assign(points, 0.0);
       for (std::size_t k = 0; k < points; ++k) {
         std::vector<double> v;
-        for (const dem::RunResult& r : runs) v.push_back(fraction_at(r, static_cast<double>(k) * grid_step));
+        for (const dem::RunResult& r : runs)
+          v.push_back(fraction_at(r, static_cast<double>(k) * grid_step));
         st.mean[k] = mean(v);
         double sq = 0.0;
         for (double x : v) sq += (x - st.mean[k]) * (x - st.mean[k]);
@@ -212,12 +230,17 @@ int accuracy(const BenchOptions& o) {
       md << "| " << c.name << " | " << label << " | " << num(error) << " | " << num(noise) << " | "
          << st.total << "/" << o.seeds << " | " << num(st.t50, 1) << " (" << st.reached << ") | "
          << (key == ref_dt ? std::string("–") : num(st.t50 - ref.t50, 1)) << " | "
-         << num(100 * *std::max_element(st.overlap.begin(), st.overlap.end()), 1) << " % | " << num(median(st.ns), 1)
-         << " | " << num(cost_s, 1) << " |\n";
-      raw[c.name]["dt"][label] = {{"error", error}, {"noise", noise}, {"total", st.total},
-                                             {"t50_ms", st.t50}, {"t50_reached", st.reached},
-                                             {"ns_per_particle_step", st.ns}, {"seconds", st.secs},
-                                             {"max_overlap", st.overlap}, {"mean_curve", st.mean}};
+         << num(100 * *std::max_element(st.overlap.begin(), st.overlap.end()), 1) << " % | "
+         << num(median(st.ns), 1) << " | " << num(cost_s, 1) << " |\n";
+      raw[c.name]["dt"][label] = {{"error", error},
+                                  {"noise", noise},
+                                  {"total", st.total},
+                                  {"t50_ms", st.t50},
+                                  {"t50_reached", st.reached},
+                                  {"ns_per_particle_step", st.ns},
+                                  {"seconds", st.secs},
+                                  {"max_overlap", st.overlap},
+                                  {"mean_curve", st.mean}};
       if (single) continue;  // in the table only: the plots are about dt
       if (dt != ref_dt) {
         err.x.push_back(cost_s);
@@ -225,22 +248,32 @@ int accuracy(const BenchOptions& o) {
       }
       cost.x.push_back(dt * 1e6);
       cost.y.push_back(cost_s);
-      render::Series curve{"dt " + num(dt * 1e6, 2) + " µs", {}, st.mean,
-                           render::palette(curve_plots.back().second.size()), dt == ref_dt};
-      for (std::size_t k = 0; k < points; ++k) curve.x.push_back(static_cast<double>(k) * grid_step);
+      render::Series curve{"dt " + num(dt * 1e6, 2) + " µs",
+                           {},
+                           st.mean,
+                           render::palette(curve_plots.back().second.size()),
+                           dt == ref_dt};
+      for (std::size_t k = 0; k < points; ++k)
+        curve.x.push_back(static_cast<double>(k) * grid_step);
       curve_plots.back().second.push_back(curve);
-      if (dt != ref_dt && error <= spread && st.total == ref.total && cost_s < chosen_cost) chosen = dt, chosen_cost = cost_s;
+      if (dt != ref_dt && error <= spread && st.total == ref.total && cost_s < chosen_cost)
+        chosen = dt, chosen_cost = cost_s;
     }
-    md << "| " << c.name << " | seed-to-seed spread at " << num(ref_dt * 1e6, 2) << " | " << num(spread)
-       << " | | | | | | | |\n";
+    md << "| " << c.name << " | seed-to-seed spread at " << num(ref_dt * 1e6, 2) << " | "
+       << num(spread) << " | | | | | | | |\n";
     raw[c.name]["seed_spread"] = spread;
-    choice << "- " << c.name << ": the cheapest dt whose mean-curve error is within the seed-to-seed spread ("
-           << num(spread) << ") with as many total runs as the reference: **" << num(chosen * 1e6, 2)
-           << " µs** (stability limit " << num(stable * 1e6, 2) << " µs)\n";
+    choice << "- " << c.name
+           << ": the cheapest dt whose mean-curve error is within the seed-to-seed spread ("
+           << num(spread) << ") with as many total runs as the reference: **"
+           << num(chosen * 1e6, 2) << " µs** (stability limit " << num(stable * 1e6, 2) << " µs)\n";
     error_series.push_back(err);
     if (!err.x.empty()) {
       const double right = *std::max_element(err.x.begin(), err.x.end());
-      error_series.push_back({c.tag + ": seed spread", {0.0, right * 1.05}, {spread, spread}, render::palette(ci), true});
+      error_series.push_back({c.tag + ": seed spread",
+                              {0.0, right * 1.05},
+                              {spread, spread},
+                              render::palette(ci),
+                              true});
     }
     cost_series.push_back(cost);
     ++ci;
@@ -248,8 +281,10 @@ int accuracy(const BenchOptions& o) {
   md << "\n" << choice.str() << "\n";
 
   // Neighbour skin and the rebuild rule: cost, and whether the run changes at all.
-  md << "## Neighbour skin and rebuild rule (2D, dt = 1 µs, seed 1; cost: median of " << o.repeat << " runs)\n\n";
-  md << "| case | skin (D) | rebuild | rebuilds | ns / particle-step | s / run | same run as skin 0.2 D (the default) |\n";
+  md << "## Neighbour skin and rebuild rule (2D, dt = 1 µs, seed 1; cost: median of " << o.repeat
+     << " runs)\n\n";
+  md << "| case | skin (D) | rebuild | rebuilds | ns / particle-step | s / run | same run as skin "
+        "0.2 D (the default) |\n";
   md << "|---|---|---|---|---|---|---|\n";
   std::vector<render::Series> skin_series;
   ci = 0;
@@ -259,9 +294,11 @@ int accuracy(const BenchOptions& o) {
     def.skin = 0.2 * base.d_max;
     const dem::RunResult reference = run(def);
     render::Series sk{c.tag, {}, {}, render::palette(ci), false};
-    auto row = [&](const std::string& skin, const std::string& rule, const dem::RunResult& r, double ns, double secs) {
-      md << "| " << c.name << " | " << skin << " | " << rule << " | " << r.rebuilds << " | " << num(ns, 1)
-         << " | " << num(secs, 1) << " | " << (same_curve(r, reference) ? "bitwise" : "**differs**") << " |\n";
+    auto row = [&](const std::string& skin, const std::string& rule, const dem::RunResult& r,
+                   double ns, double secs) {
+      md << "| " << c.name << " | " << skin << " | " << rule << " | " << r.rebuilds << " | "
+         << num(ns, 1) << " | " << num(secs, 1) << " | "
+         << (same_curve(r, reference) ? "bitwise" : "**differs**") << " |\n";
     };
     for (double skin : skins) {
       dem::Scene s = base;
@@ -276,7 +313,8 @@ int accuracy(const BenchOptions& o) {
       row(num(skin, 3), "half skin", r, median(ns), median(secs));
       sk.x.push_back(skin);
       sk.y.push_back(median(ns));
-      raw[c.name]["skin"][num(skin, 3)] = {{"ns_per_particle_step", ns}, {"rebuilds", r.rebuilds},
+      raw[c.name]["skin"][num(skin, 3)] = {{"ns_per_particle_step", ns},
+                                           {"rebuilds", r.rebuilds},
                                            {"same", same_curve(r, reference)}};
       std::fprintf(stderr, "\rbench accuracy: %s, skin %.3f D          ", c.name.c_str(), skin);
     }
@@ -287,31 +325,35 @@ int accuracy(const BenchOptions& o) {
       dem::Scene short_def = def;
       short_def.t_end = every.t_end;
       const dem::RunResult a = run(every), b = run(short_def);
-      md << "| " << c.name << " | 0.2 | every step (to t = " << num(every.t_end, 2) << " s) | " << a.rebuilds << " | "
-         << num(a.ns_per_particle_step, 1) << " | " << num(a.wall_seconds, 1) << " | "
-         << (same_curve(a, b) ? "bitwise" : "**differs**") << " (half-skin rule: " << num(b.ns_per_particle_step, 1)
-         << " ns) |\n";
+      md << "| " << c.name << " | 0.2 | every step (to t = " << num(every.t_end, 2) << " s) | "
+         << a.rebuilds << " | " << num(a.ns_per_particle_step, 1) << " | " << num(a.wall_seconds, 1)
+         << " | " << (same_curve(a, b) ? "bitwise" : "**differs**")
+         << " (half-skin rule: " << num(b.ns_per_particle_step, 1) << " ns) |\n";
     }
     skin_series.push_back(sk);
     ++ci;
   }
-  md << "\nfloat: the pair contact law in single precision (positions, geometry, walls and force sums "
+  md << "\nfloat: the pair contact law in single precision (positions, geometry, walls and force "
+        "sums "
         "in double); what float positions would lose: `hopperflow bench float`.\n\n";
   std::fprintf(stderr, "\n");
   publish(o, "accuracy.md", md.str());
   if (!o.out.empty()) {
-    render::write_png({"Discharge-curve error against cost (2D, dt = " + num(dts.front() * 1e6, 2) + "–" +
-                           num(dts.back() * 1e6, 0) + " µs)",
-                       "wall time per run, s (single thread)", "max |Δ fraction| vs reference, mean over seeds",
-                       error_series},
+    render::write_png({"Discharge-curve error against cost (2D, dt = " + num(dts.front() * 1e6, 2) +
+                           "–" + num(dts.back() * 1e6, 0) + " µs)",
+                       "wall time per run, s (single thread)",
+                       "max |Δ fraction| vs reference, mean over seeds", error_series},
                       out_path(o, "accuracy-error-cost.png"));
-    render::write_png({"Cost against time step (2D)", "dt, µs", "wall time per run, s", cost_series},
-                      out_path(o, "accuracy-cost-dt.png"));
+    render::write_png(
+        {"Cost against time step (2D)", "dt, µs", "wall time per run, s", cost_series},
+        out_path(o, "accuracy-cost-dt.png"));
     for (std::size_t k = 0; k < curve_plots.size(); ++k)
-      render::write_png({"Mean of " + std::to_string(o.seeds) + " seeds: " + curve_plots[k].first + " (dashed: reference)",
+      render::write_png({"Mean of " + std::to_string(o.seeds) + " seeds: " + curve_plots[k].first +
+                             " (dashed: reference)",
                          "t, s", "discharged fraction", curve_plots[k].second},
                         out_path(o, "accuracy-curves-" + accuracy_cases()[k].tag + ".png"));
-    render::write_png({"Cost against neighbour skin (2D, dt = 1 µs)", "skin, D", "ns per particle-step", skin_series},
+    render::write_png({"Cost against neighbour skin (2D, dt = 1 µs)", "skin, D",
+                       "ns per particle-step", skin_series},
                       out_path(o, "accuracy-skin.png"));
     write_file(out_path(o, "accuracy.json"), raw.dump(1) + "\n");
   }
@@ -334,21 +376,27 @@ int float_check(const BenchOptions& o) {
     std::vector<std::string> sets;
     double t;  // s
   };
-  const std::vector<State> states{{"settled fill at t_open, B=14 D", {"B=14", "h=3", "f=50"}, 0.05},
-                                  {"arch, B=10 D unvibrated, t = 0.3 s", {"B=10", "f=0"}, 0.3},
-                                  {"flowing, B=14 D, h=3 D, f=50 Hz, t = 0.15 s", {"B=14", "h=3", "f=50"}, 0.15}};
+  const std::vector<State> states{
+      {"settled fill at t_open, B=14 D", {"B=14", "h=3", "f=50"}, 0.05},
+      {"arch, B=10 D unvibrated, t = 0.3 s", {"B=10", "f=0"}, 0.3},
+      {"flowing, B=14 D, h=3 D, f=50 Hz, t = 0.15 s", {"B=14", "h=3", "f=50"}, 0.15}};
   std::ostringstream md;
   md << "## Single precision: what float positions would resolve (2D, dt = 1 µs)\n\n"
-        "Float spacing = the gap between adjacent floats at the particle's coordinates (about 1.2e-10 m at "
-        "1 mm). A step v dt below half a spacing is lost entirely when added to a float position.\n\n";
-  md << "| state | particles | median v dt, in spacings | v dt below half a spacing | contacts | median overlap, in spacings | overlaps under 10 spacings |\n"
+        "Float spacing = the gap between adjacent floats at the particle's coordinates (about "
+        "1.2e-10 m at "
+        "1 mm). A step v dt below half a spacing is lost entirely when added to a float "
+        "position.\n\n";
+  md << "| state | particles | median v dt, in spacings | v dt below half a spacing | contacts | "
+        "median overlap, in spacings | overlaps under 10 spacings |\n"
         "|---|---|---|---|---|---|---|\n";
   for (const State& st : states) {
     const dem::Scene s = load(o, "paper-2d", st.sets);
     dem::HopperRun<2> r(s);
     r.advance_to(st.t);
     const auto& p = r.system().particles();
-    auto spacing = [&](std::size_t i) { return std::max(float_ulp(p.x[i].x()), float_ulp(p.x[i].y())); };
+    auto spacing = [&](std::size_t i) {
+      return std::max(float_ulp(p.x[i].x()), float_ulp(p.x[i].y()));
+    };
     std::vector<double> step_ratio, overlap_ratio;
     int lost = 0, tiny = 0;
     for (std::size_t i = 0; i < p.size(); ++i) {
@@ -365,9 +413,9 @@ int float_check(const BenchOptions& o) {
     }
     const double n = std::max<double>(1.0, static_cast<double>(p.size()));
     const double m = std::max<double>(1.0, static_cast<double>(overlap_ratio.size()));
-    md << "| " << st.name << " | " << p.size() << " | " << num(median(step_ratio), 1) << " | " << num(100.0 * lost / n, 1)
-       << " % | " << overlap_ratio.size() << " | " << num(median(overlap_ratio), 0) << " | " << num(100.0 * tiny / m, 1)
-       << " % |\n";
+    md << "| " << st.name << " | " << p.size() << " | " << num(median(step_ratio), 1) << " | "
+       << num(100.0 * lost / n, 1) << " % | " << overlap_ratio.size() << " | "
+       << num(median(overlap_ratio), 0) << " | " << num(100.0 * tiny / m, 1) << " % |\n";
   }
   md << "\n";
   publish(o, "float.md", md.str());
@@ -391,14 +439,17 @@ dem::System<3> lifted(const dem::System<2>& s2) {
     p3.inv_inertia.back() = p.inv_inertia[i];
   }
   s3.add_particles(p3);
-  for (std::size_t k = 0; k < s2.segments().size(); ++k) s3.add_segment(s2.segments()[k], s2.segment_until(k));
+  for (std::size_t k = 0; k < s2.segments().size(); ++k)
+    s3.add_segment(s2.segments()[k], s2.segment_until(k));
   for (const dem::Vibrator& v : s2.vibrators()) s3.add_vibrator(v);
   s3.time = s2.time;
   return s3;
 }
 
 // The same 2D state in a fresh 2D system (no contact history), to compare like with like.
-dem::System<2> copied(const dem::System<2>& s2) { return s2.fresh_copy(s2.settings()); }
+dem::System<2> copied(const dem::System<2>& s2) {
+  return s2.fresh_copy(s2.settings());
+}
 
 template <int Dim>
 double time_steps(dem::System<Dim>& s, long steps, double dt) {
@@ -418,9 +469,11 @@ int savings(const BenchOptions& o) {
   const std::vector<std::string> vibrated{"B=14", "h=3", "f=50"};
   // expect_same: the shortcut must give bitwise the same run; otherwise (removal reorders the
   // force sums, an early stop shortens the run) the class and t90 are compared.
-  auto measure = [&](Saving sv, const dem::Scene& before, const dem::Scene& after, bool expect_same) {
+  auto measure = [&](Saving sv, const dem::Scene& before, const dem::Scene& after,
+                     bool expect_same) {
     dem::RunResult a, b;
-    for (int k = 0; k < o.repeat; ++k) {  // alternate the order, so drift in the machine's speed is shared
+    for (int k = 0; k < o.repeat;
+         ++k) {  // alternate the order, so drift in the machine's speed is shared
       if (k % 2 == 0) {
         a = run(before), b = run(after);
       } else {
@@ -428,9 +481,12 @@ int savings(const BenchOptions& o) {
       }
       sv.before.push_back(a.wall_seconds);
       sv.after.push_back(b.wall_seconds);
-      std::fprintf(stderr, "\rbench savings: %s (%d/%d)          ", sv.what.c_str(), k + 1, o.repeat);
+      std::fprintf(stderr, "\rbench savings: %s (%d/%d)          ", sv.what.c_str(), k + 1,
+                   o.repeat);
     }
-    auto t90 = [](const dem::RunResult& r) { return r.t90 ? num(*r.t90, 3) + " s" : std::string("none"); };
+    auto t90 = [](const dem::RunResult& r) {
+      return r.t90 ? num(*r.t90, 3) + " s" : std::string("none");
+    };
     if (expect_same)
       sv.check = same_curve(a, b) ? "same run, bitwise" : "**runs differ**";
     else if (flow_class(a) != flow_class(b))
@@ -444,14 +500,16 @@ int savings(const BenchOptions& o) {
     s.stop_fraction = 1.0;
     dem::Scene off = s;
     off.shortcuts.remove_discharged = false;
-    measure({"discharged particles removed", "2D B=14 h=3 f=50, to empty", "", {}, {}}, off, s, false);
+    measure({"discharged particles removed", "2D B=14 h=3 f=50, to empty", "", {}, {}}, off, s,
+            false);
   }
   {
     dem::Scene s = load(o, "paper-2d", vibrated);
     dem::Scene full = s, stop = s;
     full.stop_fraction = 1.0;
     stop.stop_fraction = 0.9;
-    measure({"stop once the class is total (0.9)", "2D B=14 h=3 f=50", "", {}, {}}, full, stop, false);
+    measure({"stop once the class is total (0.9)", "2D B=14 h=3 f=50", "", {}, {}}, full, stop,
+            false);
   }
   {
     dem::Scene s = load(o, "paper-2d", {"B=12", "k_na=0", "f=0"});
@@ -470,12 +528,18 @@ int savings(const BenchOptions& o) {
     s.t_end = s.t_vib + 0.05;
     dem::Scene off = s;
     off.shortcuts.verlet_list = false;
-    measure({"neighbour lists rebuilt only when needed", "2D B=14 h=3 f=50, to t = 0.15 s", "", {}, {}}, off, s, true);
+    measure(
+        {"neighbour lists rebuilt only when needed", "2D B=14 h=3 f=50, to t = 0.15 s", "", {}, {}},
+        off, s, true);
   }
   {  // The cell's settled state shared between the frequencies of a bisection.
     const dem::Scene s = load(o, "paper-2d", {"B=12", "h=3"});
     const std::vector<double> fs{0.0, 80.0, 120.0, 140.0, 150.0};
-    Saving sv{"settled state shared between a cell's frequencies", "2D B=12 h=3, f = 0, 80, 120, 140, 150 Hz", "", {}, {}};
+    Saving sv{"settled state shared between a cell's frequencies",
+              "2D B=12 h=3, f = 0, 80, 120, 140, 150 Hz",
+              "",
+              {},
+              {}};
     bool same = true;
     for (int k = 0; k < o.repeat; ++k) {
       std::vector<dem::RunResult> fresh, shared;
@@ -500,7 +564,8 @@ int savings(const BenchOptions& o) {
       sv.before.push_back(std::chrono::duration<double>(t1 - t0).count());
       sv.after.push_back(std::chrono::duration<double>(t2 - t1).count());
       for (std::size_t i = 0; i < fs.size(); ++i) same = same && same_curve(fresh[i], shared[i]);
-      std::fprintf(stderr, "\rbench savings: %s (%d/%d)          ", sv.what.c_str(), k + 1, o.repeat);
+      std::fprintf(stderr, "\rbench savings: %s (%d/%d)          ", sv.what.c_str(), k + 1,
+                   o.repeat);
     }
     sv.check = same ? "every probe bitwise the same" : "**probes differ**";
     rows.push_back(sv);
@@ -510,7 +575,11 @@ int savings(const BenchOptions& o) {
     dem::HopperRun<2> r(s);
     r.advance_to(s.t_open);
     const long steps = o.quick ? 2000 : 20000;
-    Saving sv{"2D kernel (no 3D work)", "2D B=14 h=3, " + std::to_string(steps) + " steps from the settled fill", "", {}, {}};
+    Saving sv{"2D kernel (no 3D work)",
+              "2D B=14 h=3, " + std::to_string(steps) + " steps from the settled fill",
+              "",
+              {},
+              {}};
     double worst = 0.0;
     for (int k = 0; k < o.repeat; ++k) {
       dem::System<2> a = copied(r.system());
@@ -519,23 +588,30 @@ int savings(const BenchOptions& o) {
       sv.before.push_back(time_steps(b, steps, s.dt));
       for (std::size_t i = 0; i < a.particles().size(); ++i) {
         const dem::Vec<3>& x3 = b.particles().x[i];
-        worst = std::max({worst, std::abs(a.particles().x[i].x() - x3.x()), std::abs(a.particles().x[i].y() - x3.z()), std::abs(x3.y())});
+        worst = std::max({worst, std::abs(a.particles().x[i].x() - x3.x()),
+                          std::abs(a.particles().x[i].y() - x3.z()), std::abs(x3.y())});
       }
-      std::fprintf(stderr, "\rbench savings: %s (%d/%d)          ", sv.what.c_str(), k + 1, o.repeat);
+      std::fprintf(stderr, "\rbench savings: %s (%d/%d)          ", sv.what.c_str(), k + 1,
+                   o.repeat);
     }
     sv.check = "largest position difference 2D vs 3D: " + num(worst / s.d_max * 1e6, 3) + " µD";
     rows.push_back(sv);
   }
   std::fprintf(stderr, "\n");
   std::ostringstream md;
-  md << "## Savings (single thread, median of " << o.repeat << " side-by-side pairs, order alternated)\n\n";
+  md << "## Savings (single thread, median of " << o.repeat
+     << " side-by-side pairs, order alternated)\n\n";
   md << "| shortcut | scene | without, s | with, s | saved | check |\n|---|---|---|---|---|---|\n";
   json raw = json::array();
   for (const Saving& sv : rows) {
     const double b = median(sv.before), a = median(sv.after);
     md << "| " << sv.what << " | " << sv.scene << " | " << num(b, 2) << " | " << num(a, 2) << " | "
        << num(100.0 * (b - a) / b, 0) << " % (×" << num(b / a, 2) << ") | " << sv.check << " |\n";
-    raw.push_back({{"what", sv.what}, {"scene", sv.scene}, {"before", sv.before}, {"after", sv.after}, {"check", sv.check}});
+    raw.push_back({{"what", sv.what},
+                   {"scene", sv.scene},
+                   {"before", sv.before},
+                   {"after", sv.after},
+                   {"check", sv.check}});
   }
   md << "\n";
   publish(o, "savings.md", md.str());
@@ -550,7 +626,8 @@ int scaling(const BenchOptions& o) {
   prepare_out(o);
   std::ostringstream md;
   md << "## Cost against N (3D, single thread, " << o.steps << " steps after the gate opens)\n\n";
-  md << "| N | fill steps | fill, s | discharge ns / particle-step | discharge s / step | whole run, s |\n|---|---|---|---|---|---|\n";
+  md << "| N | fill steps | fill, s | discharge ns / particle-step | discharge s / step | whole "
+        "run, s |\n|---|---|---|---|---|---|\n";
   std::vector<double> logn, logt;
   render::Series per_step{"discharge: s per step", {}, {}, render::palette(0), false};
   json raw = json::array();
@@ -567,25 +644,34 @@ int scaling(const BenchOptions& o) {
     const double discharge_s = r.discharge_ns_per_particle_step * 1e-9 * r.N;
     const double fill_s = r.wall_seconds - discharge_s * static_cast<double>(o.steps);
     md << "| " << r.N << " | " << std::lround(s.t_open / s.dt) << " | " << num(fill_s, 1) << " | "
-       << num(r.discharge_ns_per_particle_step, 1) << " | " << num(discharge_s * 1e3, 3) << " ms | " << num(whole, 1) << " |\n";
+       << num(r.discharge_ns_per_particle_step, 1) << " | " << num(discharge_s * 1e3, 3) << " ms | "
+       << num(whole, 1) << " |\n";
     logn.push_back(std::log(static_cast<double>(r.N)));
     logt.push_back(std::log(discharge_s));
     per_step.x.push_back(r.N);
     per_step.y.push_back(discharge_s * 1e6);
     if (!r.fill_complete)
-      std::fprintf(stderr, "\nbench scaling: note: only %d of %d particles entered by t_open = %.3f s\n", r.N, n, s.t_open);
-    raw.push_back({{"N", r.N}, {"N_requested", n}, {"fill_complete", r.fill_complete}, {"t_open", s.t_open},
-                   {"discharge_ns_per_particle_step", r.discharge_ns_per_particle_step}, {"whole_seconds", whole}});
+      std::fprintf(stderr,
+                   "\nbench scaling: note: only %d of %d particles entered by t_open = %.3f s\n",
+                   r.N, n, s.t_open);
+    raw.push_back({{"N", r.N},
+                   {"N_requested", n},
+                   {"fill_complete", r.fill_complete},
+                   {"t_open", s.t_open},
+                   {"discharge_ns_per_particle_step", r.discharge_ns_per_particle_step},
+                   {"whole_seconds", whole}});
     std::fprintf(stderr, "\rbench scaling: N = %d done          ", n);
   }
   std::fprintf(stderr, "\n");
   // Least squares on log t = a + b log N.
   const double mx = mean(logn), my = mean(logt);
   double sxy = 0.0, sxx = 0.0;
-  for (std::size_t k = 0; k < logn.size(); ++k) sxy += (logn[k] - mx) * (logt[k] - my), sxx += (logn[k] - mx) * (logn[k] - mx);
+  for (std::size_t k = 0; k < logn.size(); ++k)
+    sxy += (logn[k] - mx) * (logt[k] - my), sxx += (logn[k] - mx) * (logn[k] - mx);
   const double exponent = sxx > 0 ? sxy / sxx : std::numeric_limits<double>::quiet_NaN();
-  md << "\nCost of a step grows as **N^" << num(exponent, 3) << "** (least squares on log–log, N = "
-     << o.sizes.front() << "–" << o.sizes.back() << ").\n\n";
+  md << "\nCost of a step grows as **N^" << num(exponent, 3)
+     << "** (least squares on log–log, N = " << o.sizes.front() << "–" << o.sizes.back()
+     << ").\n\n";
   publish(o, "scaling.md", md.str());
   if (!o.out.empty()) {
     per_step.label = "discharge: µs per step";
@@ -594,10 +680,13 @@ int scaling(const BenchOptions& o) {
       linear.x = {per_step.x.front(), per_step.x.back()};
       linear.y = {per_step.y.front(), per_step.y.front() * per_step.x.back() / per_step.x.front()};
     }
-    render::write_png({"Cost of a step against N (3D), fitted exponent " + num(exponent, 3), "N", "µs per step",
+    render::write_png({"Cost of a step against N (3D), fitted exponent " + num(exponent, 3),
+                       "N",
+                       "µs per step",
                        {per_step, linear}},
                       out_path(o, "scaling.png"));
-    write_file(out_path(o, "scaling.json"), json{{"exponent", exponent}, {"runs", raw}}.dump(1) + "\n");
+    write_file(out_path(o, "scaling.json"),
+               json{{"exponent", exponent}, {"runs", raw}}.dump(1) + "\n");
   }
   return 0;
 }
@@ -618,16 +707,23 @@ int stress(const BenchOptions& o) {
       {"dt 1.5 x the stability limit", "paper-2d", {"B=14", "h=3", "f=50"}, 1.5},
       {"dt 3 x the stability limit", "paper-2d", {"B=14", "h=3", "f=50"}, 3.0},
       {"k_na ten times the paper's (2.5 N/m)", "paper-2d", {"k_na=2.5"}, 0.0},
-      {"f = 500 Hz, A = 2 D (R_vib = 2.5 D)", "paper-2d", {"f=500", "A=2", "R_vib=2.5", "h=3"}, 0.0},
+      {"f = 500 Hz, A = 2 D (R_vib = 2.5 D)",
+       "paper-2d",
+       {"f=500", "A=2", "R_vib=2.5", "h=3"},
+       0.0},
       {"deep fill: N = 3000", "paper-2d", {"N=3000", "t_open=0.1", "t_vib=0.15", "t_end=0.4"}, 0.0},
-      {"over-filled: N = 2000 under a 20 D wall", "paper-2d", {"N=2000", "wall_height=20", "h=3"}, 0.0},
+      {"over-filled: N = 2000 under a 20 D wall",
+       "paper-2d",
+       {"N=2000", "wall_height=20", "h=3"},
+       0.0},
       {"dropped at 0.5 m/s", "paper-2d", {"fill_speed=0.5"}, 0.0},
       {"dropped at 2 m/s", "paper-2d", {"fill_speed=2"}, 0.0},
       {"dropped at 10 m/s", "paper-2d", {"fill_speed=10"}, 0.0},
       {"3D, N = 5000, W = 10 D", "paper-3d", {"N=5000", "W=10", "h=3"}, 0.0},
   };
   std::ostringstream md;
-  md << "## Stress suite (single thread)\n\n| case | status | diagnostic | discharged | largest overlap | all finite | s |\n|---|---|---|---|---|---|---|\n";
+  md << "## Stress suite (single thread)\n\n| case | status | diagnostic | discharged | largest "
+        "overlap | all finite | s |\n|---|---|---|---|---|---|---|\n";
   int bad = 0;
   for (const StressCase& c : cases) {
     dem::Scene s = load(o, c.scene, c.sets);
@@ -639,19 +735,26 @@ int stress(const BenchOptions& o) {
     const dem::RunResult r = run(s);
     bool finite = std::isfinite(r.discharged_fraction) && std::isfinite(r.max_overlap_ratio) &&
                   std::isfinite(r.kinetic_energy) && std::isfinite(r.fill_kinetic_energy);
-    for (const auto& p : r.curve) finite = finite && std::isfinite(p.fraction) && std::isfinite(p.kinetic_energy);
+    for (const auto& p : r.curve)
+      finite = finite && std::isfinite(p.fraction) && std::isfinite(p.kinetic_energy);
     const bool clear = (r.status == "ok" && r.diagnostic.empty()) ||
                        ((r.status == "unstable" || r.status == "escaped") && !r.diagnostic.empty());
     if (!finite || !clear) ++bad;
     std::string note = r.diagnostic;
-    if (!r.fill_complete) note += (note.empty() ? "" : "; ") + std::string("fill incomplete at t_open (") + std::to_string(r.N) + " of " + std::to_string(r.N_requested) + " in)";
-    else if (!r.fill_settled) note += (note.empty() ? "" : "; ") + std::string("fill not settled at t_open");
-    md << "| " << c.name << " | " << r.status << " | " << note << " | " << num(r.discharged_fraction, 3) << " | "
-       << num(100.0 * r.max_overlap_ratio, 1) << " % | " << (finite ? "yes" : "**no**") << " | " << num(r.wall_seconds, 1) << " |\n";
+    if (!r.fill_complete)
+      note += (note.empty() ? "" : "; ") + std::string("fill incomplete at t_open (") +
+              std::to_string(r.N) + " of " + std::to_string(r.N_requested) + " in)";
+    else if (!r.fill_settled)
+      note += (note.empty() ? "" : "; ") + std::string("fill not settled at t_open");
+    md << "| " << c.name << " | " << r.status << " | " << note << " | "
+       << num(r.discharged_fraction, 3) << " | " << num(100.0 * r.max_overlap_ratio, 1) << " % | "
+       << (finite ? "yes" : "**no**") << " | " << num(r.wall_seconds, 1) << " |\n";
   }
   std::fprintf(stderr, "\n");
-  md << "\n" << (bad == 0 ? "Every case ended ok or unstable with a diagnostic, all numbers finite.\n"
-                          : std::to_string(bad) + " case(s) ended without a clear status or with non-finite numbers.\n")
+  md << "\n"
+     << (bad == 0 ? "Every case ended ok or unstable with a diagnostic, all numbers finite.\n"
+                  : std::to_string(bad) +
+                        " case(s) ended without a clear status or with non-finite numbers.\n")
      << "\n";
   publish(o, "stress.md", md.str());
   return bad == 0 ? 0 : 1;
@@ -671,17 +774,24 @@ int impact(const BenchOptions& o) {
   std::ostringstream md;
   json raw = json::object();
   md << "## A single impact against the analytic spring-dashpot (mean particles, 0.1 m/s)\n\n"
-        "Head-on, no gravity, no cohesion; pair: both particles at 0.1 m/s, wall: one particle at 0.1 m/s on a "
-        "flat wall. e is the ratio of separation to approach speed. A step sees the contact begin at some "
+        "Head-on, no gravity, no cohesion; pair: both particles at 0.1 m/s, wall: one particle at "
+        "0.1 m/s on a "
+        "flat wall. e is the ratio of separation to approach speed. A step sees the contact begin "
+        "at some "
         "fraction of a step, and e depends on it: each row is "
-     << kPhases << " impacts whose contacts begin at evenly spread fractions, with the mean and the range.\n\n";
+     << kPhases
+     << " impacts whose contacts begin at evenly spread fractions, with the mean and the "
+        "range.\n\n";
   for (const bool wall : {false, true}) {
     const dem::SpringDashpot exact = dem::spring_dashpot(s.k_n, s.c_n, wall ? m : 0.5 * m);
-    md << "### " << (wall ? "Particle-wall" : "Particle-particle") << ": analytic e = "
-       << num(exact.restitution, 4) << ", contact time " << num(exact.contact_time * 1e6, 2) << " µs\n\n"
-       << "| dt (µs) | steps per contact | mean e | error of mean e | range of e | mean contact time (µs) |\n"
+    md << "### " << (wall ? "Particle-wall" : "Particle-particle")
+       << ": analytic e = " << num(exact.restitution, 4) << ", contact time "
+       << num(exact.contact_time * 1e6, 2) << " µs\n\n"
+       << "| dt (µs) | steps per contact | mean e | error of mean e | range of e | mean contact "
+          "time (µs) |\n"
           "|---|---|---|---|---|---|\n";
-    for (double key : {0.01e-6, 0.25e-6, 0.5e-6, 1e-6, 2e-6, 4e-6, -1e-6}) {  // negative: float contacts
+    for (double key :
+         {0.01e-6, 0.25e-6, 0.5e-6, 1e-6, 2e-6, 4e-6, -1e-6}) {  // negative: float contacts
       const double dt = std::abs(key);
       dem::SystemSettings with = set;
       with.float_contacts = key < 0.0;
@@ -692,11 +802,14 @@ int impact(const BenchOptions& o) {
                         : dem::pair_impact(with, r, s.rho, 0.1, dt, phase);
           },
           kPhases);
-      auto err = [&](double e) { return num(100.0 * (e - exact.restitution) / exact.restitution, 1) + " %"; };
+      auto err = [&](double e) {
+        return num(100.0 * (e - exact.restitution) / exact.restitution, 1) + " %";
+      };
       const std::string label = num(dt * 1e6, 2) + (key < 0.0 ? " float" : "");
-      md << "| " << label << " | " << num(exact.contact_time / dt, 1) << " | " << num(im.mean.restitution, 4)
-         << " | " << err(im.mean.restitution) << " | " << err(im.low.restitution) << " to " << err(im.high.restitution)
-         << " | " << num(im.mean.contact_time * 1e6, 2) << " |\n";
+      md << "| " << label << " | " << num(exact.contact_time / dt, 1) << " | "
+         << num(im.mean.restitution, 4) << " | " << err(im.mean.restitution) << " | "
+         << err(im.low.restitution) << " to " << err(im.high.restitution) << " | "
+         << num(im.mean.contact_time * 1e6, 2) << " |\n";
       raw[wall ? "wall" : "pair"][label] = {{"mean_restitution", im.mean.restitution},
                                             {"lowest_restitution", im.low.restitution},
                                             {"highest_restitution", im.high.restitution},
@@ -723,32 +836,47 @@ void add_bench_command(CLI::App& app, Action& action) {
       "stdout; --out DIR also writes them with PNG plots and the raw numbers as JSON.");
   b->require_subcommand(1);
   auto common = [](CLI::App* c) {
-    c->add_option("--scenes", o.scenes, "Folder with paper-2d.json and paper-3d.json (default sweeps/scenes)");
-    c->add_option("--out", o.out, "Folder for the tables (.md), plots (.png) and raw numbers (.json)");
+    c->add_option("--scenes", o.scenes,
+                  "Folder with paper-2d.json and paper-3d.json (default sweeps/scenes)");
+    c->add_option("--out", o.out,
+                  "Folder for the tables (.md), plots (.png) and raw numbers (.json)");
   };
-  CLI::App* acc = b->add_subcommand("accuracy", "dt 0.25-4 us and skin 0.025-0.4 D against dt = 0.25 us, over seeds (about 6 min)");
+  CLI::App* acc = b->add_subcommand(
+      "accuracy",
+      "dt 0.25-4 us and skin 0.025-0.4 D against dt = 0.25 us, over seeds (about 6 min)");
   common(acc);
   acc->add_option("--seeds", o.seeds, "Seeds per setting (default 6)")->check(CLI::Range(2, 50));
-  acc->add_option("--repeat", o.repeat, "Runs per skin for the cost (default 3)")->check(CLI::Range(1, 20));
-  acc->add_flag("--quick", o.quick, "dt 0.5-4 us only (reference 0.5 us), short: a smoke test of the bench");
+  acc->add_option("--repeat", o.repeat, "Runs per skin for the cost (default 3)")
+      ->check(CLI::Range(1, 20));
+  acc->add_flag("--quick", o.quick,
+                "dt 0.5-4 us only (reference 0.5 us), short: a smoke test of the bench");
   acc->callback([&action] { action = [] { return accuracy(o); }; });
-  CLI::App* imp = b->add_subcommand("impact", "A single pair and wall impact at dt 0.01-4 us against the analytic spring-dashpot (seconds)");
+  CLI::App* imp = b->add_subcommand("impact",
+                                    "A single pair and wall impact at dt 0.01-4 us against the "
+                                    "analytic spring-dashpot (seconds)");
   common(imp);
   imp->callback([&action] { action = [] { return impact(o); }; });
-  CLI::App* sav = b->add_subcommand("savings", "Each shortcut off and on, side by side (about 10 min)");
+  CLI::App* sav =
+      b->add_subcommand("savings", "Each shortcut off and on, side by side (about 10 min)");
   common(sav);
   sav->add_option("--repeat", o.repeat, "Pairs per shortcut (default 3)")->check(CLI::Range(1, 20));
   sav->add_flag("--quick", o.quick, "Fewer steps for the kernel comparison");
   sav->callback([&action] { action = [] { return savings(o); }; });
-  CLI::App* sc = b->add_subcommand("scaling", "3D, N = 500-10000: cost per step and the fitted exponent (about 10 min)");
+  CLI::App* sc = b->add_subcommand(
+      "scaling", "3D, N = 500-10000: cost per step and the fitted exponent (about 10 min)");
   common(sc);
-  sc->add_option("--sizes", o.sizes, "Particle counts (default 500 1000 2500 5000 10000)")->check(CLI::Range(10, 200000));
-  sc->add_option("--steps", o.steps, "Steps timed after the gate opens (default 5000)")->check(CLI::Range(10L, 10000000L));
+  sc->add_option("--sizes", o.sizes, "Particle counts (default 500 1000 2500 5000 10000)")
+      ->check(CLI::Range(10, 200000));
+  sc->add_option("--steps", o.steps, "Steps timed after the gate opens (default 5000)")
+      ->check(CLI::Range(10L, 10000000L));
   sc->callback([&action] { action = [] { return scaling(o); }; });
-  CLI::App* fl = b->add_subcommand("float", "What single-precision positions would lose in this scene (seconds)");
+  CLI::App* fl = b->add_subcommand(
+      "float", "What single-precision positions would lose in this scene (seconds)");
   common(fl);
   fl->callback([&action] { action = [] { return float_check(o); }; });
-  CLI::App* st = b->add_subcommand("stress", "Hard scenes (dt past the limit, stiff cohesion, fast vibration, dense fills, fast drops, 3D N = 5000)");
+  CLI::App* st = b->add_subcommand("stress",
+                                   "Hard scenes (dt past the limit, stiff cohesion, fast "
+                                   "vibration, dense fills, fast drops, 3D N = 5000)");
   common(st);
   st->callback([&action] { action = [] { return stress(o); }; });
   add_bench_fcrit_command(*b, action);

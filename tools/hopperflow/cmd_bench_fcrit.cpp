@@ -23,11 +23,15 @@ int bench_fcrit(const FcritBenchOptions& o) {
   using namespace sweeps;
   std::ostringstream md;
   md << "## The statistical f_crit on synthetic cells\n\n"
-     << "P(total | f) = 1 / (1 + exp(-(f - f_c) / s)), f_c uniform in [20, 130] Hz, s log-uniform in "
-        "[0.5, 75] Hz (the prior's range), f_max = 150 Hz, a 5 Hz grid. `packing` is the share of each "
+     << "P(total | f) = 1 / (1 + exp(-(f - f_c) / s)), f_c uniform in [20, 130] Hz, s log-uniform "
+        "in "
+        "[0.5, 75] Hz (the prior's range), f_max = 150 Hz, a 5 Hz grid. `packing` is the share of "
+        "each "
         "run decided by its replicate's latent threshold (1: a packing flows exactly above its own "
-        "critical frequency) instead of a fresh draw. " << o.cells << " cells per row.\n\n"
-     << "| settings | packing | coverage | bias (Hz) | sd (Hz) | median runs | mean design effect |\n"
+        "critical frequency) instead of a fresh draw. "
+     << o.cells << " cells per row.\n\n"
+     << "| settings | packing | coverage | bias (Hz) | sd (Hz) | median runs | mean design effect "
+        "|\n"
      << "|---|---|---|---|---|---|---|\n";
   struct Row {
     const char* name;
@@ -53,15 +57,17 @@ int bench_fcrit(const FcritBenchOptions& o) {
   }
   const int design_cells = std::max(20, o.cells / 2);
   md << "\n### Runs for an interval of 20 Hz: adaptive against grids\n\n"
-     << design_cells << " cells (independent runs), 8 seeds per round for the adaptive search (budget "
-     << "16 rounds); `reached` = share of cells whose 90 % interval, within [0, 150] Hz, is at most 20 Hz wide.\n\n"
+     << design_cells
+     << " cells (independent runs), 8 seeds per round for the adaptive search (budget "
+     << "16 rounds); `reached` = share of cells whose 90 % interval, within [0, 150] Hz, is at "
+        "most 20 Hz wide.\n\n"
      << "| design | runs per cell (median) | mean | reached | coverage | median width (Hz) |\n"
      << "|---|---|---|---|---|---|\n";
   std::fprintf(stderr, "bench fcrit: designs\n");
   for (const DesignRow& d : compare_designs(design_cells, 0.0, base, 150.0, 5.0, 202))
-    md << "| " << d.design << " | " << fixed(d.runs_per_cell, 0) << " | " << fixed(d.mean_runs, 0) << " | "
-       << fixed(d.reached, 2) << " | "
-       << fixed(d.coverage, 2) << " | " << fixed(d.median_width, 1) << " |\n";
+    md << "| " << d.design << " | " << fixed(d.runs_per_cell, 0) << " | " << fixed(d.mean_runs, 0)
+       << " | " << fixed(d.reached, 2) << " | " << fixed(d.coverage, 2) << " | "
+       << fixed(d.median_width, 1) << " |\n";
   md << "\n";
   std::cout << md.str();
   if (!o.out.empty()) {
@@ -77,9 +83,11 @@ int bench_fcrit(const FcritBenchOptions& o) {
 void add_bench_fcrit_command(CLI::App& bench, Action& action) {
   static FcritBenchOptions o;
   CLI::App* c = bench.add_subcommand(
-      "fcrit", "The statistical f_crit on synthetic cells with a known P(total | f): coverage of the\n"
-               "interval, bias, and runs of the adaptive search against grids x replicates (about 2 min)");
-  c->add_option("--cells", o.cells, "Synthetic cells per coverage row (default 500)")->check(CLI::Range(10, 100000));
+      "fcrit",
+      "The statistical f_crit on synthetic cells with a known P(total | f): coverage of the\n"
+      "interval, bias, and runs of the adaptive search against grids x replicates (about 2 min)");
+  c->add_option("--cells", o.cells, "Synthetic cells per coverage row (default 500)")
+      ->check(CLI::Range(10, 100000));
   c->add_option("--out", o.out, "Folder for fcrit.md");
   c->callback([&action] { action = [] { return bench_fcrit(o); }; });
 }

@@ -12,11 +12,11 @@
 #include "common/input_error.hpp"
 #include "dem/hopper.hpp"
 #include "dem/stress_state.hpp"
+#include "io/result_json.hpp"
 #include "io/scene_json.hpp"
 #include "io/schemas.hpp"
 #include "io/vtk.hpp"
 #include "render/snapshot.hpp"
-#include "io/result_json.hpp"
 
 namespace hopperflow::cli {
 namespace {
@@ -53,8 +53,8 @@ render::SnapshotData snapshot_of(const dem::System<Dim>& sys, const dem::HopperG
   for (const dem::Vibrator& v : g.vibrators)
     d.circles.push_back({v.centre.x(), v.centre.y(), dem::radius(v, sys.time)});
   for (const auto& c : sys.contact_records())
-    d.forces.push_back({c.point[0], c.point[dem::Space<Dim>::up], c.force[0],
-                        c.force[dem::Space<Dim>::up]});
+    d.forces.push_back(
+        {c.point[0], c.point[dem::Space<Dim>::up], c.force[0], c.force[dem::Space<Dim>::up]});
   const double top = g.half_width(g.wall_height, s.B, s.alpha);
   d.view_x0 = -top - 2 * s.d_max;
   d.view_x1 = top + 2 * s.d_max;
@@ -93,8 +93,9 @@ dem::RunResult run_with_output(const dem::Scene& s, const RunOptions& o) {
       const double elapsed =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       if (elapsed < 3.0) return;
-      std::fprintf(stderr, "\rrun: t = %.4f / %.3f s, discharged %.3f, %.0f s elapsed, ETA %.0f s   ",
-                   t, s.t_end, fraction, elapsed, elapsed * (s.t_end - t) / std::max(t, 1e-9));
+      std::fprintf(stderr,
+                   "\rrun: t = %.4f / %.3f s, discharged %.3f, %.0f s elapsed, ETA %.0f s   ", t,
+                   s.t_end, fraction, elapsed, elapsed * (s.t_end - t) / std::max(t, 1e-9));
       progress_shown = true;
     };
   if (!o.out.empty()) {
@@ -109,7 +110,8 @@ dem::RunResult run_with_output(const dem::Scene& s, const RunOptions& o) {
       // The stress state in 2 D bands: orientation of the strongest quarter of contact forces.
       std::ostringstream bands;
       bands << "z_lo_D,z_hi_D,strong_contacts,major_direction_from_horizontal_deg,anisotropy\n";
-      for (const dem::ForceBand& b : dem::force_orientation_bands(sys, 2.0 * s.d_max, g.wall_height))
+      for (const dem::ForceBand& b :
+           dem::force_orientation_bands(sys, 2.0 * s.d_max, g.wall_height))
         bands << b.z_lo / s.d_max << "," << b.z_hi / s.d_max << "," << b.contacts << ","
               << b.angle_deg << "," << b.anisotropy << "\n";
       write_file(o.out + stem + "_force_bands.csv", bands.str());
@@ -127,15 +129,20 @@ int run(const RunOptions& o) {
   const dem::Scene s = io::scene_from_json(doc, o.scene + ":");
   for (double t : o.snapshots)
     if (!(t >= 0.0 && t <= s.t_end))
-      throw InputError("--snapshots", "times must lie in [0, t_end = " + std::to_string(s.t_end) + "] s");
+      throw InputError("--snapshots",
+                       "times must lie in [0, t_end = " + std::to_string(s.t_end) + "] s");
   if (!o.out.empty()) make_out_dir(o.out);
   const dem::RunResult r = s.dim == 3 ? run_with_output<3>(s, o) : run_with_output<2>(s, o);
   if (!r.fill_complete)
-    std::fprintf(stderr, "run: warning: only %d of %d particles were filled by t_open\n", r.N, r.N_requested);
+    std::fprintf(stderr, "run: warning: only %d of %d particles were filled by t_open\n", r.N,
+                 r.N_requested);
   else if (!r.fill_settled)
-    std::fprintf(stderr, "run: warning: the fill had not settled when the gate opened (max speed %.3g m/s >= %.3g m/s)\n",
+    std::fprintf(stderr,
+                 "run: warning: the fill had not settled when the gate opened (max speed %.3g m/s "
+                 ">= %.3g m/s)\n",
                  r.fill_max_speed, dem::kSettledSpeed);
-  if (r.status != "ok") std::fprintf(stderr, "run: %s: %s\n", r.status.c_str(), r.diagnostic.c_str());
+  if (r.status != "ok")
+    std::fprintf(stderr, "run: %s: %s\n", r.status.c_str(), r.diagnostic.c_str());
   const json result = io::result_json(r);
   if (!o.out.empty()) {
     std::ostringstream curve;
@@ -144,7 +151,8 @@ int run(const RunOptions& o) {
     for (const dem::CurvePoint& c : r.curve)
       curve << c.t << "," << c.fraction << "," << c.kinetic_energy << "\n";
     write_file(o.out + "/discharge.csv", curve.str());
-    write_file(o.out + "/result.json", json{{"scene", io::scene_to_json(s)}, {"result", result}}.dump(2) + "\n");
+    write_file(o.out + "/result.json",
+               json{{"scene", io::scene_to_json(s)}, {"result", result}}.dump(2) + "\n");
   }
   std::cout << result.dump() << "\n";
   return 0;
@@ -159,12 +167,14 @@ void add_run_command(CLI::App& app, Action& action) {
       "Run one DEM scene and print its result as JSON: discharged_fraction, t10/t50/t90 (s),\n"
       "max_overlap_ratio, status (ok|unstable), steps, particle_steps, wall_seconds,\n"
       "ns_per_particle_step, ...");
-  cmd->add_option("SCENE", o.scene, "Scene file (schemas/scene.schema.json), e.g. sweeps/scenes/paper-2d.json")
+  cmd->add_option("SCENE", o.scene,
+                  "Scene file (schemas/scene.schema.json), e.g. sweeps/scenes/paper-2d.json")
       ->required();
-  cmd->add_option("--set", o.sets,
-                  "Override a scene field, NAME=VALUE (repeatable). Lengths B, h, A, R_vib, W in D;\n"
-                  "f in Hz; k_na, k_n, k_t in N/m; dt, t_open, t_vib, t_end in s; mu, mu_wall, N,\n"
-                  "seed, dim as numbers");
+  cmd->add_option(
+      "--set", o.sets,
+      "Override a scene field, NAME=VALUE (repeatable). Lengths B, h, A, R_vib, W in D;\n"
+      "f in Hz; k_na, k_n, k_t in N/m; dt, t_open, t_vib, t_end in s; mu, mu_wall, N,\n"
+      "seed, dim as numbers");
   cmd->add_option("--out", o.out,
                   "Folder for discharge.csv, result.json and, at each snapshot time, a picture\n"
                   "(PNG), a VTK file and the contact-force orientation in 2 D bands (CSV)");

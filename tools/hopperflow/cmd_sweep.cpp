@@ -1,20 +1,21 @@
 // hopperflow sweep | merge | table | status: batches of DEM runs into SQLite (whole or by shard),
 // merging shard databases, and the tables from them.
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
 #include <thread>
-#include <cerrno>
-#include <cstring>
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
 
 #include "command.hpp"
 #include "common/input_error.hpp"
@@ -56,10 +57,12 @@ class SweepLock {
   explicit SweepLock(const std::string& db) : path_(db + ".lock") {
     fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd_ < 0)
-      throw InputError("--db", "cannot create the lock file '" + path_ + "': " + std::strerror(errno));
+      throw InputError("--db",
+                       "cannot create the lock file '" + path_ + "': " + std::strerror(errno));
     if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
       ::close(fd_);
-      throw InputError("--db", "another `hopperflow sweep` is running on '" + db + "' (it holds '" + path_ +
+      throw InputError("--db", "another `hopperflow sweep` is running on '" + db + "' (it holds '" +
+                                   path_ +
                                    "'): wait for it to end, or stop it and run this command again");
     }
   }
@@ -74,9 +77,12 @@ class SweepLock {
 
 std::string duration(double s) {
   char buf[32];
-  if (s < 120) std::snprintf(buf, sizeof buf, "%.0f s", s);
-  else if (s < 7200) std::snprintf(buf, sizeof buf, "%.1f min", s / 60);
-  else std::snprintf(buf, sizeof buf, "%.1f h", s / 3600);
+  if (s < 120)
+    std::snprintf(buf, sizeof buf, "%.0f s", s);
+  else if (s < 7200)
+    std::snprintf(buf, sizeof buf, "%.1f min", s / 60);
+  else
+    std::snprintf(buf, sizeof buf, "%.1f h", s / 3600);
   return buf;
 }
 
@@ -89,11 +95,13 @@ int sweep(const SweepOptions& o) {
   if (o.threads_given && o.threads < 1) throw InputError("--threads", "must be >= 1");
   if (o.plan && o.plan_format == Format::json) {
     nlohmann::json listed = nlohmann::json::array();
-    for (const sweeps::Cell& c : cells) listed.push_back({{"index", c.index}, {"params", c.params}});
+    for (const sweeps::Cell& c : cells)
+      listed.push_back({{"index", c.index}, {"params", c.params}});
     std::cout << nlohmann::json{{"name", spec.name},
                                 {"hash", spec.hash},
                                 {"cells", all.size()},
-                                {"shard", shard.whole() ? nlohmann::json(nullptr) : nlohmann::json(shard.text())},
+                                {"shard", shard.whole() ? nlohmann::json(nullptr)
+                                                        : nlohmann::json(shard.text())},
                                 {"listed", std::move(listed)}}
                      .dump(2)
               << "\n";
@@ -103,7 +111,8 @@ int sweep(const SweepOptions& o) {
     std::cout << "sweep " << spec.name << " (hash " << spec.hash << "): " << all.size() << " cells";
     if (!shard.whole()) std::cout << "; shard " << shard.text() << ": " << cells.size();
     std::cout << "\n";
-    for (const sweeps::Cell& c : cells) std::cout << "  cell " << c.index << " " << c.params.dump() << "\n";
+    for (const sweeps::Cell& c : cells)
+      std::cout << "  cell " << c.index << " " << c.params.dump() << "\n";
     return 0;
   }
   if (o.plan_format != Format::md) throw InputError("--format", "is for --plan");
@@ -117,9 +126,11 @@ int sweep(const SweepOptions& o) {
   // Another definition's file is refused before it is opened for writing (which would upgrade
   // an older file in place).
   if (std::filesystem::exists(o.db))
-    if (const std::string held = sweeps::stored_sweep_hash(o.db); !held.empty() && held != spec.hash)
-      throw InputError("--db", "'" + o.db + "' holds another sweep (hash " + held + "; this sweep's is " +
-                                   spec.hash + "): use a new database file for a changed definition");
+    if (const std::string held = sweeps::stored_sweep_hash(o.db);
+        !held.empty() && held != spec.hash)
+      throw InputError("--db", "'" + o.db + "' holds another sweep (hash " + held +
+                                   "; this sweep's is " + spec.hash +
+                                   "): use a new database file for a changed definition");
   sweeps::Store store(o.db, false, o.journal);
   const std::string version = kVersion;
   store.attach(spec, cells, version, shard);
@@ -130,20 +141,23 @@ int sweep(const SweepOptions& o) {
     std::fprintf(stderr, "sweep: note: the database was started by %s; new runs come from %s\n",
                  made_by.c_str(), version.c_str());
   sweeps::SweepOptions options;
-  options.threads =
-      o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  options.threads = o.threads > 0
+                        ? o.threads
+                        : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   options.code_version = version;
   const auto start = std::chrono::steady_clock::now();
   double last_print = -1.0;
   if (!o.quiet)
     options.on_progress = [&](int done, int estimated, int cells_done, int cells_total) {
-      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const double t =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       if (t - last_print < 1.0 && cells_done < cells_total) return;  // at most once a second
       last_print = t;
       const double rate = done / std::max(t, 1e-9) * 60.0;
       const double eta = done > 0 ? (estimated - done) * t / done : 0.0;
       std::fprintf(stderr, "\rsweep: runs %d/~%d, %.1f runs/min, ETA %s, cells settled %d/%d   ",
-                   done, estimated, rate, duration(std::max(0.0, eta)).c_str(), cells_done, cells_total);
+                   done, estimated, rate, duration(std::max(0.0, eta)).c_str(), cells_done,
+                   cells_total);
     };
   g_stop = 0;
   // Ctrl-C (or SIGTERM) stops after the runs in flight; the handlers are restored on every exit.
@@ -188,8 +202,8 @@ int table(const std::string& db, sweeps::TableFormat format, const std::string& 
   }
   if (!curves.empty()) {
     const int n = sweeps::write_curves(store, t, curves);
-    std::fprintf(stderr, "table: %d %s picture%s in %s\n", n, t.probability ? "P(total)" : "P(total | f)",
-                 n == 1 ? "" : "s", curves.c_str());
+    std::fprintf(stderr, "table: %d %s picture%s in %s\n", n,
+                 t.probability ? "P(total)" : "P(total | f)", n == 1 ? "" : "s", curves.c_str());
   }
   if (!heatmap.empty()) {
     try {
@@ -204,13 +218,16 @@ int table(const std::string& db, sweeps::TableFormat format, const std::string& 
 int upgrade(const std::string& db) {
   if (!std::filesystem::exists(db)) throw InputError("--db", "no database '" + db + "'");
   if (sweeps::stored_sweep_hash(db).empty())
-    throw InputError("--db", "'" + db + "' holds no hopperflow sweep (or cannot be read): nothing to upgrade");
+    throw InputError(
+        "--db", "'" + db + "' holds no hopperflow sweep (or cannot be read): nothing to upgrade");
   // The rollback journal: an upgraded file stays one file (as the committed results are).
   const sweeps::Store store(db, false, sweeps::Journal::rollback);
   if (store.upgraded_from() == 0)
-    std::fprintf(stderr, "upgrade: '%s' already has schema %d\n", db.c_str(), sweeps::kSchemaVersion);
+    std::fprintf(stderr, "upgrade: '%s' already has schema %d\n", db.c_str(),
+                 sweeps::kSchemaVersion);
   else
-    std::fprintf(stderr, "upgrade: '%s' upgraded to schema %d\n", db.c_str(), sweeps::kSchemaVersion);
+    std::fprintf(stderr, "upgrade: '%s' upgraded to schema %d\n", db.c_str(),
+                 sweeps::kSchemaVersion);
   return 0;
 }
 
@@ -228,8 +245,10 @@ int status_one(const std::string& db) {
   for (const auto& r : runs) ++flows[r.flow];
   double seconds = 0.0;
   for (const auto& r : runs) seconds += r.wall_seconds;
-  std::cout << "sweep " << def.value("name", std::string("?")) << " (hash " << store.hash() << ")\n";
-  if (const sweeps::Shard sh = store.shard(); !sh.whole()) std::cout << "shard " << sh.text() << "\n";
+  std::cout << "sweep " << def.value("name", std::string("?")) << " (hash " << store.hash()
+            << ")\n";
+  if (const sweeps::Shard sh = store.shard(); !sh.whole())
+    std::cout << "shard " << sh.text() << "\n";
   if (const auto merged = store.merged_shards(); !merged.empty()) {
     std::cout << "merged from:";
     for (const auto& m : merged) std::cout << " " << (m.whole() ? std::string("whole") : m.text());
@@ -237,11 +256,12 @@ int status_one(const std::string& db) {
   }
   std::cout << "cells: " << done << "/" << cells.size() << " settled\n"
             << "runs: " << runs.size() << " stored (" << flows["total"] << " total, "
-            << flows["partial"] << " partial, " << flows["none"] << " none), "
-            << duration(seconds) << " of run time\n";
+            << flows["partial"] << " partial, " << flows["none"] << " none), " << duration(seconds)
+            << " of run time\n";
   int shown = 0;
   for (const auto& c : cells)
-    if (!c.done && shown++ < 20) std::cout << "  pending: cell " << c.cell << " " << c.params.dump() << "\n";
+    if (!c.done && shown++ < 20)
+      std::cout << "  pending: cell " << c.cell << " " << c.params.dump() << "\n";
   if (done == static_cast<int>(cells.size())) std::cout << "complete\n";
   return 0;
 }
@@ -259,11 +279,11 @@ int status_shards(const std::vector<std::string>& dbs) {
     const sweeps::Shard sh = store.shard();
     if (hash.empty()) hash = store.hash(), first = db, count = sh.count;
     if (store.hash() != hash)
-      throw InputError("--db", "'" + db + "' belongs to another sweep (hash " + store.hash() + "; '" +
-                                   first + "' has " + hash + ")");
+      throw InputError("--db", "'" + db + "' belongs to another sweep (hash " + store.hash() +
+                                   "; '" + first + "' has " + hash + ")");
     if (sh.count != count)
-      throw InputError("--db", "'" + db + "' is shard " + sh.text() + " but '" + first + "' is one of " +
-                                   std::to_string(count));
+      throw InputError("--db", "'" + db + "' is shard " + sh.text() + " but '" + first +
+                                   "' is one of " + std::to_string(count));
     int done = 0;
     const auto cells = store.cells();
     for (const auto& c : cells) done += c.done ? 1 : 0;
@@ -282,8 +302,9 @@ int status_shards(const std::vector<std::string>& dbs) {
     for (int i : missing) std::cout << " " << i << "/" << count;
     std::cout << "\n";
   }
-  std::cout << (missing.empty() && all_complete ? "all " + std::to_string(count) + " shards complete\n"
-                                                : std::string("incomplete\n"));
+  std::cout << (missing.empty() && all_complete
+                    ? "all " + std::to_string(count) + " shards complete\n"
+                    : std::string("incomplete\n"));
   return 0;
 }
 
@@ -316,14 +337,18 @@ void add_sweep_commands(CLI::App& app, Action& action) {
       "runs in parallel threads, bisection on f for f_crit, every run committed as it finishes.\n"
       "Run the same command again after an interruption to finish; a database made by another\n"
       "definition is refused. Exit 130 if interrupted (Ctrl-C or SIGTERM).");
-  sw->add_option("SWEEP", sweep_options.file, "Sweep file, e.g. sweeps/table4-2d-quick.json")->required();
-  sw->add_option("--db", sweep_options.db, "SQLite database to create or resume (required unless --plan)");
-  sw->add_option("--threads", sweep_options.threads, "Worker threads (default: one per hardware thread)")
+  sw->add_option("SWEEP", sweep_options.file, "Sweep file, e.g. sweeps/table4-2d-quick.json")
+      ->required();
+  sw->add_option("--db", sweep_options.db,
+                 "SQLite database to create or resume (required unless --plan)");
+  sw->add_option("--threads", sweep_options.threads,
+                 "Worker threads (default: one per hardware thread)")
       ->each([](const std::string&) { sweep_options.threads_given = true; });
-  sw->add_option("--shard", sweep_options.shard,
-                 "Run only shard I of N (I/N, 0 <= I < N): every N-th cell of a fixed shuffle of the\n"
-                 "cells (--plan lists them), each bisection whole; one database per shard, merged\n"
-                 "later with `hopperflow merge`");
+  sw->add_option(
+      "--shard", sweep_options.shard,
+      "Run only shard I of N (I/N, 0 <= I < N): every N-th cell of a fixed shuffle of the\n"
+      "cells (--plan lists them), each bisection whole; one database per shard, merged\n"
+      "later with `hopperflow merge`");
   sw->add_option("--journal", sweep_options.journal,
                  "wal (default: status and table can read while the sweep writes) or rollback\n"
                  "(for a database on a network filesystem such as NFS or Lustre, where WAL's\n"
@@ -335,45 +360,56 @@ void add_sweep_commands(CLI::App& app, Action& action) {
   sw->add_flag("--plan", sweep_options.plan,
                "Validate the sweep and list its cells (with --shard, the shard's) without running\n"
                "anything or touching a database");
-  sw->add_option("--format", sweep_options.plan_format,
-                 "With --plan: text (default: a line for the sweep, one per cell) or json (name,\n"
-                 "hash, cells, shard, and the cells listed, for scripts such as tools/slurm/submit)")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, Format>{{"text", Format::md}, {"json", Format::json}}))
+  sw->add_option(
+        "--format", sweep_options.plan_format,
+        "With --plan: text (default: a line for the sweep, one per cell) or json (name,\n"
+        "hash, cells, shard, and the cells listed, for scripts such as tools/slurm/submit)")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, Format>{{"text", Format::md}, {"json", Format::json}}))
       ->default_str("text");
   sw->callback([&action] { action = [] { return sweep(sweep_options); }; });
 
   static std::string table_db, table_out, table_heatmap, table_curves;
   static sweeps::TableFormat table_format = sweeps::TableFormat::md;
-  CLI::App* tb = app.add_subcommand(
-      "table", "Rebuild the Table 4 matrix from a sweep database: the DEM's f_crit, the\n"
-               "stress-arc prediction and, for the paper presets, the paper's value");
+  CLI::App* tb =
+      app.add_subcommand("table",
+                         "Rebuild the Table 4 matrix from a sweep database: the DEM's f_crit, the\n"
+                         "stress-arc prediction and, for the paper presets, the paper's value");
   tb->add_option("--db", table_db, "Sweep database")->required();
   tb->add_option("--format", table_format, "md|csv|tex")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, sweeps::TableFormat>{
-          {"md", sweeps::TableFormat::md}, {"csv", sweeps::TableFormat::csv}, {"tex", sweeps::TableFormat::tex}}))
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, sweeps::TableFormat>{{"md", sweeps::TableFormat::md},
+                                                     {"csv", sweeps::TableFormat::csv},
+                                                     {"tex", sweeps::TableFormat::tex}}))
       ->default_str("md");
   tb->add_option("--out", table_out, "Write the table to this file instead of stdout");
-  tb->add_option("--heatmap", table_heatmap,
-                 "Also draw the matrix as a PNG heat map (statistical sweeps: coloured by the mean of\n"
-                 "P(total | f) over 0..f_max)");
-  tb->add_option("--curves", table_curves,
-                 "Statistical sweeps: draw every settled cell's P(total | f) with its band and its runs\n"
-                 "as points, one PNG per cell, into this folder; probability sweeps: P(total) against\n"
-                 "the row axis, a line per column value with its interval (p_total.png)");
-  tb->callback([&action] { action = [] { return table(table_db, table_format, table_out, table_heatmap, table_curves); }; });
+  tb->add_option(
+      "--heatmap", table_heatmap,
+      "Also draw the matrix as a PNG heat map (statistical sweeps: coloured by the mean of\n"
+      "P(total | f) over 0..f_max)");
+  tb->add_option(
+      "--curves", table_curves,
+      "Statistical sweeps: draw every settled cell's P(total | f) with its band and its runs\n"
+      "as points, one PNG per cell, into this folder; probability sweeps: P(total) against\n"
+      "the row axis, a line per column value with its interval (p_total.png)");
+  tb->callback([&action] {
+    action = [] { return table(table_db, table_format, table_out, table_heatmap, table_curves); };
+  });
 
   static std::string upgrade_db;
   CLI::App* up = app.add_subcommand(
-      "upgrade", "Upgrade a sweep database written by an older hopperflow to this one's schema, in\n"
-                 "place and in one transaction, leaving it in rollback-journal mode (sweep does it by\n"
-                 "itself; table, status and merge refuse an old file and name this command)");
+      "upgrade",
+      "Upgrade a sweep database written by an older hopperflow to this one's schema, in\n"
+      "place and in one transaction, leaving it in rollback-journal mode (sweep does it by\n"
+      "itself; table, status and merge refuse an old file and name this command)");
   up->add_option("--db", upgrade_db, "Sweep database")->required();
   up->callback([&action] { action = [] { return upgrade(upgrade_db); }; });
 
   static std::vector<std::string> status_dbs;
   CLI::App* st = app.add_subcommand(
-      "status", "Progress of a sweep database and what is left; given several shard databases,\n"
-                "which shards are complete, unfinished or missing");
+      "status",
+      "Progress of a sweep database and what is left; given several shard databases,\n"
+      "which shards are complete, unfinished or missing");
   st->add_option("--db", status_dbs, "Sweep database; repeat (or list several) for a set of shards")
       ->required()
       ->expected(1, -1);
@@ -387,7 +423,8 @@ void add_sweep_commands(CLI::App& app, Action& action) {
       "their runs and settled cells in one transaction, refuses conflicting results (nothing is\n"
       "written then) and adds nothing when merged again. The target is created if missing.");
   mg->add_option("--into", merge_into, "Database to merge into (e.g. all.sqlite)")->required();
-  mg->add_option("SHARD", merge_shards, "Shard databases (any databases of the same sweep)")->required();
+  mg->add_option("SHARD", merge_shards, "Shard databases (any databases of the same sweep)")
+      ->required();
   mg->callback([&action] { action = [] { return merge(merge_into, merge_shards); }; });
 }
 

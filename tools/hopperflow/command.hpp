@@ -2,7 +2,6 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
-
 #include <functional>
 #include <string>
 
@@ -28,7 +27,8 @@ void make_out_dir(const std::string& dir, const std::string& option = "--out");
 
 // Writes `text` to the file `path`, or throws InputError naming `option` if it cannot be opened
 // or finished (a full disk): no output is ever silently lost.
-void write_file(const std::string& path, const std::string& text, const std::string& option = "--out");
+void write_file(const std::string& path, const std::string& text,
+                const std::string& option = "--out");
 
 // Fixed-point number for tables.
 std::string fixed(double v, int digits);

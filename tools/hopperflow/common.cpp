@@ -9,8 +9,8 @@
 namespace hopperflow::cli {
 
 void add_format_option(CLI::App& cmd, Format& format, const std::string& allowed) {
-  std::map<std::string, Format> names{{"md", Format::md}, {"csv", Format::csv},
-                                      {"json", Format::json}};
+  std::map<std::string, Format> names{
+      {"md", Format::md}, {"csv", Format::csv}, {"json", Format::json}};
   for (auto it = names.begin(); it != names.end();)
     it = allowed.find(it->first) == std::string::npos ? names.erase(it) : std::next(it);
   cmd.add_option("--format", format, "Output format: " + allowed)
@@ -22,7 +22,8 @@ void make_out_dir(const std::string& dir, const std::string& option) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir))
-    throw InputError(option, "cannot create folder '" + dir + "'" + (ec ? ": " + ec.message() : ""));
+    throw InputError(option,
+                     "cannot create folder '" + dir + "'" + (ec ? ": " + ec.message() : ""));
 }
 
 void write_file(const std::string& path, const std::string& text, const std::string& option) {

@@ -11,7 +11,8 @@
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "hopperflow - where, at what frequency and amplitude, must a vibrator sit on a wedge hopper to\n"
+      "hopperflow - where, at what frequency and amplitude, must a vibrator sit on a wedge hopper "
+      "to\n"
       "make a cohesive powder flow? A stress-arc continuum model (Enstad/Matchett) and a DEM\n"
       "of cohesive spheres (Langston, Matchett et al., Granular Matter 2009).\n\n"
       "Exit status: 0 success, 2 bad input (the message names the field and the rule),\n"
