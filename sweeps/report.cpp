@@ -89,7 +89,7 @@ json run_json(const StoredRun& r) {
           {"f", rounded(r.f, 3)},
           {"seed", r.seed},
           {"flow", r.flow},
-          {"status", r.status},
+          {"status", dem::to_string(r.status)},
           {"fraction", rounded(r.fraction, 4)},
           {"t10", optional_number(r.t10)},
           {"t50", optional_number(r.t50)},
@@ -101,7 +101,8 @@ json run_json(const StoredRun& r) {
 }
 
 json cell_json(const StoredCell& c) {
-  json j = {{"params", c.params}, {"done", c.done}, {"f_crit", c.f_crit}, {"kind", c.kind}};
+  json j = {
+      {"params", c.params}, {"done", c.done}, {"f_crit", c.f_crit}, {"kind", to_string(c.kind)}};
   j["estimate"] = optional_number(c.estimate, 2);
   j["ci_lo"] = optional_number(c.ci_lo, 2);
   j["ci_hi"] = optional_number(c.ci_hi, 2);
@@ -121,8 +122,9 @@ json matrix_json(const Matrix& m, bool probability) {
         row.push_back(nullptr);
         continue;
       }
-      json cell = {{"id", m.cell_id[r][c]}, {"text", m.dem[r][c]},    {"kind", m.kind[r][c]},
-                   {"arc", m.arc[r][c]},    {"paper", m.paper[r][c]}, {"agree", m.agree[r][c]}};
+      json cell = {{"id", m.cell_id[r][c]},           {"text", m.dem[r][c]},
+                   {"kind", to_string(m.kind[r][c])}, {"arc", to_string(m.arc[r][c])},
+                   {"paper", m.paper[r][c]},          {"agree", m.agree[r][c]}};
       cell["p"] = number_or_null(m.mean_p[r][c], 3);
       if (probability) {
         cell["p_lo"] = number_or_null(m.p_total[r][c].lo, 3);
@@ -246,7 +248,7 @@ json report_data(const Store& store, const std::string& path,
           run["files"].push_back({{"name", file.filename().string()},
                                   {"href", fs::proximate(file, out).generic_string()}});
     cells[std::to_string(r.cell)]["runs"].push_back(std::move(run));
-    ++flows[r.status == "ok" ? r.flow : "left out"];
+    ++flows[r.status == dem::RunStatus::ok ? r.flow : "left out"];
     run_seconds += r.wall_seconds;
     if (first.empty() || r.finished_at < first) first = r.finished_at;
     if (r.finished_at > last) last = r.finished_at;

@@ -160,7 +160,8 @@ class Scheduler {
       for (const RunRequest& r : requests) {
         if (const auto stored = store_.find_run(w.cell->index, r.f, seed_of(w, r.replicate))) {
           ++summary_.runs_reused;
-          answer(w, r.f, r.replicate, stored->fraction, stored->t90, stored->status != "ok");
+          answer(w, r.f, r.replicate, stored->fraction, stored->t90,
+                 stored->status != dem::RunStatus::ok);
           continue;
         }
         Task& t = tasks[r.replicate];
@@ -261,7 +262,7 @@ class Scheduler {
       std::lock_guard<std::mutex> lock(mutex_);
       store_.add_run(w.cell->index, f, seed, params, r,
                      classify(r.discharged_fraction, spec_.thresholds), options_.code_version);
-      answer(w, f, t.replicate, r.discharged_fraction, r.t90, r.status != "ok");
+      answer(w, f, t.replicate, r.discharged_fraction, r.t90, r.status != dem::RunStatus::ok);
       ++summary_.runs_new;
       ++runs_done_;
       progress();

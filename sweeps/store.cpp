@@ -251,6 +251,38 @@ std::string Store::code_version() const {
   return st.step() ? st.text(0) : "";
 }
 
+const char* to_string(CellKind kind) {
+  switch (kind) {
+    case CellKind::none:
+      return "";
+    case CellKind::pending:
+      return "pending";
+    case CellKind::zero:
+      return "zero";
+    case CellKind::bracket:
+      return "bracket";
+    case CellKind::estimate:
+      return "estimate";
+    case CellKind::infinite:
+      return "infinite";
+    case CellKind::no_data:
+      return "no_data";
+    case CellKind::grid:
+      return "grid";
+    case CellKind::probability:
+      return "probability";
+  }
+  return "?";
+}
+
+CellKind cell_kind_from(const std::string& text) {
+  for (const CellKind k :
+       {CellKind::none, CellKind::pending, CellKind::zero, CellKind::bracket, CellKind::estimate,
+        CellKind::infinite, CellKind::no_data, CellKind::grid, CellKind::probability})
+    if (text == to_string(k)) return k;
+  throw InputError("--db", "a cell of kind '" + text + "', which this hopperflow does not know");
+}
+
 std::string Store::created_at() const {
   if (!has_table("sweep")) return "";
   Statement st(db_, "SELECT created_at FROM sweep WHERE id = 1");
@@ -343,7 +375,7 @@ std::vector<StoredCell> Store::cells() const {
     c.params = json::parse(st.text(1));
     c.done = st.text(2) == "done";
     c.f_crit = st.text(3);
-    c.kind = st.text(4);
+    c.kind = cell_kind_from(st.text(4));
     c.lo = st.opt(5);
     c.hi = st.opt(6);
     c.slow_f = st.opt(7);
@@ -398,7 +430,7 @@ StoredRun read_run(const Statement& st) {
   r.fraction = st.real(2);
   r.t50 = st.opt(3);
   r.t90 = st.opt(4);
-  r.status = st.text(5);
+  r.status = dem::run_status_from(st.text(5));
   r.flow = st.text(6);
   r.max_overlap = st.real(7);
   r.wall_seconds = st.real(8);
@@ -439,7 +471,7 @@ void Store::add_run(int cell, double f, std::uint64_t seed, const json& params,
               "wall_seconds, code_version, finished_at, escaped) "
               "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   s.bind(1, cell).bind(2, f).bind(3, static_cast<long>(seed)).bind(4, params.dump());
-  s.bind(5, r.status).bind(6, r.diagnostic);
+  s.bind(5, std::string(dem::to_string(r.status))).bind(6, r.diagnostic);
   s.bind(7, std::string(to_string(flow))).bind(8, r.discharged_fraction);
   s.bind(9, r.t10).bind(10, r.t50).bind(11, r.t90).bind(12, r.max_overlap_ratio);
   s.bind(13, r.N).bind(14, r.fill_settled ? 1 : 0).bind(15, r.steps).bind(16, r.wall_seconds);
@@ -462,16 +494,16 @@ void Store::finish_cell(int cell, const FcritResult* fc, double f_max) {
               "UPDATE cells SET status = 'done', kind = ?, f_lo = ?, f_hi = ?, f_crit = ?, "
               "slow_f = ?, non_monotonic = ?, finished_at = ?, method = ? WHERE cell_id = ?");
   if (fc) {
-    const char* kind = fc->kind == FcritResult::zero       ? "zero"
-                       : fc->kind == FcritResult::infinite ? "infinite"
-                                                           : "bracket";
-    s.bind(1, std::string(kind));
+    const CellKind kind = fc->kind == FcritResult::zero       ? CellKind::zero
+                          : fc->kind == FcritResult::infinite ? CellKind::infinite
+                                                              : CellKind::bracket;
+    s.bind(1, std::string(to_string(kind)));
     s.bind(2, fc->kind == FcritResult::bracket ? std::optional<double>(fc->lo) : std::nullopt);
     s.bind(3, fc->kind == FcritResult::bracket ? std::optional<double>(fc->hi) : std::nullopt);
     s.bind(4, fc->text(f_max)).bind(5, fc->slow_f).bind(6, fc->non_monotonic ? 1 : 0);
     s.bind(8, std::string("bisection"));
   } else {
-    s.bind(1, std::string("grid")).bind(2, std::nullopt).bind(3, std::nullopt);
+    s.bind(1, std::string(to_string(CellKind::grid))).bind(2, std::nullopt).bind(3, std::nullopt);
     s.bind(4, std::string("")).bind(5, std::nullopt).bind(6, 0);
     s.bind(8, std::string("grid"));
   }

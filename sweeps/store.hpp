@@ -6,6 +6,7 @@
 
 #include <map>
 #include <optional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -26,7 +27,7 @@ struct StoredRun {
   std::uint64_t seed = 1;
   double fraction = 0.0;
   std::optional<double> t10, t50, t90;  // s
-  std::string status;
+  dem::RunStatus status = dem::RunStatus::ok;
   std::string flow;  // none | partial | total
   double max_overlap = 0.0;
   double wall_seconds = 0.0;
@@ -39,13 +40,33 @@ struct CurvePoint {
   double t = 0.0, fraction = 0.0;
 };
 
+// What a cell holds, as the table and the report show it. The database's cells.kind stores the
+// settled kinds as text (docs/database.md): to_string and cell_kind_from at that edge only.
+enum class CellKind {
+  none,         // no cell here (or a settled cell of a file without kinds)
+  pending,      // not settled yet
+  zero,         // flows unvibrated (bisection and statistical)
+  bracket,      // bisection: f_crit between two probes
+  estimate,     // statistical: f_crit with an interval
+  infinite,     // no total discharge up to f_max
+  no_data,      // statistical: every run unstable
+  grid,         // grid mode; probability mode is stored so too
+  probability,  // probability mode, in a table: P(total) of the runs
+};
+const char* to_string(CellKind kind);  // none: ""
+// The kind stored as `text` ("" is none); throws InputError for any other text.
+CellKind cell_kind_from(const std::string& text);
+inline std::ostream& operator<<(std::ostream& o, CellKind k) {
+  return o << to_string(k);
+}
+
 struct StoredCell {
   int cell = 0;
   nlohmann::json params;
   bool done = false;
-  std::string f_crit;  // paper notation; empty until done
-  std::string kind;    // zero | bracket | infinite (bisection), zero | estimate | infinite
-                       // (statistical), grid
+  std::string f_crit;              // paper notation; empty until done
+  CellKind kind = CellKind::none;  // zero | bracket | infinite (bisection), zero | estimate |
+                                   // infinite (statistical), grid
   std::optional<double> lo, hi, slow_f;  // bisection bracket, Hz
   bool non_monotonic = false;
   std::string method;  // bisection | statistical | grid

@@ -30,7 +30,7 @@ std::string fraction_text(double f) {
 
 // The stress-arc prediction of a cell: "0" if it flows unvibrated, "flow" if vibration at h lets
 // it flow, "arch" otherwise (docs/continuum.md, "Scaling to the DEM hopper").
-std::string arc_prediction(const dem::Scene& s, const ArcSettings& a) {
+ArcPrediction arc_prediction(const dem::Scene& s, const ArcSettings& a) {
   arc::DemHopperGeometry g;
   const double D = s.d_max;
   g.alpha = s.alpha;
@@ -44,15 +44,18 @@ std::string arc_prediction(const dem::Scene& s, const ArcSettings& a) {
   arc::DemMaterial m;
   m.phi = std::atan(s.mu);
   m.phi_w = a.phi_w_deg ? *a.phi_w_deg * std::numbers::pi / 180.0 : std::atan(s.wall_friction());
-  if (m.phi_w > m.phi) return "n/a";  // the model needs phi_w <= phi (docs/continuum.md)
+  if (m.phi_w > m.phi)
+    return ArcPrediction::not_applicable;  // the model needs phi_w <= phi (docs/continuum.md)
   m.rho_b = arc::bulk_density(s.rho, g.packing, s.dim);
   m.D = D;
   try {
     const double T = arc::calibrate_dem_T(g, m, a.B_crit);
     const arc::DemCellPrediction p = arc::predict_cell(g, m, T, s.B / D, s.h / D);
-    return p.flows_still ? "0" : (p.flows_vibrated ? "flow" : "arch");
+    return p.flows_still      ? ArcPrediction::flows_unvibrated
+           : p.flows_vibrated ? ArcPrediction::flows_vibrated
+                              : ArcPrediction::arches;
   } catch (const InputError&) {
-    return "";
+    return ArcPrediction::none;
   }
 }
 
@@ -89,6 +92,22 @@ std::string agreement(const std::string& paper, const StoredCell& ours) {
 
 }  // namespace
 
+const char* to_string(ArcPrediction p) {
+  switch (p) {
+    case ArcPrediction::none:
+      return "";
+    case ArcPrediction::flows_unvibrated:
+      return "0";
+    case ArcPrediction::flows_vibrated:
+      return "flow";
+    case ArcPrediction::arches:
+      return "arch";
+    case ArcPrediction::not_applicable:
+      return "n/a";
+  }
+  return "?";
+}
+
 Tables build_tables(const Store& store) {
   const json def = store.definition();
   if (def.is_null()) throw InputError("--db", "the database holds no sweep");
@@ -122,7 +141,7 @@ Tables build_tables(const Store& store) {
   for (const StoredRun& r : store.runs()) {
     grid_fraction[r.cell] = r.fraction;
     auto& [k, n, out] = tally[r.cell];
-    if (r.status != "ok") {
+    if (r.status != dem::RunStatus::ok) {
       ++out;
       continue;
     }
@@ -142,8 +161,10 @@ Tables build_tables(const Store& store) {
       m.rows = row_keys;
       m.columns = col_keys;
       const std::vector<std::string> blank(col_keys.size());
-      m.dem = m.arc = m.paper = m.kind = m.agree =
-          std::vector<std::vector<std::string>>(row_keys.size(), blank);
+      m.dem = m.paper = m.agree = std::vector<std::vector<std::string>>(row_keys.size(), blank);
+      m.arc.assign(row_keys.size(),
+                   std::vector<ArcPrediction>(col_keys.size(), ArcPrediction::none));
+      m.kind.assign(row_keys.size(), std::vector<CellKind>(col_keys.size(), CellKind::none));
       m.stored.assign(row_keys.size(), std::vector<StoredCell>(col_keys.size()));
       m.cell_id.assign(row_keys.size(), std::vector<int>(col_keys.size(), -1));
       m.mean_p.assign(row_keys.size(), std::vector<double>(col_keys.size(), std::nan("")));
@@ -159,7 +180,7 @@ Tables build_tables(const Store& store) {
     const bool done = it != stored.end() && it->second.done;
     if (!done) {
       m.dem[r][c] = "...";
-      m.kind[r][c] = "pending";
+      m.kind[r][c] = CellKind::pending;
     } else if (spec.mode == Mode::fcrit) {
       m.dem[r][c] = it->second.f_crit;
       m.kind[r][c] = it->second.kind;
@@ -170,7 +191,7 @@ Tables build_tables(const Store& store) {
       const BinomialEstimate e = clopper_pearson(k, n, spec.probability.confidence);
       m.p_total[r][c] = e;
       m.mean_p[r][c] = e.p;
-      m.kind[r][c] = "probability";
+      m.kind[r][c] = CellKind::probability;
       m.dem[r][c] = n == 0 ? std::string("no run counts")
                            : fraction_text(e.p) + " [" + fraction_text(e.lo) + "\u2013" +
                                  fraction_text(e.hi) + "] " + std::to_string(k) + "/" +
@@ -179,7 +200,7 @@ Tables build_tables(const Store& store) {
       if (out > 0) m.dem[r][c] += " (" + std::to_string(out) + " left out)";
     } else {
       m.dem[r][c] = fraction_text(grid_fraction[cell.index]);
-      m.kind[r][c] = "grid";
+      m.kind[r][c] = CellKind::grid;
     }
     m.arc[r][c] = arc_prediction(cell.scene, spec.arc);
     const auto pr = spec.paper.find(rk);
@@ -261,19 +282,21 @@ std::string render(const Tables& t, TableFormat format) {
     for (const Matrix& m : t.matrices)
       for (std::size_t r = m.rows.size(); r-- > 0;)
         for (std::size_t c = 0; c < m.columns.size(); ++c) {
-          if (m.kind[r][c].empty()) continue;
+          if (m.kind[r][c] == CellKind::none) continue;
           const StoredCell& sc = m.stored[r][c];
           const double mp = m.mean_p[r][c];
-          o << csv_quote(m.group) << "," << m.rows[r] << "," << m.columns[c] << "," << m.kind[r][c]
-            << "," << num(sc.estimate) << "," << num(sc.ci_lo) << "," << num(sc.ci_hi) << ","
-            << num(sc.p_edge) << "," << num(sc.p_edge_lo) << "," << num(sc.p_edge_hi) << ","
-            << (std::isnan(mp) ? std::string() : format_number(mp)) << ","
-            << (m.kind[r][c] == "pending" ? std::string() : std::to_string(sc.runs)) << ","
-            << (m.kind[r][c] == "pending" ? std::string() : std::to_string(sc.unstable)) << ","
-            << (m.kind[r][c] == "pending" ? std::string()
-                                          : std::to_string(sc.non_monotonic ? 1 : 0))
+          o << csv_quote(m.group) << "," << m.rows[r] << "," << m.columns[c] << ","
+            << to_string(m.kind[r][c]) << "," << num(sc.estimate) << "," << num(sc.ci_lo) << ","
+            << num(sc.ci_hi) << "," << num(sc.p_edge) << "," << num(sc.p_edge_lo) << ","
+            << num(sc.p_edge_hi) << "," << (std::isnan(mp) ? std::string() : format_number(mp))
+            << "," << (m.kind[r][c] == CellKind::pending ? std::string() : std::to_string(sc.runs))
+            << ","
+            << (m.kind[r][c] == CellKind::pending ? std::string() : std::to_string(sc.unstable))
+            << ","
+            << (m.kind[r][c] == CellKind::pending ? std::string()
+                                                  : std::to_string(sc.non_monotonic ? 1 : 0))
             << "," << num(sc.monotonic_p) << "," << num(sc.design_effect) << "," << num(sc.slow_f)
-            << "," << csv_quote(m.dem[r][c]) << "," << m.arc[r][c] << ","
+            << "," << csv_quote(m.dem[r][c]) << "," << to_string(m.arc[r][c]) << ","
             << csv_quote(m.paper[r][c]) << "\n";
         }
     return o.str();
@@ -283,10 +306,10 @@ std::string render(const Tables& t, TableFormat format) {
     for (const Matrix& m : t.matrices)
       for (std::size_t r = m.rows.size(); r-- > 0;)
         for (std::size_t c = 0; c < m.columns.size(); ++c)
-          if (!m.kind[r][c].empty())
+          if (m.kind[r][c] != CellKind::none)
             o << csv_quote(m.group) << "," << m.rows[r] << "," << m.columns[c] << ","
-              << csv_quote(m.dem[r][c]) << "," << m.arc[r][c] << "," << csv_quote(m.paper[r][c])
-              << "\n";
+              << csv_quote(m.dem[r][c]) << "," << to_string(m.arc[r][c]) << ","
+              << csv_quote(m.paper[r][c]) << "\n";
     return o.str();
   }
   if (format == TableFormat::tex) {
@@ -301,8 +324,8 @@ std::string render(const Tables& t, TableFormat format) {
         o << m.rows[r];
         for (std::size_t c = 0; c < m.columns.size(); ++c) {
           o << " & ";
-          if (m.kind[r][c].empty()) continue;
-          o << tex_escape(m.dem[r][c]) << " [" << m.arc[r][c];
+          if (m.kind[r][c] == CellKind::none) continue;
+          o << tex_escape(m.dem[r][c]) << " [" << to_string(m.arc[r][c]);
           if (!m.paper[r][c].empty()) o << "; " << tex_escape(m.paper[r][c]);
           o << "]";
         }
@@ -326,7 +349,12 @@ std::string render(const Tables& t, TableFormat format) {
                   format_number(t.settings.level) + ", [" +
                   format_number(100.0 * t.settings.confidence) + " % interval]"
             : "DEM (this database): critical frequency f_crit, Hz");
-    md_matrix(o, t, m, m.arc, "Stress-arc model");
+    std::vector<std::vector<std::string>> arc;
+    for (const auto& row : m.arc) {
+      arc.emplace_back();
+      for (const ArcPrediction p : row) arc.back().push_back(to_string(p));
+    }
+    md_matrix(o, t, m, arc, "Stress-arc model");
     if (any(m.paper)) md_matrix(o, t, m, m.paper, "Paper (Table 4)");
     if (any(m.agree)) md_matrix(o, t, m, m.agree, "Agreement with the paper");
   }
@@ -402,19 +430,20 @@ void write_heatmaps(const Tables& t, const std::string& path) {
       h.text.push_back(m.dem[r]);
       std::vector<std::array<double, 3>> colours;
       for (std::size_t c = 0; c < m.columns.size(); ++c) {
-        const std::string& kind = m.kind[r][c];
+        const CellKind kind = m.kind[r][c];
         std::array<double, 3> col{1, 1, 1};
-        if (kind == "zero")
+        if (kind == CellKind::zero)
           col = {0.55, 0.85, 0.55};
-        else if (kind == "bracket")
+        else if (kind == CellKind::bracket)
           col = {0.98, 0.85, 0.45};
-        else if (kind == "infinite")
+        else if (kind == CellKind::infinite)
           col = {0.93, 0.55, 0.50};
-        else if (kind == "pending")
+        else if (kind == CellKind::pending)
           col = {0.85, 0.85, 0.85};
-        if ((t.statistical || t.probability) && kind != "pending" && std::isfinite(m.mean_p[r][c]))
+        if ((t.statistical || t.probability) && kind != CellKind::pending &&
+            std::isfinite(m.mean_p[r][c]))
           col = probability_colour(m.mean_p[r][c]);
-        if (kind == "grid") {
+        if (kind == CellKind::grid) {
           const double f = std::atof(m.dem[r][c].c_str());
           col = {1.0 - 0.45 * f, 0.55 + 0.3 * f, 0.5};
         }
@@ -470,7 +499,7 @@ int write_probability_curves(const Tables& t, const std::string& dir) {
       render::Series dots{"", {}, {}, colour, false, 4.0};
       for (std::size_t r = 0; r < m.rows.size(); ++r) {
         const BinomialEstimate& e = m.p_total[r][c];
-        if (m.kind[r][c] != "probability" || !std::isfinite(e.p)) continue;
+        if (m.kind[r][c] != CellKind::probability || !std::isfinite(e.p)) continue;
         const double x = std::atof(m.rows[r].c_str());
         mid.x.push_back(x), mid.y.push_back(e.p);
         dots.x.push_back(x), dots.y.push_back(e.p);
@@ -535,7 +564,7 @@ int write_curves(const Store& store, const Tables& t, const std::string& dir) {
     render::Series share{"share total at f", {}, {}, {0.84, 0.37, 0.0}, false, 5.0};
     std::map<double, std::pair<int, int>> counts;  // f -> (total, counted)
     for (const StoredRun& r : runs[c.cell]) {
-      if (r.status != "ok") continue;
+      if (r.status != dem::RunStatus::ok) continue;
       const bool total = r.flow == "total";
       // Replicates apart, so that coinciding runs show.
       const int reps = std::max(1, t.settings.replicates);

@@ -11,16 +11,25 @@
 
 namespace hopperflow::sweeps {
 
+// The stress-arc model's verdict on a cell (docs/continuum.md, "Scaling to the DEM hopper").
+enum class ArcPrediction {
+  none,              // no prediction (the model's inputs are out of its range)
+  flows_unvibrated,  // "0"
+  flows_vibrated,    // "flow": vibration at h lets it flow
+  arches,            // "arch"
+  not_applicable,    // "n/a": phi_w > phi, outside the model
+};
+const char* to_string(ArcPrediction p);  // "", "0", "flow", "arch", "n/a"
+
 struct Matrix {
   std::string group;  // the values of the axes other than rows and columns
   std::vector<std::string> rows, columns;
-  std::vector<std::vector<std::string>> dem;    // [row][column]; "" where no cell, "..." pending
-  std::vector<std::vector<std::string>> arc;    // "flow" | "arch" | "" (no prediction)
+  std::vector<std::vector<std::string>> dem;  // [row][column]; "" where no cell, "..." pending
+  std::vector<std::vector<ArcPrediction>> arc;
   std::vector<std::vector<std::string>> paper;  // "" where the paper has no value
   std::vector<std::vector<std::string>>
-      agree;                                   // statistical: "yes" | "no" against the paper, or ""
-  std::vector<std::vector<std::string>> kind;  // zero | bracket | infinite | estimate | grid |
-                                               // pending | ""
+      agree;                                // statistical: "yes" | "no" against the paper, or ""
+  std::vector<std::vector<CellKind>> kind;  // CellKind::none where no cell
   std::vector<std::vector<StoredCell>> stored;  // the cell's record (statistical numbers)
   std::vector<std::vector<int>> cell_id;        // the cell's index in the sweep; -1 where none
   std::vector<std::vector<double>> mean_p;  // statistical: mean of P(total | f) over [0, f_max];

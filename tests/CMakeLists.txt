@@ -60,3 +60,8 @@ if(HOPPERFLOW_DEBIAN_PYTHON)
                    $<TARGET_FILE:hopperflow> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/report-test)
   set_tests_properties(report.browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
+
+# The layout of every C++ file is .clang-format's (tests/style/clang_format.sh; skipped, exit 77,
+# with the reason printed when clang-format is missing; ./tools/test installs it).
+add_test(NAME style.clang_format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/style/clang_format.sh)
+set_tests_properties(style.clang_format PROPERTIES SKIP_RETURN_CODE 77)

@@ -9,6 +9,24 @@
 
 namespace hopperflow::dem {
 
+const char* to_string(RunStatus status) {
+  switch (status) {
+    case RunStatus::ok:
+      return "ok";
+    case RunStatus::unstable:
+      return "unstable";
+    case RunStatus::escaped:
+      return "escaped";
+  }
+  return "?";
+}
+
+RunStatus run_status_from(const std::string& text) {
+  for (const RunStatus s : {RunStatus::ok, RunStatus::unstable, RunStatus::escaped})
+    if (text == to_string(s)) return s;
+  throw std::invalid_argument("unknown run status '" + text + "'");
+}
+
 double HopperGeometry::half_width(double z, double B, double alpha) const {
   return 0.5 * B + z * std::tan(alpha);
 }
@@ -351,7 +369,7 @@ void HopperRun<Dim>::advance_to(double t, const RunHooks<Dim>& hooks) {
       std::ostringstream d;
       d << bad.what << " at t = " << bad.time << " s, particle " << bad.particle << ", value "
         << bad.value;
-      r_.status = "unstable";
+      r_.status = RunStatus::unstable;
       r_.diagnostic = d.str();
       finished_ = true;
     }
@@ -381,12 +399,12 @@ RunResult HopperRun<Dim>::result() const {
   r.max_overlap_ratio = sys_.max_overlap_ratio();
   r.kinetic_energy = sys_.kinetic_energy();
   r.rebuilds = sys_.rebuilds();
-  if (r.escaped > 0 && r.status == "ok") {
+  if (r.escaped > 0 && r.status == RunStatus::ok) {
     std::ostringstream d;
     d << r.escaped
       << " particle(s) left the hopper other than through the orifice, the first by t = "
       << first_escape_ << " s";
-    r.status = "escaped";
+    r.status = RunStatus::escaped;
     r.diagnostic = d.str();
   }
   r.wall_seconds = wall_seconds_;

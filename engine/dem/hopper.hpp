@@ -4,6 +4,7 @@
 
 #include <functional>
 #include <optional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -58,9 +59,19 @@ struct CurvePoint {
   double kinetic_energy = 0.0;  // J
 };
 
+// How a run ended: ok; unstable (an overlap past the bound or a non-finite state: its numbers
+// are not a result); escaped (particles left the hopper other than through the orifice). Text
+// only at the edges (JSON, the database): to_string and run_status_from.
+enum class RunStatus { ok, unstable, escaped };
+const char* to_string(RunStatus status);
+// Throws std::invalid_argument for any other text.
+RunStatus run_status_from(const std::string& text);
+inline std::ostream& operator<<(std::ostream& o, RunStatus s) {
+  return o << to_string(s);
+}
+
 struct RunResult {
-  std::string status =
-      "ok";  // ok | unstable | escaped (particles left other than through the orifice)
+  RunStatus status = RunStatus::ok;
   std::string diagnostic;  // for unstable runs: what, when, which particle, value; for escapes: how
                            // many, first when
   int escaped = 0;  // particles that left the hopper over or through a wall (never discharged)

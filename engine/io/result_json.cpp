@@ -6,7 +6,7 @@ nlohmann::json result_json(const dem::RunResult& r) {
   auto opt = [](const std::optional<double>& v) {
     return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
   };
-  return {{"status", r.status},
+  return {{"status", dem::to_string(r.status)},
           {"diagnostic", r.diagnostic},
           {"dim", r.dim},
           {"N", r.N},

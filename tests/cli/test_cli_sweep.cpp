@@ -188,7 +188,7 @@ TEST_CASE(
   const auto runs = store.runs();
   REQUIRE_FALSE(runs.empty());
   for (const auto& run : runs) {
-    CHECK(run.status == "unstable");
+    CHECK(run.status == hopperflow::dem::RunStatus::unstable);
     CHECK(std::isfinite(run.fraction));
     CHECK(std::isfinite(run.max_overlap));
   }

@@ -47,7 +47,7 @@ TEST_CASE("fill enters in rows, settles on the gate, and cohesionless material d
   s.k_na = 0.0;
   s.t_end = 0.13;
   const RunResult r = run_scene(s);
-  CHECK(r.status == "ok");
+  CHECK(r.status == RunStatus::ok);
   CHECK(r.N == 120);
   CHECK(r.fill_complete);
   CHECK(r.fill_settled);
@@ -145,7 +145,7 @@ TEST_CASE("an overlap past the bound stops the run as unstable with a diagnostic
   s.k_t = 0.001;
   s.overlap_limit = 0.1;
   const RunResult r = run_scene(s);
-  CHECK(r.status == "unstable");
+  CHECK(r.status == RunStatus::unstable);
   CHECK_THAT(r.diagnostic, Catch::Contains("overlap") && Catch::Contains("particle"));
   CHECK(r.t_stop < s.t_end);
   CHECK(std::isfinite(r.discharged_fraction));
@@ -158,7 +158,7 @@ TEST_CASE("a forced time step past the critical one ends unstable, never in NaN"
   s.force_dt = true;
   s.t_end = 0.05;
   const RunResult r = run_scene(s);
-  CHECK(r.status == "unstable");
+  CHECK(r.status == RunStatus::unstable);
   CHECK(std::isfinite(r.discharged_fraction));
   CHECK_FALSE(r.diagnostic.empty());
 }
@@ -173,7 +173,7 @@ TEST_CASE("3D hopper with front and back walls runs and keeps particles inside t
   s.k_na = 0.0;
   s.t_end = 0.045;
   const RunResult r = run_scene(s);
-  CHECK(r.status == "ok");
+  CHECK(r.status == RunStatus::ok);
   CHECK(r.N == 150);
   CHECK(r.fill_complete);
   CHECK(r.max_overlap_ratio < 0.1);
@@ -206,7 +206,7 @@ TEST_CASE("an unstable run reports finite energies and fractions", "[dem][hopper
   s.force_dt = true;
   s.t_end = 0.05;
   const RunResult r = run_scene(s);
-  REQUIRE(r.status == "unstable");
+  REQUIRE(r.status == RunStatus::unstable);
   CHECK(std::isfinite(r.kinetic_energy));
   for (const CurvePoint& c : r.curve) {
     CHECK(std::isfinite(c.kinetic_energy));
@@ -301,7 +301,7 @@ TEST_CASE(
   for (const bool remove : {true, false}) {
     s.shortcuts.remove_discharged = remove;
     const RunResult r = run_scene(s);
-    CHECK(r.status == "escaped");
+    CHECK(r.status == RunStatus::escaped);
     CHECK(r.escaped > 0);
     CHECK_THAT(r.diagnostic, Catch::Contains("left the hopper other than through the orifice"));
     CHECK(r.discharged + r.escaped <= r.N);

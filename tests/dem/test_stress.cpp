@@ -32,9 +32,10 @@ bool same_run(const RunResult& a, const RunResult& b) {
 // ok without a diagnostic, or unstable or escaped with one; every number finite.
 void check_clear(const RunResult& r) {
   INFO(r.status << ": " << r.diagnostic);
-  CHECK(((r.status == "ok" && r.diagnostic.empty()) ||
-         ((r.status == "unstable" || r.status == "escaped") && !r.diagnostic.empty())));
-  CHECK((r.status == "escaped") == (r.escaped > 0 && r.status != "unstable"));
+  CHECK(((r.status == RunStatus::ok && r.diagnostic.empty()) ||
+         ((r.status == RunStatus::unstable || r.status == RunStatus::escaped) &&
+          !r.diagnostic.empty())));
+  CHECK((r.status == RunStatus::escaped) == (r.escaped > 0 && r.status != RunStatus::unstable));
   CHECK(std::isfinite(r.discharged_fraction));
   CHECK(std::isfinite(r.max_overlap_ratio));
   CHECK(std::isfinite(r.kinetic_energy));
@@ -105,7 +106,7 @@ TEST_CASE(
     s.fill_speed = 10.0;
     const RunResult r = run_scene(s);
     check_clear(r);
-    CHECK(r.status == "unstable");
+    CHECK(r.status == RunStatus::unstable);
     CHECK_THAT(r.diagnostic, Catch::Contains("overlap"));
   }
   SECTION("an over-filled hopper: the fill cannot all enter, and says so") {
@@ -126,6 +127,6 @@ TEST_CASE(
     s.force_dt = true;
     const RunResult r = run_scene(s);
     check_clear(r);
-    CHECK(r.status == "unstable");
+    CHECK(r.status == RunStatus::unstable);
   }
 }

@@ -737,8 +737,10 @@ int stress(const BenchOptions& o) {
                   std::isfinite(r.kinetic_energy) && std::isfinite(r.fill_kinetic_energy);
     for (const auto& p : r.curve)
       finite = finite && std::isfinite(p.fraction) && std::isfinite(p.kinetic_energy);
-    const bool clear = (r.status == "ok" && r.diagnostic.empty()) ||
-                       ((r.status == "unstable" || r.status == "escaped") && !r.diagnostic.empty());
+    const bool clear =
+        (r.status == dem::RunStatus::ok && r.diagnostic.empty()) ||
+        ((r.status == dem::RunStatus::unstable || r.status == dem::RunStatus::escaped) &&
+         !r.diagnostic.empty());
     if (!finite || !clear) ++bad;
     std::string note = r.diagnostic;
     if (!r.fill_complete)
@@ -746,7 +748,7 @@ int stress(const BenchOptions& o) {
               std::to_string(r.N) + " of " + std::to_string(r.N_requested) + " in)";
     else if (!r.fill_settled)
       note += (note.empty() ? "" : "; ") + std::string("fill not settled at t_open");
-    md << "| " << c.name << " | " << r.status << " | " << note << " | "
+    md << "| " << c.name << " | " << dem::to_string(r.status) << " | " << note << " | "
        << num(r.discharged_fraction, 3) << " | " << num(100.0 * r.max_overlap_ratio, 1) << " % | "
        << (finite ? "yes" : "**no**") << " | " << num(r.wall_seconds, 1) << " |\n";
   }

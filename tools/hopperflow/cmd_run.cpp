@@ -141,8 +141,8 @@ int run(const RunOptions& o) {
                  "run: warning: the fill had not settled when the gate opened (max speed %.3g m/s "
                  ">= %.3g m/s)\n",
                  r.fill_max_speed, dem::kSettledSpeed);
-  if (r.status != "ok")
-    std::fprintf(stderr, "run: %s: %s\n", r.status.c_str(), r.diagnostic.c_str());
+  if (r.status != dem::RunStatus::ok)
+    std::fprintf(stderr, "run: %s: %s\n", dem::to_string(r.status), r.diagnostic.c_str());
   const json result = io::result_json(r);
   if (!o.out.empty()) {
     std::ostringstream curve;
