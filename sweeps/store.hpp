@@ -64,9 +64,9 @@ struct StoredCell {
   int cell = 0;
   nlohmann::json params;
   bool done = false;
-  std::string f_crit;              // paper notation; empty until done
-  CellKind kind = CellKind::none;  // zero | bracket | infinite (bisection), zero | estimate |
-                                   // infinite (statistical), grid
+  std::string f_crit;  // paper notation; empty until done
+  // bisection: zero | bracket | infinite; statistical: zero | estimate | infinite | no_data; grid
+  CellKind kind = CellKind::none;
   std::optional<double> lo, hi, slow_f;  // bisection bracket, Hz
   bool non_monotonic = false;
   std::string method;  // bisection | statistical | grid
