@@ -65,3 +65,11 @@ endif()
 # with the reason printed when clang-format is missing; ./tools/test installs it).
 add_test(NAME style.clang_format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/style/clang_format.sh)
 set_tests_properties(style.clang_format PROPERTIES SKIP_RETURN_CODE 77)
+
+# The stress suite of the benchmarks (hopperflow bench stress, about 3.5 min on one core): every
+# hard scene must end ok, or unstable or escaped with a diagnostic, with finite numbers (exit 1
+# otherwise).
+add_test(NAME bench.stress COMMAND $<TARGET_FILE:hopperflow> bench stress
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+# Started first (COST), so that it runs beside the rest instead of after it.
+set_tests_properties(bench.stress PROPERTIES TIMEOUT 900 COST 10000)

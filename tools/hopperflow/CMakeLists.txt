@@ -1,3 +1,10 @@
+# The benchmark experiments of `hopperflow bench` (tools/lab/): runs of the DEM timed and compared,
+# tables and plots written; a library above the engine and the sweeps, the command a thin front.
+add_library(hopperflow_lab STATIC ${CMAKE_CURRENT_SOURCE_DIR}/../lab/lab.cpp)
+target_include_directories(hopperflow_lab PUBLIC ${CMAKE_SOURCE_DIR}/tools)
+target_link_libraries(hopperflow_lab PRIVATE hopperflow_options hopperflow_dem hopperflow_io hopperflow_render
+                      hopperflow_sweeps nlohmann_json::nlohmann_json)
+
 # The version source is written at every build (tools/hopperflow/version.cmake), so that the
 # version a run records is the commit built, not the one configured.
 set(HOPPERFLOW_VERSION_CPP ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
@@ -19,7 +26,7 @@ add_executable(hopperflow
   ${HOPPERFLOW_VERSION_CPP})
 add_dependencies(hopperflow hopperflow_version)
 target_include_directories(hopperflow PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hopperflow PRIVATE hopperflow_options hopperflow_arc hopperflow_render hopperflow_io hopperflow_dem hopperflow_sweeps hopperflow_report SQLite::SQLite3 OpenMP::OpenMP_CXX
+target_link_libraries(hopperflow PRIVATE hopperflow_options hopperflow_arc hopperflow_render hopperflow_io hopperflow_dem hopperflow_sweeps hopperflow_report hopperflow_lab SQLite::SQLite3 OpenMP::OpenMP_CXX
                       CLI11::CLI11 nlohmann_json::nlohmann_json)
 # The program is build/hopperflow.
 set_target_properties(hopperflow PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

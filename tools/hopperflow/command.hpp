@@ -5,6 +5,9 @@
 #include <functional>
 #include <string>
 
+#include "common/files.hpp"
+#include "common/format.hpp"
+
 namespace hopperflow::cli {
 
 // A subcommand stores what to run here; main() runs it after parsing. Returns the exit status.
@@ -21,16 +24,9 @@ void add_bench_fcrit_command(CLI::App& bench, Action& action);  // under `bench`
 enum class Format { md, csv, json };
 void add_format_option(CLI::App& cmd, Format& format, const std::string& allowed = "md|csv|json");
 
-// Creates the output folder `dir` (and its parents) or throws InputError naming `option`: a folder
-// that cannot be made is bad input (exit 2), the same for every command.
-void make_out_dir(const std::string& dir, const std::string& option = "--out");
-
-// Writes `text` to the file `path`, or throws InputError naming `option` if it cannot be opened
-// or finished (a full disk): no output is ever silently lost.
-void write_file(const std::string& path, const std::string& text,
-                const std::string& option = "--out");
-
-// Fixed-point number for tables.
-std::string fixed(double v, int digits);
+// Output folders and files, and numbers for tables (engine/common): the same for every command.
+using hopperflow::fixed;
+using hopperflow::make_out_dir;
+using hopperflow::write_file;
 
 }  // namespace hopperflow::cli

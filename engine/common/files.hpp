@@ -1,0 +1,33 @@
+// Output files of the commands and benchmarks: a folder made or refused, a file written whole or
+// refused, both as bad input naming the option (exit 2), never silently lost.
+#pragma once
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "common/input_error.hpp"
+
+namespace hopperflow {
+
+// Creates the folder `dir` (and its parents) or throws InputError naming `option`.
+inline void make_out_dir(const std::string& dir, const std::string& option = "--out") {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir))
+    throw InputError(option,
+                     "cannot create folder '" + dir + "'" + (ec ? ": " + ec.message() : ""));
+}
+
+// Writes `text` to the file `path`, or throws InputError naming `option` if it cannot be opened
+// or finished (a full disk).
+inline void write_file(const std::string& path, const std::string& text,
+                       const std::string& option = "--out") {
+  std::ofstream f(path, std::ios::binary);
+  if (!f) throw InputError(option, "cannot write '" + path + "'");
+  f << text;
+  f.close();
+  if (!f) throw InputError(option, "could not finish writing '" + path + "' (disk full?)");
+}
+
+}  // namespace hopperflow

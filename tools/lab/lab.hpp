@@ -1,0 +1,28 @@
+// The benchmark experiments of `hopperflow bench` (docs/performance.md), as a library: each writes
+// its table to stdout and, with `out`, the table, PNG plots and raw numbers (JSON) into that
+// folder; each returns the exit status (stress: 1 if a case ended without a clear status).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace hopperflow::bench {
+
+struct BenchOptions {
+  std::string scenes = "sweeps/scenes";  // folder with paper-2d.json and paper-3d.json
+  std::string out;                       // folder for tables, plots and raw numbers
+  int seeds = 6;
+  int repeat = 3;
+  std::vector<int> sizes{500, 1000, 2500, 5000, 10000};
+  long steps = 5000;
+  bool quick = false;
+};
+
+int run_accuracy(const BenchOptions& o);     // time step and skin against a fine reference
+int run_float_check(const BenchOptions& o);  // what single-precision positions would lose
+int run_savings(const BenchOptions& o);      // each shortcut off and on
+int run_scaling(const BenchOptions& o);      // 3D cost per particle-step against N
+int run_stress(const BenchOptions& o);       // hard scenes must end ok or unstable, finite
+int run_impact(const BenchOptions& o);       // one collision against the analytic spring-dashpot
+
+}  // namespace hopperflow::bench
