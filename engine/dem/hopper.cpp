@@ -151,7 +151,7 @@ Fill plan_fill(const Scene& s) {
   return fill;
 }
 
-SystemSettings system_settings(const Scene& s) {
+SystemSettings system_settings(const Scene& s, const Economies& economies) {
   SystemSettings set;
   set.particle_law = {s.k_n, s.k_na, s.c_n, s.tangential_stiffness(), s.mu};
   set.wall_law = {s.k_n, 0.0, s.c_n, s.tangential_stiffness(), s.wall_friction()};
@@ -159,14 +159,13 @@ SystemSettings system_settings(const Scene& s) {
   set.skin = s.skin;
   set.g = s.g;
   set.overlap_limit = s.overlap_limit;
-  set.shortcuts = s.shortcuts;
-  set.float_contacts = s.float_contacts;
+  set.economies = economies;
   return set;
 }
 
 template <int Dim>
-System<Dim> build_system(const Scene& s, HopperGeometry& geometry) {
-  System<Dim> sys(system_settings(s));
+System<Dim> build_system(const Scene& s, HopperGeometry& geometry, const Economies& economies) {
+  System<Dim> sys(system_settings(s, economies));
   geometry = hopper_geometry(s, plan_fill(s).wall_height);
   sys.add_segment(geometry.left);
   sys.add_segment(geometry.right);
@@ -180,9 +179,9 @@ System<Dim> build_system(const Scene& s, HopperGeometry& geometry) {
 }
 
 template <int Dim>
-HopperRun<Dim>::HopperRun(const Scene& scene)
+HopperRun<Dim>::HopperRun(const Scene& scene, const Economies& economies)
     : scene_((validate(scene), scene)),
-      sys_(build_system<Dim>(scene_, geometry_)),
+      sys_(build_system<Dim>(scene_, geometry_, economies)),
       fill_(plan_fill(scene_)),
       heap_rng_(scene_.seed ^ 0x6a09e667f3bcc909ull) {
   if (scene_.dim != Dim) throw std::logic_error("HopperRun: scene dimension mismatch");
@@ -288,7 +287,8 @@ void HopperRun<Dim>::count(bool gate_open) {
     return escaped_hopper(s, geometry_.wall_height, p.x[i][0], Dim == 3 ? p.x[i][1] : 0.0,
                           p.x[i][Space<Dim>::up]);
   };
-  if (s.shortcuts.remove_discharged) {  // escaped particles leave too, counted apart
+  if (sys_.settings()
+          .economies.drop_discharged_particles) {  // escaped particles leave too, counted apart
     r_.escaped += sys_.remove_if(out);
     if (gate_open) r_.discharged += sys_.remove_if(below);
   } else {  // kept, falling freely below the hopper: counted where they are
@@ -421,24 +421,24 @@ RunResult HopperRun<Dim>::result() const {
 }
 
 template <int Dim>
-RunResult run_hopper(const Scene& s, const RunHooks<Dim>& hooks) {
-  HopperRun<Dim> run(s);
+RunResult run_hopper(const Scene& s, const RunHooks<Dim>& hooks, const Economies& economies) {
+  HopperRun<Dim> run(s, economies);
   run.advance_to(s.t_end, hooks);
   return run.result();
 }
 
-RunResult run_scene(const Scene& s) {
-  if (s.dim == 3) return run_hopper<3>(s);
-  if (s.dim == 2) return run_hopper<2>(s);
+RunResult run_scene(const Scene& s, const Economies& economies) {
+  if (s.dim == 3) return run_hopper<3>(s, {}, economies);
+  if (s.dim == 2) return run_hopper<2>(s, {}, economies);
   validate(s);
   throw InputError("dim", "must be 2 or 3");
 }
 
-template System<2> build_system<2>(const Scene&, HopperGeometry&);
-template System<3> build_system<3>(const Scene&, HopperGeometry&);
+template System<2> build_system<2>(const Scene&, HopperGeometry&, const Economies&);
+template System<3> build_system<3>(const Scene&, HopperGeometry&, const Economies&);
 template class HopperRun<2>;
 template class HopperRun<3>;
-template RunResult run_hopper<2>(const Scene&, const RunHooks<2>&);
-template RunResult run_hopper<3>(const Scene&, const RunHooks<3>&);
+template RunResult run_hopper<2>(const Scene&, const RunHooks<2>&, const Economies&);
+template RunResult run_hopper<3>(const Scene&, const RunHooks<3>&, const Economies&);
 
 }  // namespace hopperflow::dem

@@ -113,17 +113,20 @@ struct RunHooks {
 // The settings of the scene's System: its two contact laws (k_t and mu_wall derived as
 // Scene says), cohesion range, skin, gravity, overlap bound and economy switches. The one way
 // from a Scene to SystemSettings, for the run, the benchmarks and the tests.
-SystemSettings system_settings(const Scene& scene);
+SystemSettings system_settings(const Scene& scene, const Economies& economies = {});
 
 template <int Dim>
-System<Dim> build_system(const Scene& scene, HopperGeometry& geometry);
+System<Dim> build_system(const Scene& scene, HopperGeometry& geometry,
+                         const Economies& economies = {});
 
 // One run of the protocol as a copyable state machine: advance it in pieces, copy it at the
 // moment vibration starts to share the filled, settled state between frequencies.
 template <int Dim>
 class HopperRun {
  public:
-  explicit HopperRun(const Scene& scene);  // validates the scene; t = 0, empty, gate closed
+  // Validates the scene; t = 0, empty, gate closed. `economies`: work skipped (default: all that
+  // changes nothing) and the single-precision experiment.
+  explicit HopperRun(const Scene& scene, const Economies& economies = {});
   // Steps until simulation time t (or t_end, or the end of the run).
   void advance_to(double t, const RunHooks<Dim>& hooks = {});
   // Changes the vibration frequency; only before vibration starts (throws after).
@@ -168,9 +171,10 @@ class HopperRun {
 
 // Runs the protocol of a scene (validated first).
 template <int Dim>
-RunResult run_hopper(const Scene& scene, const RunHooks<Dim>& hooks = {});
+RunResult run_hopper(const Scene& scene, const RunHooks<Dim>& hooks = {},
+                     const Economies& economies = {});
 
 // Dispatches on scene.dim.
-RunResult run_scene(const Scene& scene);
+RunResult run_scene(const Scene& scene, const Economies& economies = {});
 
 }  // namespace hopperflow::dem

@@ -10,16 +10,6 @@
 
 namespace hopperflow::dem {
 
-// Work a scene does not need, skipped by default. None changes the physics; each switch exists
-// so that `hopperflow bench savings` can measure what skipping saves.
-struct Shortcuts {
-  bool remove_discharged = true;  // drop particles once remove_below under the orifice
-  bool verlet_list =
-      true;  // rebuild neighbour lists only after a half-skin move (false: every step)
-  bool vibrator_reach = true;  // vibrator contacts only for particles within reach (false: all)
-  bool cohesion_off = true;    // k_na = 0: the kernel without cohesion, pair cutoff at touching
-};
-
 // Where the fill's sites enter: at the top of the hopper (the paper's rows falling under
 // gravity), or one row spacing above the highest particle within a diameter of the site.
 enum class FillPlacement { top, heap };
@@ -97,8 +87,6 @@ struct Scene {
   // A run ends once this fraction of the particles has discharged (1: when the hopper is
   // empty); a sweep stops at its class threshold, after which the class cannot change.
   double stop_fraction = 1.0;
-  Shortcuts shortcuts;
-  bool float_contacts = false;  // the pair contact law in single precision (an experiment)
 };
 
 // What the engine computes, numbered: a sweep's hash includes it, so a database written by an

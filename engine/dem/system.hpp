@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "dem/contact_law.hpp"
+#include "dem/economies.hpp"
 #include "dem/neighbour_list.hpp"
 #include "dem/particles.hpp"
 #include "dem/scene.hpp"
@@ -58,10 +59,7 @@ struct SystemSettings {
   double skin = 0.0;            // m
   double g = 0.0;               // m/s^2, along -z
   double overlap_limit = 0.0;   // largest overlap / radius before the run is unstable
-  Shortcuts shortcuts;
-  // The particle-particle contact law in single precision (positions, geometry, walls and the
-  // force sums stay double): the precision experiment of `hopperflow bench accuracy`.
-  bool float_contacts = false;
+  Economies economies;  // work skipped (bitwise the same run) and the single-precision experiment
 };
 
 template <int Dim>
@@ -71,8 +69,8 @@ class System {
   using S = Space<Dim>;
 
   explicit System(const SystemSettings& settings) : set_(settings) {
-    cohesive_ =
-        (set_.particle_law.k_na > 0.0 && set_.cohesion_range > 0.0) || !set_.shortcuts.cohesion_off;
+    cohesive_ = (set_.particle_law.k_na > 0.0 && set_.cohesion_range > 0.0) ||
+                !set_.economies.cohesionless_kernel_when_dry;
   }
 
   double time = 0.0;  // s; may be set (it moves the vibrators and the gate, not the lists)
@@ -155,11 +153,11 @@ class System {
   // One time step of length dt (s): forces at time t from positions at t, velocities at
   // t - dt/2 and, for the dashpot, the velocities predicted at t; then v(t + dt/2) and x(t + dt).
   void step(double dt) {
-    if (dirty_ || !set_.shortcuts.verlet_list) rebuild(save_history());
+    if (dirty_ || !set_.economies.rebuild_lists_on_half_skin_move) rebuild(save_history());
     predict_velocities(dt, v_force_);
     last_dt_ = dt;
     clear_forces();
-    if (set_.float_contacts) {
+    if (set_.economies.single_precision_contacts) {
       if (cohesive_)
         pair_forces<true, true>(dt);
       else
@@ -273,7 +271,8 @@ class System {
           push_wall(segment_index_[k], i, history);
       for (std::size_t k = 0; k < vibrators_.size(); ++k) {
         const double r = max_radius(vibrators_[k]) + reach;
-        if ((q - vibrators_[k].centre).squaredNorm() < r * r || !set_.shortcuts.vibrator_reach)
+        if ((q - vibrators_[k].centre).squaredNorm() < r * r ||
+            !set_.economies.vibrator_contacts_within_reach)
           push_wall(vibrator_index_[k], i, history);
       }
       if constexpr (Dim == 3)

@@ -76,7 +76,7 @@ TEST_CASE("pair impact: restitution and contact time match the linear spring-das
 TEST_CASE("the contact law in single precision gives the double-precision impact to float accuracy",
           "[dem][law][float]") {
   SystemSettings single = no_gravity();
-  single.float_contacts = true;
+  single.economies.single_precision_contacts = true;
   const Impact d = pair_impact(0.1, 1e-6);
   const Impact f = hopperflow::dem::pair_impact(single, kR, kRho, 0.1, 1e-6);
   CHECK(f.restitution == Approx(d.restitution).epsilon(1e-4));

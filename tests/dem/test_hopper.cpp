@@ -299,8 +299,9 @@ TEST_CASE(
   s.f = 150.0;
   s.t_end = 0.2;
   for (const bool remove : {true, false}) {
-    s.shortcuts.remove_discharged = remove;
-    const RunResult r = run_scene(s);
+    Economies e;
+    e.drop_discharged_particles = remove;
+    const RunResult r = run_scene(s, e);
     CHECK(r.status == RunStatus::escaped);
     CHECK(r.escaped > 0);
     CHECK_THAT(r.diagnostic, Catch::Contains("left the hopper other than through the orifice"));

@@ -50,17 +50,17 @@ TEST_CASE("skipping unneeded work changes nothing: each shortcut off gives bitwi
           "[dem][shortcuts]") {
   const Scene s = small_scene();
   const RunResult reference = run_scene(s);
-  Scene every_step = s;
-  every_step.shortcuts.verlet_list = false;
-  CHECK(same_run(run_scene(every_step), reference));
-  Scene all_vibrator_candidates = s;
-  all_vibrator_candidates.shortcuts.vibrator_reach = false;
-  CHECK(same_run(run_scene(all_vibrator_candidates), reference));
+  Economies every_step;
+  every_step.rebuild_lists_on_half_skin_move = false;
+  CHECK(same_run(run_scene(s, every_step), reference));
+  Economies all_vibrator_candidates;
+  all_vibrator_candidates.vibrator_contacts_within_reach = false;
+  CHECK(same_run(run_scene(s, all_vibrator_candidates), reference));
   Scene dry = s;
   dry.k_na = 0.0;
-  Scene dry_cohesive_kernel = dry;
-  dry_cohesive_kernel.shortcuts.cohesion_off = false;
-  CHECK(same_run(run_scene(dry_cohesive_kernel), run_scene(dry)));
+  Economies cohesive_kernel;
+  cohesive_kernel.cohesionless_kernel_when_dry = false;
+  CHECK(same_run(run_scene(dry, cohesive_kernel), run_scene(dry)));
 }
 
 TEST_CASE("a run stops once the stop fraction has discharged, with the same t10, t50 and t90",
@@ -80,8 +80,9 @@ TEST_CASE("a run stops once the stop fraction has discharged, with the same t10,
   CHECK(stopped.t90 == full.t90);
   // Without removal the discharged particles are counted where they fall: same class.
   s.stop_fraction = 1.0;
-  s.shortcuts.remove_discharged = false;
-  const RunResult kept = run_scene(s);
+  Economies keep;
+  keep.drop_discharged_particles = false;
+  const RunResult kept = run_scene(s, keep);
   CHECK(kept.discharged_fraction == 1.0);
   CHECK(kept.t90.has_value());
 }

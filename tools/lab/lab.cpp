@@ -59,8 +59,22 @@ std::string num(double v, int digits = 3) {
   return std::isfinite(v) ? fixed(v, digits) : "–";
 }
 
-dem::RunResult run(const dem::Scene& s) {
-  return dem::run_scene(s);
+// A scene and the economies it runs with (default: every skip that changes nothing).
+struct Setup {
+  Setup(dem::Scene s, dem::Economies e = {}) : scene(std::move(s)), economies(e) {}  // NOLINT
+  dem::Scene scene;
+  dem::Economies economies;
+};
+
+dem::RunResult run(const Setup& s) {
+  return dem::run_scene(s.scene, s.economies);
+}
+
+// The economies with the pair law in single precision or not (the experiment of accuracy).
+dem::Economies single_precision(bool on) {
+  dem::Economies e;
+  e.single_precision_contacts = on;
+  return e;
 }
 
 // Discharged fraction at time t from a run's curve (1 ms samples; the last value holds after
@@ -171,12 +185,11 @@ int accuracy(const BenchOptions& o) {
       for (int seed = 1; seed <= o.seeds; ++seed) {
         dem::Scene s = base;
         s.dt = dt;
-        s.float_contacts = key < 0.0;
         s.seed = static_cast<std::uint64_t>(seed);
         s.force_dt = dt > stable;
         std::fprintf(stderr, "\rbench accuracy: %s, dt = %.2f us%s, seed %d   ", c.name.c_str(),
                      dt * 1e6, key < 0.0 ? " float" : "", seed);
-        runs.push_back(run(s));
+        runs.push_back(run({s, single_precision(key < 0.0)}));
       }
       Stats st;
       st.mean.assign(points, 0.0);
@@ -313,11 +326,12 @@ int accuracy(const BenchOptions& o) {
     }
     if (!o.quick) {
       dem::Scene every = def;
-      every.shortcuts.verlet_list = false;
       every.t_end = std::min(every.t_end, every.t_vib + 0.05);
+      dem::Economies each_step;
+      each_step.rebuild_lists_on_half_skin_move = false;
       dem::Scene short_def = def;
       short_def.t_end = every.t_end;
-      const dem::RunResult a = run(every), b = run(short_def);
+      const dem::RunResult a = run({every, each_step}), b = run(short_def);
       md << "| " << c.name << " | 0.2 | every step (to t = " << num(every.t_end, 2) << " s) | "
          << a.rebuilds << " | " << num(a.ns_per_particle_step, 1) << " | " << num(a.wall_seconds, 1)
          << " | " << (same_curve(a, b) ? "bitwise" : "**differs**")
@@ -462,8 +476,7 @@ int savings(const BenchOptions& o) {
   const std::vector<std::string> vibrated{"B=14", "h=3", "f=50"};
   // expect_same: the shortcut must give bitwise the same run; otherwise (removal reorders the
   // force sums, an early stop shortens the run) the class and t90 are compared.
-  auto measure = [&](Saving sv, const dem::Scene& before, const dem::Scene& after,
-                     bool expect_same) {
+  auto measure = [&](Saving sv, const Setup& before, const Setup& after, bool expect_same) {
     dem::RunResult a, b;
     for (int k = 0; k < o.repeat;
          ++k) {  // alternate the order, so drift in the machine's speed is shared
@@ -491,9 +504,9 @@ int savings(const BenchOptions& o) {
   {
     dem::Scene s = load(o, "paper-2d", vibrated);
     s.stop_fraction = 1.0;
-    dem::Scene off = s;
-    off.shortcuts.remove_discharged = false;
-    measure({"discharged particles removed", "2D B=14 h=3 f=50, to empty", "", {}, {}}, off, s,
+    dem::Economies off;
+    off.drop_discharged_particles = false;
+    measure({"discharged particles removed", "2D B=14 h=3 f=50, to empty", "", {}, {}}, {s, off}, s,
             false);
   }
   {
@@ -506,24 +519,26 @@ int savings(const BenchOptions& o) {
   }
   {
     dem::Scene s = load(o, "paper-2d", {"B=12", "k_na=0", "f=0"});
-    dem::Scene off = s;
-    off.shortcuts.cohesion_off = false;
-    measure({"no cohesion work when k_na = 0", "2D B=12 k_na=0 f=0", "", {}, {}}, off, s, true);
+    dem::Economies off;
+    off.cohesionless_kernel_when_dry = false;
+    measure({"no cohesion work when k_na = 0", "2D B=12 k_na=0 f=0", "", {}, {}}, {s, off}, s,
+            true);
   }
   {
     dem::Scene s = load(o, "paper-2d", vibrated);
-    dem::Scene off = s;
-    off.shortcuts.vibrator_reach = false;
-    measure({"vibrator contacts only within reach", "2D B=14 h=3 f=50", "", {}, {}}, off, s, true);
+    dem::Economies off;
+    off.vibrator_contacts_within_reach = false;
+    measure({"vibrator contacts only within reach", "2D B=14 h=3 f=50", "", {}, {}}, {s, off}, s,
+            true);
   }
   {
     dem::Scene s = load(o, "paper-2d", vibrated);
     s.t_end = s.t_vib + 0.05;
-    dem::Scene off = s;
-    off.shortcuts.verlet_list = false;
+    dem::Economies off;
+    off.rebuild_lists_on_half_skin_move = false;
     measure(
         {"neighbour lists rebuilt only when needed", "2D B=14 h=3 f=50, to t = 0.15 s", "", {}, {}},
-        off, s, true);
+        {s, off}, s, true);
   }
   {  // The cell's settled state shared between the frequencies of a bisection.
     const dem::Scene s = load(o, "paper-2d", {"B=12", "h=3"});
@@ -789,8 +804,8 @@ int impact(const BenchOptions& o) {
          {0.01e-6, 0.25e-6, 0.5e-6, 1e-6, 2e-6, 4e-6, -1e-6}) {  // negative: float contacts
       const double dt = std::abs(key);
       dem::SystemSettings with = set;
-      with.float_contacts = key < 0.0;
-      if (wall && with.float_contacts) continue;  // walls are always double
+      with.economies.single_precision_contacts = key < 0.0;
+      if (wall && with.economies.single_precision_contacts) continue;  // walls are always double
       const dem::ImpactSpread im = dem::over_phases(
           [&](double phase) {
             return wall ? dem::wall_impact(with, r, s.rho, 0.1, dt, phase)
