@@ -271,10 +271,16 @@
     const cell = db.cells[String(id)];
     const panel = document.getElementById('detail-' + dbIndex);
     for (const c of charts.get(panel.id) || []) c.destroy();
+    charts.delete(panel.id);
     document.querySelectorAll('#db-' + dbIndex + ' td.cell.selected').forEach((n) => n.classList.remove('selected'));
     if (td) td.classList.add('selected');
     panel.replaceChildren();
     panel.hidden = false;
+    if (!cell) {  // a shard's database holds only its own cells
+      panel.append(el('p', { class: 'note' }, 'Cell ' + id + ' is not in this database (another shard holds it).'));
+      panel.dataset.cell = id;
+      return;
+    }
     const summary = cell.done ? (cell.f_crit ? 'f_crit ' + cell.f_crit : td ? td.dataset.text : '') : 'pending';
     const pCanvas = el('canvas', { class: 'p-chart', 'aria-label': 'P(total | f) of cell ' + id });
     const cCanvas = el('canvas', { class: 'curve-chart', 'aria-label': 'discharge curves of cell ' + id });

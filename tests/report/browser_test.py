@@ -2,8 +2,8 @@
 """The report page in a real browser: headless Chromium driven over the DevTools protocol.
 
 Writes the report of committed databases (a statistical Table 4, a probability study and a
-bisection, on one page), of an empty database and of a half-finished one that a "sweep" holds
-locked, loads each page and checks: no console error or uncaught exception, no request leaves the
+bisection, on one page), of an empty database, of a half-finished one that a "sweep" holds
+locked and of one shard of a small sweep, loads each page and checks: no console error or uncaught exception, no request leaves the
 file, the matrix shows every cell with the value its database holds, a click on a cell shows that
 cell's runs and draws its two charts. Screenshots are kept in the work folder.
 
@@ -306,13 +306,32 @@ def main():
         problems = browser.problems()
         check(not problems, "half-finished report: " + "; ".join(problems))
         browser.screenshot(os.path.join(work, "report-half.png"))
+
+        # 4. A shard's database: the other shards' cells are pending, and a click on one says so.
+        shard = os.path.join(work, "shard.sqlite")
+        for leftover in (shard, shard + "-wal", shard + "-shm"):
+            if os.path.exists(leftover):
+                os.remove(leftover)
+        made = subprocess.run([hopperflow, "sweep", os.path.join(source, "tests/data/sweeps/tiny.json"),
+                               "--shard", "0/3", "--db", shard, "--quiet"], capture_output=True, text=True)
+        check(made.returncode == 0, "the shard sweep failed: " + made.stderr)
+        browser.open(report(hopperflow, os.path.join(work, "shard"), "--db", shard))
+        held = {row[0] for row in sqlite3.connect(shard).execute("SELECT cell_id FROM cells")}
+        others = [c["id"] for c in shown_cells(browser, "db-0") if c["id"] not in held]
+        check(len(held) == 2 and len(others) == 4, "shard 0/3 of 6 cells holds %s" % sorted(held))
+        browser.click("#db-0 td.cell[data-cell='%d']" % others[0])
+        text = browser.evaluate("document.getElementById('detail-0').textContent")
+        check("another shard holds it" in text, "a click on another shard's cell shows %r" % text[:120])
+        check_click(browser, "db-0", 0, shard, min(held))
+        problems = browser.problems()
+        check(not problems, "shard report: " + "; ".join(problems))
     except Failure as e:
         print("FAILED: " + str(e))
         return 1
     finally:
         browser.close()
         shutil.rmtree(profile, ignore_errors=True)
-    print("report browser test: 3 pages, no console error, no request left the files")
+    print("report browser test: 4 pages, no console error, no request left the files")
     return 0
 
 
