@@ -7,12 +7,11 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
-#include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
 
+#include "common/files.hpp"
 #include "common/input_error.hpp"
 #include "sweeps/report_assets.hpp"
 #include "sweeps/table.hpp"
@@ -29,12 +28,12 @@ double rounded(double v, int digits) {
   return std::round(v * scale) / scale;
 }
 
-json optional_number(const std::optional<double>& v, int digits = 4) {
-  return v && std::isfinite(*v) ? json(rounded(*v, digits)) : json(nullptr);
-}
-
 json number_or_null(double v, int digits = 4) {
   return std::isfinite(v) ? json(rounded(v, digits)) : json(nullptr);
+}
+
+json optional_number(const std::optional<double>& v, int digits = 4) {
+  return v ? number_or_null(*v, digits) : json(nullptr);
 }
 
 // The files of one `run --out` folder, keyed by the run they came from.
@@ -190,7 +189,7 @@ std::string html_text(const std::string& text) {
 }  // namespace
 
 bool sweep_running(const std::string& path) {
-  const int fd = ::open((path + ".lock").c_str(), O_RDONLY | O_CLOEXEC);
+  const int fd = ::open(sweep_lock_path(path).c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return false;
   const bool held = ::flock(fd, LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK;
   ::close(fd);
@@ -226,7 +225,8 @@ json report_data(const Store& store, const std::string& path,
   json cells = json::object();
   int settled = 0;
   std::map<int, json> params;
-  for (const StoredCell& c : store.cells()) {
+  const std::vector<StoredCell> stored = store.cells();
+  for (const StoredCell& c : stored) {
     cells[std::to_string(c.cell)] = cell_json(c);
     params[c.cell] = c.params;
     settled += c.done ? 1 : 0;
@@ -254,9 +254,9 @@ json report_data(const Store& store, const std::string& path,
     if (r.finished_at > last) last = r.finished_at;
   }
   d["cells"] = std::move(cells);
-  d["progress"] = {
-      {"cells", store.cells().size()},          {"settled", settled}, {"flows", flows},
-      {"run_seconds", rounded(run_seconds, 1)}, {"first_run", first}, {"last_run", last}};
+  d["progress"] = {{"cells", stored.size()}, {"settled", settled},
+                   {"flows", flows},         {"run_seconds", rounded(run_seconds, 1)},
+                   {"first_run", first},     {"last_run", last}};
   json curves = json::object();
   for (const auto& [id, points] : store.curves(kReportCurvePoints)) {
     json xy = json::array();
@@ -295,27 +295,9 @@ std::string write_report(const ReportOptions& o) {
     databases.push_back(report_data(store, db, o.run_dirs, o.out));
   }
   const std::string page = render_report(databases, o.refresh);
-  const fs::path target = fs::path(o.out) / "index.html";
-  const fs::path temporary =
-      fs::path(o.out) / (".index.html." + std::to_string(::getpid()) + ".tmp");
-  {
-    std::ofstream f(temporary, std::ios::binary);
-    if (!f) throw InputError("--out", "cannot write '" + temporary.string() + "'");
-    f << page;
-    f.close();
-    if (!f) {
-      std::error_code ignored;
-      fs::remove(temporary, ignored);
-      throw InputError("--out", "cannot write '" + temporary.string() + "' (disk full?)");
-    }
-  }
-  std::error_code ec;
-  fs::rename(temporary, target, ec);
-  if (ec) {
-    fs::remove(temporary, ec);
-    throw InputError("--out", "cannot write '" + target.string() + "': " + ec.message());
-  }
-  return target.string();
+  const std::string target = (fs::path(o.out) / "index.html").string();
+  replace_file(target, page);
+  return target;
 }
 
 }  // namespace hopperflow::sweeps

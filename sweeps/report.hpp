@@ -34,8 +34,9 @@ nlohmann::json report_data(const Store& store, const std::string& path,
 std::string render_report(const std::vector<nlohmann::json>& databases, int refresh);
 
 // Opens every database read-only and writes OUT/index.html through a temporary file renamed into
-// place, so a reader never sees half a page. Throws InputError naming --db (missing, not a
-// database, not a sweep, unknown schema) or --out (cannot be written). Returns the page's path.
+// place (replace_file), so a reader never sees half a page. Throws InputError naming --db (missing,
+// not a database, not a sweep, unknown schema) or --out (cannot be written). Returns the page's
+// path.
 std::string write_report(const ReportOptions& options);
 
 // Whether a `hopperflow sweep` holds the lock of database `path` now (it is being written).

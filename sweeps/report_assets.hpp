@@ -10,6 +10,5 @@ extern const std::string_view kPage;     // sweeps/report/page.html, with @...@ 
 extern const std::string_view kStyle;    // sweeps/report/page.css
 extern const std::string_view kScript;   // sweeps/report/page.js
 extern const std::string_view kChartJs;  // chart.min.js
-extern const std::string_view kChartJsVersion;
 
 }  // namespace hopperflow::sweeps::report_assets

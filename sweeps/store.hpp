@@ -94,6 +94,12 @@ enum class Journal { wal, rollback };
 // to run.
 inline constexpr int kSchemaVersion = 3;
 
+// The lock file a running `hopperflow sweep` holds (flock, exclusive) beside its database: one
+// sweep per file, and how `report` tells that a sweep is writing it.
+inline std::string sweep_lock_path(const std::string& db) {
+  return db + ".lock";
+}
+
 // The sweep hash recorded in a file of any schema, without changing it; "" when the file cannot
 // be read or holds no sweep.
 std::string stored_sweep_hash(const std::string& path);

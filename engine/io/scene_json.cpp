@@ -44,7 +44,7 @@ json apply_overrides(json doc, const std::vector<std::string>& sets) {
 dem::Scene scene_from_json(const json& doc, const std::string& source) {
   validate(doc, "scene.schema.json", source);
   dem::Scene s;
-  auto num = [&](const char* key, double& out) {
+  auto num = [&](const char* key, auto& out) {  // double, or std::optional<double> (derived)
     if (doc.contains(key) && !doc[key].is_null()) out = doc[key].get<double>();
   };
   if (doc.contains("dim")) s.dim = doc["dim"].get<int>();
@@ -60,10 +60,9 @@ dem::Scene scene_from_json(const json& doc, const std::string& source) {
   num("k_na", s.k_na);
   num("cohesion_range", s.cohesion_range);
   num("c_n", s.c_n);
-  if (doc.contains("k_t") && !doc["k_t"].is_null()) s.k_t = doc["k_t"].get<double>();
+  num("k_t", s.k_t);
   num("mu", s.mu);
-  if (doc.contains("mu_wall") && !doc["mu_wall"].is_null())
-    s.mu_wall = doc["mu_wall"].get<double>();
+  num("mu_wall", s.mu_wall);
   if (doc.contains("vibrators")) s.vibrators = doc["vibrators"].get<bool>();
   num("f", s.f);
   num("t_open", s.t_open);

@@ -54,7 +54,7 @@ struct SweepOptions {
 // the same pending cells again; it is refused instead.
 class SweepLock {
  public:
-  explicit SweepLock(const std::string& db) : path_(db + ".lock") {
+  explicit SweepLock(const std::string& db) : path_(sweeps::sweep_lock_path(db)) {
     fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd_ < 0)
       throw InputError("--db",
