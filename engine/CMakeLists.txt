@@ -11,7 +11,7 @@ add_library(hopperflow_dem STATIC
   dem/scene.cpp
   dem/hopper.cpp)
 target_include_directories(hopperflow_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hopperflow_dem PUBLIC Eigen3::Eigen PRIVATE hopperflow_options)
+target_link_libraries(hopperflow_dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE hopperflow_options)
 
 # Pictures: line plots (and later particle snapshots) drawn with cairo.
 add_library(hopperflow_render STATIC

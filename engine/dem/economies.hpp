@@ -1,6 +1,7 @@
-// Work a run can skip without changing its result, and one experiment that does change it. Not
-// part of a scene: a scene says what to simulate, these only how cheaply; the benchmarks and tests
-// switch them (hopperflow bench savings, tests/dem/test_stress.cpp checks each skip bitwise).
+// How a run is computed without changing its result (work it can skip, threads inside a step),
+// and one experiment that does change it. Not part of a scene: a scene says what to simulate,
+// these only how cheaply; the benchmarks and tests switch them (hopperflow bench savings,
+// tests/dem/test_stress.cpp checks each skip bitwise).
 #pragma once
 
 namespace hopperflow::dem {
@@ -14,6 +15,9 @@ struct Economies {
   // The experiment (hopperflow bench accuracy): the pair contact law in single precision; it
   // changes the results.
   bool single_precision_contacts = false;
+  // Threads inside each step (OpenMP: `hopperflow run --threads`): the same run to the bit at
+  // any count; it pays for large runs only (docs/performance.md).
+  int threads = 1;
 };
 
 }  // namespace hopperflow::dem

@@ -134,6 +134,8 @@ class HopperRun {
   bool finished() const { return finished_; }
   double time() const { return sys_.time; }
   const System<Dim>& system() const { return sys_; }
+  // Times the system's steps by phase from now on (System::phase_times).
+  void set_profiling(bool on) { sys_.set_profiling(on); }
   RunResult result() const;
 
  private:

@@ -10,6 +10,7 @@
 // the distance), so contact forces and torques conserve angular momentum exactly.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -20,7 +21,9 @@
 #include "dem/contact_law.hpp"
 #include "dem/economies.hpp"
 #include "dem/neighbour_list.hpp"
+#include "dem/pair_kernel.hpp"
 #include "dem/particles.hpp"
+#include "dem/phase_times.hpp"
 #include "dem/scene.hpp"
 #include "dem/walls.hpp"
 
@@ -71,6 +74,7 @@ class System {
   explicit System(const SystemSettings& settings) : set_(settings) {
     cohesive_ = (set_.particle_law.k_na > 0.0 && set_.cohesion_range > 0.0) ||
                 !set_.economies.cohesionless_kernel_when_dry;
+    threads_ = std::max(1, set_.economies.threads);
   }
 
   double time = 0.0;  // s; may be set (it moves the vibrators and the gate, not the lists)
@@ -88,6 +92,20 @@ class System {
   double max_overlap_ratio() const { return max_overlap_ratio_; }
   const Instability& instability() const { return instability_; }
   long rebuilds() const { return rebuilds_; }
+
+  // Time by phase of the steps since profiling was switched on (docs/performance.md).
+  void set_profiling(bool on) {
+    profiling_ = on;
+    times_ = {};
+  }
+  const PhaseTimes& phase_times() const { return times_; }
+
+  // Threads inside a step (OpenMP); the same result to the bit at any count.
+  void set_threads(int threads) {
+    threads_ = std::max(1, threads);
+    dirty_ = true;
+  }
+  int threads() const { return threads_; }
 
   // A particle at rest (density rho, kg/m^3); the lists are rebuilt before the next step.
   void add_particle(int id, const V& x, double radius, double rho, std::uint8_t colour,
@@ -153,23 +171,33 @@ class System {
   // One time step of length dt (s): forces at time t from positions at t, velocities at
   // t - dt/2 and, for the dashpot, the velocities predicted at t; then v(t + dt/2) and x(t + dt).
   void step(double dt) {
-    if (dirty_ || !set_.economies.rebuild_lists_on_half_skin_move) rebuild(save_history());
+    if (dirty_ || !set_.economies.rebuild_lists_on_half_skin_move) {
+      PhaseClock rebuild_clock(profiling_);
+      rebuild(save_history());
+      count_rebuild(rebuild_clock);
+    }
+    PhaseClock clock(profiling_);
     predict_velocities(dt, v_force_);
     last_dt_ = dt;
-    clear_forces();
+    times_.predict += clock.lap();
     if (set_.economies.single_precision_contacts) {
+      clear_forces();
       if (cohesive_)
-        pair_forces<true, true>(dt);
+        float_pair_forces<true>(dt);
       else
-        pair_forces<false, true>(dt);
+        float_pair_forces<false>(dt);
     } else {
-      if (cohesive_)
-        pair_forces<true, false>(dt);
-      else
-        pair_forces<false, false>(dt);
+      pair_forces(dt);
     }
-    wall_forces(dt);
+    times_.pairs += clock.lap();
+    wall_forces(dt, clock);
     integrate(dt);
+    times_.integrate += clock.lap();
+    if (profiling_) {
+      ++times_.steps;
+      times_.particle_steps += static_cast<double>(particles_.size());
+      times_.pair_entries += static_cast<double>(pairs_.size());
+    }
     time += dt;
   }
 
@@ -181,9 +209,11 @@ class System {
     for (std::size_t i = 0; i < particles_.size(); ++i)
       if (pred(i)) doomed.push_back(i);
     if (doomed.empty()) return 0;
+    PhaseClock clock(profiling_);
     const History h = save_history();
     for (auto it = doomed.rbegin(); it != doomed.rend(); ++it) particles_.remove(*it);
     rebuild(h);
+    count_rebuild(clock);
     return static_cast<int>(doomed.size());
   }
 
@@ -223,7 +253,7 @@ class System {
       Vec<Dim> h = hist;
       return contact_force<false>(set_.wall_law, g, 0.0, h);
     };
-    wall_pass<false>(*this, v_force, law, &out);
+    wall_pass<false>(*this, v_force, law, &out, nullptr);
     return out;
   }
 
@@ -280,9 +310,16 @@ class System {
           if (planes_[k].facing * (p.x[i][1] - planes_[k].position) < reach)
             push_wall(plane_index_[k], i, history);
     }
+    schedule_ = schedule_pairs(pairs_, p.size(), threads_);
     x_at_rebuild_ = p.x;
     dirty_ = false;
     ++rebuilds_;
+  }
+
+  // A rebuild's time (the histories saved, the lists built, the histories carried over).
+  void count_rebuild(PhaseClock& clock) {
+    times_.rebuild += clock.lap();
+    times_.rebuilds += profiling_ ? 1 : 0;
   }
 
   void push_wall(std::size_t w, std::size_t i, const History& history) {
@@ -332,8 +369,45 @@ class System {
     return true;
   }
 
-  template <bool Cohesive, bool Float>
+  // The production pass (engine/dem/pair_kernel.hpp) on threads_ threads: the pairs' sums are
+  // the particles' forces and torques (no other pass has touched them yet this step).
   void pair_forces(double dt) {
+    Particles<Dim>& p = particles_;
+    const int T = schedule_.threads;
+    cross_push_.resize(schedule_.cross.size());
+    marks_.assign(static_cast<std::size_t>(T), {});
+    const PairArrays<Dim> arrays{p.x.data(),     p.radius.data(), p.v.data(),     v_force_.data(),
+                                 p.omega.data(), p.force.data(),  p.torque.data()};
+    const PairPass<Dim> pass{set_.particle_law, set_.cohesion_range, dt,        arrays,
+                             pairs_.data(),     cross_push_.data(),  &schedule_};
+    auto part = [&](int t, bool cross) {
+      const std::size_t u = static_cast<std::size_t>(t);
+      if (cross)
+        cohesive_ ? pair_pass_cross<true>(pass, u, marks_[u])
+                  : pair_pass_cross<false>(pass, u, marks_[u]);
+      else
+        cohesive_ ? pair_pass_own<true>(pass, u, marks_[u])
+                  : pair_pass_own<false>(pass, u, marks_[u]);
+    };
+    if (T == 1) {
+      part(0, false);
+    } else {
+#pragma omp parallel num_threads(T)
+      {
+#pragma omp for schedule(static, 1)
+        for (int t = 0; t < T; ++t) part(t, true);
+#pragma omp for schedule(static, 1)
+        for (int t = 0; t < T; ++t) part(t, false);
+      }
+    }
+    OverlapMark worst;
+    for (const OverlapMark& m : marks_) worst.merge(m);
+    note_overlap(worst.ratio, worst.index);
+  }
+
+  // The single-precision experiment of `hopperflow bench accuracy`: the contact law in float.
+  template <bool Cohesive>
+  void float_pair_forces(double dt) {
     Particles<Dim>& p = particles_;
     double worst = 0.0;
     int worst_i = -1;
@@ -344,23 +418,16 @@ class System {
         pr.delta_t.setZero();
         continue;
       }
-      V total, tangential;
-      if constexpr (Float) {
-        using VF = Eigen::Matrix<float, Dim, 1>;
-        const ContactGeometryT<VF> gf{g.n.template cast<float>(), static_cast<float>(g.delta),
-                                      static_cast<float>(g.r_c), g.v_rel.template cast<float>(),
-                                      static_cast<float>(g.v_n)};
-        VF history = pr.delta_t.template cast<float>();
-        const ContactForceT<VF> f =
-            contact_force<Cohesive>(set_.particle_law, gf, static_cast<float>(dt), history);
-        pr.delta_t = history.template cast<double>();
-        total = f.total().template cast<double>();
-        tangential = f.tangential.template cast<double>();
-      } else {
-        const ContactForce<Dim> f = contact_force<Cohesive>(set_.particle_law, g, dt, pr.delta_t);
-        total = f.total();
-        tangential = f.tangential;
-      }
+      using VF = Eigen::Matrix<float, Dim, 1>;
+      const ContactGeometryT<VF> gf{g.n.template cast<float>(), static_cast<float>(g.delta),
+                                    static_cast<float>(g.r_c), g.v_rel.template cast<float>(),
+                                    static_cast<float>(g.v_n)};
+      VF history = pr.delta_t.template cast<float>();
+      const ContactForceT<VF> f =
+          contact_force<Cohesive>(set_.particle_law, gf, static_cast<float>(dt), history);
+      pr.delta_t = history.template cast<double>();
+      const V total = f.total().template cast<double>();
+      const V tangential = f.tangential.template cast<double>();
       p.force[pr.i] += total;
       p.force[pr.j] -= total;
       const auto t = S::torque(g.n, tangential);  // n x F_t
@@ -372,18 +439,23 @@ class System {
     note_overlap(worst, worst_i);
   }
 
-  void wall_forces(double dt) {
+  void wall_forces(double dt, PhaseClock& clock) {
     auto law = [&](std::size_t, const ContactGeometry<Dim>& g, Vec<Dim>& hist) {
       return contact_force<false>(set_.wall_law, g, dt, hist);
     };
-    wall_pass<true>(*this, v_force_, law, nullptr);
+    wall_pass<true>(*this, v_force_, law, nullptr, &clock);
   }
 
   // One pass over every wall contact within reach. Apply = true: forces, torques, histories and
   // overlap tracking (Self = System); Apply = false: records for pictures (Self = const System).
+  // With a clock, each kind of wall's time is added to the phase times.
   template <bool Apply, class Self, class Law>
   static void wall_pass(Self& self, const std::vector<V>& v_force, Law&& law,
-                        std::vector<ContactRecord<Dim>>* out) {
+                        std::vector<ContactRecord<Dim>>* out, PhaseClock* clock) {
+    auto lap = [&](double PhaseTimes::*phase) {
+      if constexpr (Apply)
+        if (clock) self.times_.*phase += clock->lap();
+    };
     auto& p = self.particles_;
     double worst = 0.0;
     int worst_i = -1;
@@ -429,6 +501,7 @@ class System {
         handle(c, g);
       }
     }
+    lap(&PhaseTimes::segments);
     for (std::size_t k = 0; k < self.vibrators_.size(); ++k) {
       const Vibrator& v = self.vibrators_[k];
       const VibratorBody body(v, radius(v, self.time));
@@ -451,6 +524,7 @@ class System {
         handle(c, g);
       }
     }
+    lap(&PhaseTimes::vibrators);
     if constexpr (Dim == 3)
       for (std::size_t k = 0; k < self.planes_.size(); ++k) {
         const PlaneWallY& pl = self.planes_[k];
@@ -469,6 +543,7 @@ class System {
           handle(c, g);
         }
       }
+    lap(&PhaseTimes::planes);
     if constexpr (Apply) self.note_overlap(worst, worst_i);
   }
 
@@ -515,10 +590,16 @@ class System {
   std::vector<std::vector<WallContact<Dim>>> wall_lists_;
   std::vector<V> x_at_rebuild_;
   std::vector<V> v_force_;  // velocities predicted at the force time, for the dashpot
-  double last_dt_ = 0.0;    // s
+  PairSchedule schedule_;   // the pairs shared among the threads
+  std::vector<PairPush<Dim>> cross_push_;  // the cross pairs' contributions
+  std::vector<OverlapMark> marks_;         // each thread's largest overlap
+  double last_dt_ = 0.0;                   // s
   double max_overlap_ratio_ = 0.0;
   Instability instability_;
   long rebuilds_ = 0;
+  bool profiling_ = false;
+  PhaseTimes times_;
+  int threads_ = 1;
 };
 
 }  // namespace hopperflow::dem

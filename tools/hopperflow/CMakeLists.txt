@@ -1,6 +1,7 @@
 # The benchmark experiments of `hopperflow bench` (tools/lab/): runs of the DEM timed and compared,
 # tables and plots written; a library above the engine and the sweeps, the command a thin front.
-add_library(hopperflow_lab STATIC ${CMAKE_CURRENT_SOURCE_DIR}/../lab/lab.cpp)
+add_library(hopperflow_lab STATIC ${CMAKE_CURRENT_SOURCE_DIR}/../lab/lab.cpp
+            ${CMAKE_CURRENT_SOURCE_DIR}/../lab/profile.cpp)
 target_include_directories(hopperflow_lab PUBLIC ${CMAKE_SOURCE_DIR}/tools)
 target_link_libraries(hopperflow_lab PRIVATE hopperflow_options hopperflow_dem hopperflow_io hopperflow_render
                       hopperflow_sweeps nlohmann_json::nlohmann_json)

@@ -1,5 +1,5 @@
-// hopperflow bench accuracy | impact | savings | scaling | float | stress | fcrit: the command
-// line of the benchmark experiments (tools/lab/lab.hpp, sweeps/synthetic.hpp).
+// hopperflow bench accuracy | impact | savings | scaling | float | stress | profile | fcrit: the
+// command line of the benchmark experiments (tools/lab/lab.hpp, sweeps/synthetic.hpp).
 #include "command.hpp"
 #include "lab/lab.hpp"
 
@@ -12,8 +12,8 @@ void add_bench_command(CLI::App& app, Action& action) {
       "Measure the numerics on this machine, single thread (docs/performance.md): accuracy (time\n"
       "step and neighbour skin against a fine reference), impact (one collision against the\n"
       "analytic spring-dashpot), savings (each shortcut off and on),\n"
-      "scaling (3D run cost against N), stress (hard scenes must end ok or unstable), fcrit (the\n"
-      "statistical f_crit on synthetic cells). Tables go to\n"
+      "scaling (3D run cost against N), stress (hard scenes must end ok or unstable), profile (a\n"
+      "step's time by phase), fcrit (the statistical f_crit on synthetic cells). Tables go to\n"
       "stdout; --out DIR also writes them with PNG plots and the raw numbers as JSON.");
   b->require_subcommand(1);
   auto common = [](CLI::App* c) {
@@ -60,6 +60,16 @@ void add_bench_command(CLI::App& app, Action& action) {
                                    "vibration, dense fills, fast drops, 3D N = 5000)");
   common(st);
   st->callback([&action] { action = [] { return bench::run_stress(o); }; });
+  CLI::App* pr = b->add_subcommand(
+      "profile", "A step's time by phase (lists, pairs, walls, integration), 2D and 3D (1 min)");
+  common(pr);
+  pr->add_option("--steps", o.steps, "Steps timed after the gate opens (default 5000)")
+      ->check(CLI::Range(10L, 10000000L));
+  pr->add_option("--repeat", o.repeat, "Timed windows, each from the same state (default 3)")
+      ->check(CLI::Range(1, 20));
+  pr->add_option("--dims", o.dims, "Scenes by dimension: 2 (paper-2d), 3 (paper-3d) (default 2 3)")
+      ->check(CLI::IsMember({2, 3}));
+  pr->callback([&action] { action = [] { return bench::run_profile(o); }; });
   add_bench_fcrit_command(*b, action);
 }
 

@@ -29,6 +29,7 @@ struct RunOptions {
   std::string out;
   std::vector<double> snapshots;
   bool quiet = false;
+  int threads = 1;
 };
 
 template <int Dim>
@@ -117,7 +118,9 @@ dem::RunResult run_with_output(const dem::Scene& s, const RunOptions& o) {
       write_file(o.out + stem + "_force_bands.csv", bands.str());
     };
   }
-  dem::RunResult r = dem::run_hopper<Dim>(s, hooks);
+  dem::Economies economies;
+  economies.threads = o.threads;
+  dem::RunResult r = dem::run_hopper<Dim>(s, hooks, economies);
   if (progress_shown) std::fprintf(stderr, "\n");
   return r;
 }
@@ -182,6 +185,10 @@ void add_run_command(CLI::App& app, Action& action) {
                   "Snapshot times in s, comma-separated (default t_open, t_vib, t_end)")
       ->delimiter(',');
   cmd->add_flag("--quiet", o.quiet, "No progress line on stderr");
+  cmd->add_option("--threads", o.threads,
+                  "Threads inside each step (default 1): the same result at any count; pays\n"
+                  "from a few thousand particles on (docs/performance.md)")
+      ->check(CLI::Range(1, 256));
   cmd->callback([&action] { action = [] { return run(o); }; });
 }
 

@@ -15,6 +15,7 @@ struct BenchOptions {
   int repeat = 3;
   std::vector<int> sizes{500, 1000, 2500, 5000, 10000};
   long steps = 5000;
+  std::vector<int> dims{2, 3};  // profile: the paper's 2D and 3D scenes
   bool quick = false;
 };
 
@@ -23,6 +24,8 @@ int run_float_check(const BenchOptions& o);  // what single-precision positions 
 int run_savings(const BenchOptions& o);      // each shortcut off and on
 int run_scaling(const BenchOptions& o);      // 3D cost per particle-step against N
 int run_stress(const BenchOptions& o);       // hard scenes must end ok or unstable, finite
-int run_impact(const BenchOptions& o);       // one collision against the analytic spring-dashpot
+int run_impact(const BenchOptions& o);
+int run_profile(const BenchOptions& o);  // a step's time by phase, 2D and 3D       // one collision
+                                         // against the analytic spring-dashpot
 
 }  // namespace hopperflow::bench

@@ -1,0 +1,242 @@
+// The particle-particle pass of a step (the production kernel, in double precision): every
+// pair of the Verlet list through the contact law, its forces and torques summed per particle,
+// on one thread or several with the same result to the bit.
+//
+// Each particle's sum takes its pairs' contributions in pair-list order, as a serial pass would:
+// the threads own consecutive particles and the pairs whose first particle they own (the list is
+// sorted by it); a pair whose second particle belongs to a later thread (a "cross" pair, few when
+// the particle order is spatial) is computed first and its result kept, so that its later thread
+// adds it before its own pairs, where a serial pass would have added it. The arithmetic is System's
+// contact geometry and contact_force, operation for operation.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "dem/contact_law.hpp"
+#include "dem/neighbour_list.hpp"
+#include "dem/vec.hpp"
+
+namespace hopperflow::dem {
+
+// The largest overlap / smaller radius of a pass, the first pair (list index) that has it and
+// its first particle (index). The same whatever order the pairs are visited in.
+struct OverlapMark {
+  double ratio = 0.0;
+  std::size_t pair = 0;
+  int index = -1;
+  void offer(double delta, double r_min, std::size_t k, int i) {
+    // Divides only for a candidate within 1e-9 of the mark (rarely), so ties are decided exactly.
+    if (!(delta > (1.0 - 1e-9) * ratio * r_min)) return;
+    const double q = delta / r_min;
+    if (q > ratio || (q == ratio && index >= 0 && k < pair)) *this = {q, k, i};
+  }
+  void merge(const OverlapMark& o) {
+    if (o.index >= 0 && (o.ratio > ratio || (o.ratio == ratio && (index < 0 || o.pair < pair))))
+      *this = o;
+  }
+};
+
+// What one pair adds: nothing (beyond reach), a force only (apart, within the cohesion range), or
+// a force and the two torques (touching).
+template <int Dim>
+struct PairPush {
+  enum Kind : int { none, force_only, full };
+  Kind kind = none;
+  Vec<Dim> total;
+  typename Space<Dim>::Spin torque_i, torque_j;
+  void add_to_i(Vec<Dim>& force, typename Space<Dim>::Spin& torque) const {
+    if (kind != none) force += total;
+    if (kind == full) torque -= torque_i;
+  }
+  void add_to_j(Vec<Dim>& force, typename Space<Dim>::Spin& torque) const {
+    if (kind != none) force -= total;
+    if (kind == full) torque -= torque_j;
+  }
+};
+
+// The particle arrays a pass reads and the sums it writes (Particles' arrays, by pointer).
+template <int Dim>
+struct PairArrays {
+  const Vec<Dim>* x = nullptr;
+  const double* radius = nullptr;
+  const Vec<Dim>* v = nullptr;        // half-step velocity
+  const Vec<Dim>* v_force = nullptr;  // velocity predicted at the force time (the dashpot's)
+  const typename Space<Dim>::Spin* omega = nullptr;
+  Vec<Dim>* force = nullptr;
+  typename Space<Dim>::Spin* torque = nullptr;
+};
+
+// One pair's contribution, handed to sink(kind, total, torque_i, torque_j) (a serial pass adds
+// it at once, a cross pair keeps it); updates its history. Returns its overlap when touching,
+// else 0.
+template <bool Cohesive, int Dim, class Sink>
+[[gnu::always_inline]] inline double pair_contact(const ContactLaw& law, double cohesion_range,
+                                                  double dt, const PairArrays<Dim>& a,
+                                                  Pair<Dim>& pr, Sink&& sink) {
+  using V = Vec<Dim>;
+  using S = Space<Dim>;
+  using Push = PairPush<Dim>;
+  const std::size_t i = static_cast<std::size_t>(pr.i), j = static_cast<std::size_t>(pr.j);
+  const V d = a.x[i] - a.x[j];
+  const double ri = a.radius[i], rj = a.radius[j];
+  const double r_c = cohesion_range * 0.5 * (ri + rj);
+  const double reach = ri + rj + (Cohesive ? r_c : 0.0);
+  const double dist2 = d.squaredNorm();
+  if (dist2 >= reach * reach || dist2 == 0.0) {
+    pr.delta_t.setZero();
+    return 0.0;
+  }
+  const double dist = std::sqrt(dist2);
+  ContactGeometry<Dim> g;
+  g.n = d * (1.0 / dist);
+  g.delta = ri + rj - dist;
+  g.r_c = r_c;
+  if (g.delta <= 0.0) {  // apart: the attraction alone, along -n; no torque; history erased
+    pr.delta_t.setZero();
+    if constexpr (Cohesive)
+      sink(Push::force_only, V((0.0 - cohesive_force(law, g.delta, g.r_c)) * g.n), S::zero_spin(),
+           S::zero_spin());
+    return 0.0;
+  }
+  const double arm_i = ri - 0.5 * g.delta;
+  const double arm_j = rj - 0.5 * g.delta;
+  // v_i - v_j + omega_i x (-arm_i n) - omega_j x (arm_j n), with one cross product.
+  g.v_rel = a.v[i] - a.v[j] - S::cross(arm_i * a.omega[i] + arm_j * a.omega[j], g.n);
+  g.v_n = (a.v_force[i] - a.v_force[j]).dot(g.n);
+  const ContactForce<Dim> f = contact_force<Cohesive>(law, g, dt, pr.delta_t);
+  const auto t = S::torque(g.n, f.tangential);  // n x F_t
+  sink(Push::full, f.total(), arm_i * t, arm_j * t);
+  return g.delta;
+}
+
+// How the pairs are shared among `threads` threads; rebuilt with the pair list.
+struct PairSchedule {
+  int threads = 1;
+  std::vector<std::size_t> first_particle;  // thread t owns particles [first_particle[t], [t+1])
+  std::vector<std::size_t> first_pair;      // and pairs [first_pair[t], [t+1])
+  std::vector<std::size_t> cross;           // pairs reaching a later thread, by thread, in order
+  std::vector<std::size_t> first_cross;     // thread t's are cross[first_cross[t] .. [t+1])
+  std::vector<std::size_t> incoming;        // cross slots by second particle, in pair order
+  std::vector<std::size_t> first_incoming;  // particle k's are incoming[first_incoming[k]..[k+1])
+};
+
+// Shares the pairs (sorted by first particle) of n particles among `threads`, about equally.
+template <int Dim>
+PairSchedule schedule_pairs(const std::vector<Pair<Dim>>& pairs, std::size_t n, int threads) {
+  PairSchedule s;
+  s.threads = std::max(1, threads);
+  const std::size_t T = static_cast<std::size_t>(s.threads);
+  s.first_particle.assign(T + 1, n);
+  s.first_pair.assign(T + 1, pairs.size());
+  s.first_particle[0] = 0;
+  s.first_pair[0] = 0;
+  std::size_t k = 0;  // pair cursor
+  for (std::size_t t = 1; t < T; ++t) {
+    const std::size_t target = pairs.size() * t / T;
+    while (k < pairs.size() && k < target) ++k;
+    // Move to the first pair of a particle, so that each particle's pairs stay in one thread.
+    while (k < pairs.size() && k > 0 && pairs[k].i == pairs[k - 1].i) ++k;
+    s.first_pair[t] = k;
+    s.first_particle[t] = k < pairs.size() ? static_cast<std::size_t>(pairs[k].i) : n;
+    s.first_particle[t] = std::max(s.first_particle[t], s.first_particle[t - 1]);
+  }
+  s.first_cross.assign(T + 1, 0);
+  for (std::size_t t = 0; t < T; ++t) {
+    s.first_cross[t] = s.cross.size();
+    for (std::size_t p = s.first_pair[t]; p < s.first_pair[t + 1]; ++p)
+      if (static_cast<std::size_t>(pairs[p].j) >= s.first_particle[t + 1]) s.cross.push_back(p);
+  }
+  s.first_cross[T] = s.cross.size();
+  s.first_incoming.assign(n + 1, 0);
+  for (std::size_t c = 0; c < s.cross.size(); ++c)
+    ++s.first_incoming[static_cast<std::size_t>(pairs[s.cross[c]].j) + 1];
+  for (std::size_t q = 0; q < n; ++q) s.first_incoming[q + 1] += s.first_incoming[q];
+  s.incoming.resize(s.cross.size());
+  std::vector<std::size_t> fill(s.first_incoming.begin(), s.first_incoming.end() - 1);
+  for (std::size_t c = 0; c < s.cross.size(); ++c)
+    s.incoming[fill[static_cast<std::size_t>(pairs[s.cross[c]].j)]++] = c;
+  return s;
+}
+
+// The shared state of one pass.
+template <int Dim>
+struct PairPass {
+  ContactLaw law;
+  double cohesion_range = 0.0;
+  double dt = 0.0;
+  PairArrays<Dim> arrays;
+  Pair<Dim>* pairs = nullptr;
+  PairPush<Dim>* cross_push = nullptr;  // one per cross pair
+  const PairSchedule* schedule = nullptr;
+};
+
+// Thread t's first part: its cross pairs, kept for the threads that own their second particle.
+template <bool Cohesive, int Dim>
+void pair_pass_cross(const PairPass<Dim>& pass, std::size_t t, OverlapMark& worst) {
+  const ContactLaw law = pass.law;  // a local the stores cannot alias
+  const PairSchedule& s = *pass.schedule;
+  const PairArrays<Dim>& a = pass.arrays;
+  for (std::size_t c = s.first_cross[t]; c < s.first_cross[t + 1]; ++c) {
+    const std::size_t k = s.cross[c];
+    Pair<Dim>& pr = pass.pairs[k];
+    PairPush<Dim>& keep = pass.cross_push[c];
+    keep.kind = PairPush<Dim>::none;
+    const double delta =
+        pair_contact<Cohesive>(law, pass.cohesion_range, pass.dt, a, pr,
+                               [&](auto kind, const auto& f, const auto& ti, const auto& tj) {
+                                 keep.kind = kind;
+                                 keep.total = f;
+                                 keep.torque_i = ti;
+                                 keep.torque_j = tj;
+                               });
+    if (delta > 0.0) worst.offer(delta, std::min(a.radius[pr.i], a.radius[pr.j]), k, pr.i);
+  }
+}
+
+// Thread t's second part: its particles' sums, from the earlier threads' cross pairs that reach
+// them, then from its own pairs in order.
+template <bool Cohesive, int Dim>
+void pair_pass_own(const PairPass<Dim>& pass, std::size_t t, OverlapMark& worst) {
+  using Push = PairPush<Dim>;
+  const ContactLaw law = pass.law;
+  const double range = pass.cohesion_range, dt = pass.dt;
+  const PairSchedule& s = *pass.schedule;
+  const PairArrays<Dim>& a = pass.arrays;
+  Vec<Dim>* force = a.force;
+  auto* torque = a.torque;
+  for (std::size_t q = s.first_particle[t]; q < s.first_particle[t + 1]; ++q) {
+    force[q].setZero();
+    torque[q] = Space<Dim>::zero_spin();
+    for (std::size_t m = s.first_incoming[q]; m < s.first_incoming[q + 1]; ++m)
+      pass.cross_push[s.incoming[m]].add_to_j(force[q], torque[q]);
+  }
+  // The own pairs between two cross pairs in one tight loop, then the cross pair's kept result.
+  std::size_t k = s.first_pair[t];
+  for (std::size_t c = s.first_cross[t]; c <= s.first_cross[t + 1]; ++c) {
+    const std::size_t stop = c < s.first_cross[t + 1] ? s.cross[c] : s.first_pair[t + 1];
+    for (; k < stop; ++k) {
+      Pair<Dim>& pr = pass.pairs[k];
+      const std::size_t i = static_cast<std::size_t>(pr.i), j = static_cast<std::size_t>(pr.j);
+      const double delta = pair_contact<Cohesive>(
+          law, range, dt, a, pr,
+          [&](typename Push::Kind kind, const Vec<Dim>& f, const auto& ti, const auto& tj) {
+            force[i] += f;
+            force[j] -= f;
+            if (kind == Push::full) {
+              torque[i] -= ti;
+              torque[j] -= tj;
+            }
+          });
+      if (delta > 0.0) worst.offer(delta, std::min(a.radius[i], a.radius[j]), k, pr.i);
+    }
+    if (c < s.first_cross[t + 1]) {
+      const Pair<Dim>& pr = pass.pairs[k];
+      pass.cross_push[c].add_to_i(force[pr.i], torque[pr.i]);
+      ++k;
+    }
+  }
+}
+
+}  // namespace hopperflow::dem
