@@ -295,7 +295,7 @@ std::string write_report(const ReportOptions& o) {
     databases.push_back(report_data(store, db, o.run_dirs, o.out));
   }
   const std::string page = render_report(databases, o.refresh);
-  const std::string target = (fs::path(o.out) / "index.html").string();
+  std::string target = (fs::path(o.out) / "index.html").string();
   replace_file(target, page);
   return target;
 }

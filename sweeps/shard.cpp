@@ -51,6 +51,7 @@ std::vector<Cell> cells_of(const std::vector<Cell>& cells, const Shard& shard,
       mine.push_back(order[r].second);
   std::sort(mine.begin(), mine.end());
   std::vector<Cell> out;
+  out.reserve(mine.size());
   for (std::size_t k : mine) out.push_back(cells[k]);
   return out;
 }

@@ -101,7 +101,7 @@ LogisticPosterior::LogisticPosterior(double f_max, double level) : f_max_(f_max)
   if (!(level > 0.0 && level < 1.0)) throw std::invalid_argument("level must be in (0, 1)");
   const double logit = std::log(level / (1.0 - level));
   const double s_lo = std::log(f_max / 300.0), s_hi = std::log(f_max / 2.0);
-  nodes_.reserve(kGridFc * kGridS);
+  nodes_.reserve(static_cast<std::size_t>(kGridFc) * kGridS);
   for (int i = 0; i < kGridFc; ++i) {
     const double f_c = -0.5 * f_max + 2.0 * f_max * i / (kGridFc - 1);
     for (int j = 0; j < kGridS; ++j) {
@@ -297,6 +297,7 @@ std::vector<FrequencyCount> counts_of(const std::vector<RunOutcome>& runs) {
     c.k += a.total ? 1 : 0;
   }
   std::vector<FrequencyCount> out;
+  out.reserve(by_f.size());
   for (const auto& [f, c] : by_f) out.push_back(c);
   return out;
 }

@@ -97,6 +97,7 @@ std::vector<DesignRow> compare_designs(int cells, double packing_effect,
                                        std::uint64_t seed) {
   dem::Random draw(seed);
   std::vector<SyntheticCell> truth;
+  truth.reserve(static_cast<std::size_t>(std::max(cells, 0)));
   for (int k = 0; k < cells; ++k) truth.push_back(draw_cell(draw, f_max, packing_effect));
   auto summarise = [&](const std::string& name, const std::vector<StatisticalResult>& results) {
     DesignRow row;
@@ -125,6 +126,7 @@ std::vector<DesignRow> compare_designs(int cells, double packing_effect,
     a.max_runs = 16 * s.replicates;
     dem::Random rng(seed + 1);
     std::vector<StatisticalResult> results;
+    results.reserve(truth.size());
     for (const SyntheticCell& c : truth) results.push_back(run_adaptive(c, a, f_max, step, rng));
     out.push_back(summarise("adaptive", results));
   }
@@ -132,6 +134,7 @@ std::vector<DesignRow> compare_designs(int cells, double packing_effect,
     for (const int replicates : {2, 4, 8, 16}) {
       dem::Random rng(seed + 2);
       std::vector<StatisticalResult> results;
+      results.reserve(truth.size());
       const double spacing = f_max / divisions;
       for (const SyntheticCell& c : truth)
         results.push_back(run_grid(c, s, f_max, spacing, replicates, rng));

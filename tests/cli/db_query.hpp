@@ -15,7 +15,7 @@ inline std::string db_scalar(const std::string& db, const std::string& sql) {
   REQUIRE(sqlite3_prepare_v2(store.handle(), sql.c_str(), -1, &st, nullptr) == SQLITE_OK);
   REQUIRE(sqlite3_step(st) == SQLITE_ROW);
   const unsigned char* t = sqlite3_column_text(st, 0);
-  const std::string v = t ? reinterpret_cast<const char*>(t) : "";
+  std::string v = t ? reinterpret_cast<const char*>(t) : "";
   sqlite3_finalize(st);
   return v;
 }

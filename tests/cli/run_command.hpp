@@ -41,9 +41,9 @@ inline CommandResult run_hopperflow(const std::string& args) {
 // A path in the temporary folder of this process (the name and the process id: two suites running
 // at once do not meet), with any leftover of an earlier run (and its WAL files) removed.
 inline std::string fresh_temp_db(const std::string& name) {
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("hopperflow_" + name + "_" + std::to_string(getpid()) + ".sqlite"))
-                               .string();
+  std::string path = (std::filesystem::temp_directory_path() /
+                      ("hopperflow_" + name + "_" + std::to_string(getpid()) + ".sqlite"))
+                         .string();
   for (const char* ext : {"", "-wal", "-shm"}) std::filesystem::remove(path + ext);
   return path;
 }

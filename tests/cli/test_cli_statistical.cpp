@@ -63,7 +63,7 @@ TEST_CASE(
   const CommandResult first = run_hopperflow("sweep " + tiny + " --db " + db + " --quiet");
   REQUIRE(first.status == 0);
   const std::size_t runs = runs_so_far(db);
-  CHECK(runs >= 6 * 6);  // every cell: 3 seeds at f = 0 and f_max at least
+  CHECK(runs >= std::size_t{6} * 6);  // every cell: 3 seeds at f = 0 and f_max at least
   CHECK(db_scalar(db, "PRAGMA user_version") == std::to_string(hopperflow::sweeps::kSchemaVersion));
   // Every frequency probed holds whole blocks of replicates: seeds 1-3, then 4-6 if probed again.
   CHECK(

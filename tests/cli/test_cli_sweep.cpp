@@ -169,7 +169,7 @@ TEST_CASE("a sweep killed with SIGKILL resumes to the same table, intact and wit
     sqlite3_stmt* st = nullptr;
     REQUIRE(sqlite3_prepare_v2(store.handle(), sql, -1, &st, nullptr) == SQLITE_OK);
     REQUIRE(sqlite3_step(st) == SQLITE_ROW);
-    const std::string v = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+    std::string v = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
     sqlite3_finalize(st);
     return v;
   };

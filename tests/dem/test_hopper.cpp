@@ -118,7 +118,8 @@ TEST_CASE("2D motion equals 3D motion restricted to one plane", "[dem][hopper][d
   flat.add_segment(floor), flat.add_segment(side);
   slab.add_segment(floor), slab.add_segment(side);
   for (int i = 0; i < 30; ++i) {
-    const double x = -3e-4 + (i % 6) * 1.05e-4, z = 0.6e-4 + (i / 6) * 1.1e-4;
+    const int column = i % 6, row = i / 6;  // six particles a row
+    const double x = -3e-4 + column * 1.05e-4, z = 0.6e-4 + row * 1.1e-4;
     const double r = 0.45e-4 + 0.05e-4 * ((i * 7) % 5) / 4.0;
     flat.add_particle(i, Vec<2>(x, z), r, 900.0, 0);
     slab.add_particle(i, Vec<3>(x, 2e-4, z), r, 900.0, 0);

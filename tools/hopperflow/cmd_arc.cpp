@@ -100,6 +100,7 @@ int profile(const std::string& out_dir, int points) {
     if (c.name != "active") cases.push_back(c);
 
   std::vector<std::vector<arc::ProfilePoint>> curves;
+  curves.reserve(cases.size());
   const double x_min = 0.02;  // x/H; S of the passive states diverges towards the apex
   for (const arc::Table1Case& c : cases)
     curves.push_back(
