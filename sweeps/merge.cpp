@@ -30,6 +30,10 @@ struct Run {
   std::vector<StoredCurvePoint> curve;
 };
 
+// The json member's default constructor is noexcept (so is this struct's) but delegates to
+// basic_json(value_t), whose JSON_THROW for an impossible case bugprone-exception-escape follows:
+// a false positive, which nlohmann marks on its own constructor the same way.
+// NOLINTNEXTLINE(bugprone-exception-escape): nlohmann::json's default constructor, see above
 struct Source {
   std::string path;
   std::string hash;

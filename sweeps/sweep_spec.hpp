@@ -58,6 +58,10 @@ struct SweepSpec {
   std::map<std::string, std::map<std::string, std::string>> paper;  // row -> column -> text
 };
 
+// The json member's default constructor is noexcept (so is this struct's) but delegates to
+// basic_json(value_t), whose JSON_THROW for an impossible case bugprone-exception-escape follows:
+// a false positive, which nlohmann marks on its own constructor the same way.
+// NOLINTNEXTLINE(bugprone-exception-escape): nlohmann::json's default constructor, see above
 struct Cell {
   int index = 0;
   nlohmann::json params;  // axis name -> value, in scene units
