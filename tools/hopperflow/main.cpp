@@ -9,7 +9,11 @@
 #include "common/input_error.hpp"
 #include "version.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+// Builds the command line, parses it and runs the subcommand: the exit status, with the known
+// failures (a bad command line, bad input, an internal error) reported.
+int run(int argc, char** argv) {
   CLI::App app{
       "hopperflow - where, at what frequency and amplitude, must a vibrator sit on a wedge hopper "
       "to\n"
@@ -47,4 +51,19 @@ int main(int argc, char** argv) {
     std::cerr << "hopperflow: internal failure: " << e.what() << "\n";
     return 1;
   }
+}
+
+}  // namespace
+
+// Whatever run() lets through (a failure while the command line is built, or an exception of no
+// std::exception type) ends the program with a message and the internal-failure status too.
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hopperflow: internal failure: %s\n", e.what());
+  } catch (...) {
+    std::fputs("hopperflow: internal failure: unknown exception\n", stderr);
+  }
+  return 1;
 }
