@@ -155,11 +155,21 @@ Key key_of(const Row& r) {
           std::get<long long>(r.at("seed"))};
 }
 
-}  // namespace
+// What the target holds, or will once merged, with the database each row comes from.
+struct Held {
+  std::map<Key, std::pair<std::string, Row>> runs;
+  std::map<int, std::pair<std::string, Row>> settled;  // the settled cells
+};
 
-MergeSummary merge_databases(const std::string& into, const std::vector<std::string>& paths) {
-  if (paths.empty()) throw InputError("SHARD", "give at least one database to merge");
-  // 1. Read and check everything before the target is touched.
+// What the merge writes: the runs and the settled cells that no database before held.
+struct Plan {
+  std::vector<const Run*> to_add;
+  std::vector<const Row*> to_settle;
+  int runs_present = 0;  // identical runs already held
+};
+
+// Every source, read whole; refused if one is the target or belongs to another sweep.
+std::vector<Source> read_sources(const std::string& into, const std::vector<std::string>& paths) {
   std::vector<Source> sources;
   for (const std::string& p : paths) {
     sources.push_back(read_source(p));
@@ -171,79 +181,168 @@ MergeSummary merge_databases(const std::string& into, const std::vector<std::str
                                     "; '" + sources.front().path + "' has " + sources.front().hash +
                                     "); nothing was merged");
   }
-  const Source& first = sources.front();
-  bool created = !std::filesystem::exists(into);
-  std::map<Key, std::pair<std::string, Row>> runs;  // what the target will hold, and from where
-  std::map<int, std::pair<std::string, Row>> settled;
-  if (!created) {
-    const Store target(into, true);
-    const std::string h = target.hash();
-    if (h.empty()) {
-      created = true;  // an empty file: treated as new
-    } else {
-      if (h != first.hash)
-        throw InputError("--into", "'" + into + "' holds another sweep (hash " + h +
-                                       "; the shards' is " + first.hash + "); nothing was merged");
-      if (!target.shard().whole())
-        throw InputError("--into", "'" + into + "' is shard " + target.shard().text() +
-                                       " itself; merge into a new file or a whole-sweep database");
-      for (Row& r : read_rows(target.handle(), "SELECT * FROM runs")) {
-        const Key k = key_of(r);
-        runs.emplace(k, std::make_pair(into, std::move(r)));
-      }
-      for (Row& r : read_rows(target.handle(), "SELECT * FROM cells WHERE status = 'done'")) {
-        const int id = static_cast<int>(std::get<long long>(r.at("cell_id")));
-        settled.emplace(id, std::make_pair(into, std::move(r)));
-      }
-    }
+  return sources;
+}
+
+// The runs and settled cells of an existing target into `held`, once it is known to hold the
+// sources' sweep and to be no shard itself. False when the target is new (missing, or an empty
+// file).
+bool read_target(const std::string& into, const Source& first, Held& held) {
+  if (!std::filesystem::exists(into)) return false;
+  const Store target(into, true);
+  const std::string h = target.hash();
+  if (h.empty()) return false;  // an empty file: treated as new
+  if (h != first.hash)
+    throw InputError("--into", "'" + into + "' holds another sweep (hash " + h +
+                                   "; the shards' is " + first.hash + "); nothing was merged");
+  if (!target.shard().whole())
+    throw InputError("--into", "'" + into + "' is shard " + target.shard().text() +
+                                   " itself; merge into a new file or a whole-sweep database");
+  for (Row& r : read_rows(target.handle(), "SELECT * FROM runs")) {
+    const Key k = key_of(r);
+    held.runs.emplace(k, std::make_pair(into, std::move(r)));
   }
-  const SweepSpec spec = sweep_from_json(first.definition, into, ".");
+  for (Row& r : read_rows(target.handle(), "SELECT * FROM cells WHERE status = 'done'")) {
+    const int id = static_cast<int>(std::get<long long>(r.at("cell_id")));
+    held.settled.emplace(id, std::make_pair(into, std::move(r)));
+  }
+  return true;
+}
+
+// The sweep of the stored definition as this hopperflow reads it, refused if it hashes otherwise.
+SweepSpec stored_spec(const Source& first, const std::string& into) {
+  SweepSpec spec = sweep_from_json(first.definition, into, ".");
   if (spec.hash != first.hash)
     throw InputError("SHARD",
                      "the stored definition of '" + first.path + "' hashes to " + spec.hash +
                          " under this hopperflow, not to its recorded " + first.hash +
                          " (an older hopperflow made it): rerun its sweep with this one to merge");
+  return spec;
+}
+
+// Adds what one source brings to the plan (and to what is held): its settled cells, then its
+// runs. A cell or run held already must agree on every result column, else the merge is refused.
+void plan_source(const Source& s, int cell_count, Held& held, Plan& plan) {
+  for (const auto& [id, row] : s.cells) {
+    if (id < 0 || id >= cell_count)
+      throw InputError("SHARD", "'" + s.path + "' has cell " + std::to_string(id) +
+                                    ", which the sweep does not");
+    if (std::get<std::string>(row.at("status")) != "done") continue;
+    const auto [it, fresh] = held.settled.emplace(id, std::make_pair(s.path, row));
+    if (fresh) {
+      plan.to_settle.push_back(&row);
+    } else if (const std::string c = difference(it->second.second, row, kCellResult); !c.empty()) {
+      throw InputError("SHARD", "conflict in cell " + std::to_string(id) + ": '" +
+                                    it->second.first + "' has " + c + " = " +
+                                    show(it->second.second.at(c)) + ", '" + s.path + "' has " +
+                                    show(row.at(c)) + "; nothing was merged");
+    }
+  }
+  for (const Run& run : s.runs) {
+    const Key k = key_of(run.row);
+    const auto [it, fresh] = held.runs.emplace(k, std::make_pair(s.path, run.row));
+    if (fresh) {
+      plan.to_add.push_back(&run);
+      continue;
+    }
+    if (const std::string c = difference(it->second.second, run.row, kRunResult); !c.empty())
+      throw InputError("SHARD", "conflict in cell " + std::to_string(k.cell) +
+                                    " at f = " + format_number(k.f) + " Hz, seed " +
+                                    std::to_string(k.seed) + ": '" + it->second.first + "' has " +
+                                    c + " = " + show(it->second.second.at(c)) + ", '" + s.path +
+                                    "' has " + show(run.row.at(c)) + "; nothing was merged");
+    ++plan.runs_present;
+  }
+}
+
+// The new runs, every column as stored in its source (but run_id), each with its curve.
+void insert_runs(sqlite3* db, const std::vector<const Run*>& to_add) {
+  if (to_add.empty()) return;
+  std::string columns, marks;
+  for (const auto& [name, value] : to_add.front()->row.col) {
+    columns += (columns.empty() ? "" : ", ") + name;
+    marks += marks.empty() ? "?" : ", ?";
+  }
+  const std::string sql = "INSERT INTO runs (" + columns + ") VALUES (" + marks + ")";
+  Statement ins(db, sql.c_str());
+  Statement cur(db, "INSERT INTO curves VALUES (?, ?, ?, ?)");
+  for (const Run* run : to_add) {
+    ins.reset();
+    int i = 1;
+    for (const auto& [name, value] : run->row.col) bind(ins, i++, value);
+    ins.step();
+    const long run_id = static_cast<long>(sqlite3_last_insert_rowid(db));
+    for (const StoredCurvePoint& p : run->curve) {
+      cur.reset();
+      cur.bind(1, run_id).bind(2, p.t).bind(3, p.fraction).bind(4, p.kinetic_energy);
+      cur.step();
+    }
+  }
+}
+
+// The fitted curve of settled cell `id` in the source that `row` comes from; null if none.
+const std::vector<FitPoint>* fit_of(const std::vector<Source>& sources, int id, const Row* row) {
+  for (const Source& src : sources) {
+    const auto c = src.cells.find(id);
+    if (c == src.cells.end() || &c->second != row) continue;  // not the source of this row
+    const auto f = src.fits.find(id);
+    return f == src.fits.end() ? nullptr : &f->second;
+  }
+  return nullptr;
+}
+
+// The newly settled cells: their results, and the fitted curves of statistical ones.
+void settle_cells(sqlite3* db, const std::vector<const Row*>& to_settle,
+                  const std::vector<Source>& sources) {
+  std::string set = "status = 'done'";
+  for (const std::string& c : kCellResult) set += ", " + c + " = ?";
+  Statement upd(db, ("UPDATE cells SET " + set + ", finished_at = ? WHERE cell_id = ?").c_str());
+  Statement fit(db, "INSERT OR REPLACE INTO fit_curves VALUES (?, ?, ?, ?, ?)");
+  for (const Row* row : to_settle) {
+    upd.reset();
+    int i = 1;
+    for (const std::string& c : kCellResult) bind(upd, i++, row->at(c));
+    bind(upd, i++, row->at("finished_at"));
+    bind(upd, i, row->at("cell_id"));
+    upd.step();
+    const int id = static_cast<int>(std::get<long long>(row->at("cell_id")));
+    if (const std::vector<FitPoint>* points = fit_of(sources, id, row))
+      for (const FitPoint& p : *points) {
+        fit.reset();
+        fit.bind(1, id).bind(2, p.f).bind(3, p.p).bind(4, p.lo).bind(5, p.hi);
+        fit.step();
+      }
+  }
+}
+
+// Which shards went into the target (merged_shards).
+void log_shards(sqlite3* db, const std::vector<Source>& sources) {
+  Statement log(db, "INSERT OR IGNORE INTO merged_shards VALUES (?, ?)");
+  for (const Source& s : sources) {
+    log.reset();
+    log.bind(1, s.shard.index).bind(2, s.shard.count);
+    log.step();
+  }
+}
+
+}  // namespace
+
+MergeSummary merge_databases(const std::string& into, const std::vector<std::string>& paths) {
+  if (paths.empty()) throw InputError("SHARD", "give at least one database to merge");
+  // 1. Read and check everything before the target is touched.
+  const std::vector<Source> sources = read_sources(into, paths);
+  const Source& first = sources.front();
+  Held held;  // what the target will hold, and from where
+  const bool created = !read_target(into, first, held);
+  const SweepSpec spec = stored_spec(first, into);
   const std::vector<Cell> cells = expand(spec);
+  Plan plan;
+  for (const Source& s : sources) plan_source(s, static_cast<int>(cells.size()), held, plan);
 
   MergeSummary summary;
   summary.sources = static_cast<int>(sources.size());
   summary.created = created;
-  std::vector<const Run*> to_add;
-  std::vector<const Row*> to_settle;
-  for (const Source& s : sources) {
-    for (const auto& [id, row] : s.cells) {
-      if (id < 0 || id >= static_cast<int>(cells.size()))
-        throw InputError("SHARD", "'" + s.path + "' has cell " + std::to_string(id) +
-                                      ", which the sweep does not");
-      if (std::get<std::string>(row.at("status")) != "done") continue;
-      const auto [it, fresh] = settled.emplace(id, std::make_pair(s.path, row));
-      if (fresh) {
-        to_settle.push_back(&row);
-      } else if (const std::string c = difference(it->second.second, row, kCellResult);
-                 !c.empty()) {
-        throw InputError("SHARD", "conflict in cell " + std::to_string(id) + ": '" +
-                                      it->second.first + "' has " + c + " = " +
-                                      show(it->second.second.at(c)) + ", '" + s.path + "' has " +
-                                      show(row.at(c)) + "; nothing was merged");
-      }
-    }
-    for (const Run& run : s.runs) {
-      const Key k = key_of(run.row);
-      const auto [it, fresh] = runs.emplace(k, std::make_pair(s.path, run.row));
-      if (fresh) {
-        to_add.push_back(&run);
-        continue;
-      }
-      if (const std::string c = difference(it->second.second, run.row, kRunResult); !c.empty())
-        throw InputError("SHARD", "conflict in cell " + std::to_string(k.cell) +
-                                      " at f = " + format_number(k.f) + " Hz, seed " +
-                                      std::to_string(k.seed) + ": '" + it->second.first + "' has " +
-                                      c + " = " + show(it->second.second.at(c)) + ", '" + s.path +
-                                      "' has " + show(run.row.at(c)) + "; nothing was merged");
-      ++summary.runs_present;
-    }
-  }
-
+  summary.runs_present = plan.runs_present;
   // 2. Write, in one transaction.
   try {
     Store target(into, false, Journal::rollback);
@@ -251,61 +350,9 @@ MergeSummary merge_databases(const std::string& into, const std::vector<std::str
     sqlite3* db = target.handle();
     {
       Transaction tx(db);
-      std::string columns, marks;
-      const Row& shape = to_add.empty() ? Row{} : to_add.front()->row;
-      for (const auto& [name, value] : shape.col) {
-        columns += (columns.empty() ? "" : ", ") + name;
-        marks += marks.empty() ? "?" : ", ?";
-      }
-      if (!to_add.empty()) {
-        const std::string sql = "INSERT INTO runs (" + columns + ") VALUES (" + marks + ")";
-        Statement ins(db, sql.c_str());
-        Statement cur(db, "INSERT INTO curves VALUES (?, ?, ?, ?)");
-        for (const Run* run : to_add) {
-          ins.reset();
-          int i = 1;
-          for (const auto& [name, value] : run->row.col) bind(ins, i++, value);
-          ins.step();
-          const long run_id = static_cast<long>(sqlite3_last_insert_rowid(db));
-          for (const StoredCurvePoint& p : run->curve) {
-            cur.reset();
-            cur.bind(1, run_id).bind(2, p.t).bind(3, p.fraction).bind(4, p.kinetic_energy);
-            cur.step();
-          }
-        }
-      }
-      std::string set = "status = 'done'";
-      for (const std::string& c : kCellResult) set += ", " + c + " = ?";
-      Statement upd(db,
-                    ("UPDATE cells SET " + set + ", finished_at = ? WHERE cell_id = ?").c_str());
-      Statement fit(db, "INSERT OR REPLACE INTO fit_curves VALUES (?, ?, ?, ?, ?)");
-      for (const Row* row : to_settle) {
-        upd.reset();
-        int i = 1;
-        for (const std::string& c : kCellResult) bind(upd, i++, row->at(c));
-        bind(upd, i++, row->at("finished_at"));
-        bind(upd, i, row->at("cell_id"));
-        upd.step();
-        const int id = static_cast<int>(std::get<long long>(row->at("cell_id")));
-        for (const Source& src : sources) {
-          const auto c = src.cells.find(id);
-          if (c == src.cells.end() || &c->second != row) continue;  // the source of this row
-          const auto f = src.fits.find(id);
-          if (f == src.fits.end()) break;
-          for (const FitPoint& p : f->second) {
-            fit.reset();
-            fit.bind(1, id).bind(2, p.f).bind(3, p.p).bind(4, p.lo).bind(5, p.hi);
-            fit.step();
-          }
-          break;
-        }
-      }
-      Statement log(db, "INSERT OR IGNORE INTO merged_shards VALUES (?, ?)");
-      for (const Source& s : sources) {
-        log.reset();
-        log.bind(1, s.shard.index).bind(2, s.shard.count);
-        log.step();
-      }
+      insert_runs(db, plan.to_add);
+      settle_cells(db, plan.to_settle, sources);
+      log_shards(db, sources);
       tx.commit();
     }
     for (const StoredCell& c : target.cells()) summary.cells_done += c.done ? 1 : 0;
@@ -315,8 +362,8 @@ MergeSummary merge_databases(const std::string& into, const std::vector<std::str
       for (const char* ext : {"", "-wal", "-shm"}) std::filesystem::remove(into + ext);
     throw;
   }
-  summary.runs_added = static_cast<int>(to_add.size());
-  summary.cells_settled = static_cast<int>(to_settle.size());
+  summary.runs_added = static_cast<int>(plan.to_add.size());
+  summary.cells_settled = static_cast<int>(plan.to_settle.size());
   return summary;
 }
 
