@@ -45,11 +45,11 @@ SweepSpec load_sweep(const std::string& path) {
   return sweep_from_json(doc, path + ":", dir.empty() ? "." : dir);
 }
 
-SweepSpec sweep_from_json(const json& doc, const std::string& source, const std::string& base_dir) {
-  io::validate(doc, "sweep.schema.json", source);
-  SweepSpec s;
-  s.name = doc.value("name", std::string("sweep"));
-  // The base scene, inlined, so the stored definition is self-contained.
+namespace {
+
+// The base scene, inlined (a file name is read from beside the sweep), with "set" applied: the
+// stored definition is self-contained.
+json base_scene(const json& doc, const std::string& source, const std::string& base_dir) {
   json scene = doc["scene"];
   if (scene.is_string()) {
     const std::string p = (std::filesystem::path(base_dir) / scene.get<std::string>()).string();
@@ -59,11 +59,13 @@ SweepSpec sweep_from_json(const json& doc, const std::string& source, const std:
   }
   const json set = doc.value("set", json::object());
   for (const auto& [k, v] : set.items()) scene[k] = v;
-  s.base_scene = scene;
-  s.mode = doc["mode"] == "grid"          ? Mode::grid
-           : doc["mode"] == "probability" ? Mode::probability
-                                          : Mode::fcrit;
-  for (const auto& [name, spec] : doc["axes"].items()) {
+  return scene;
+}
+
+// The axes in file order, each a list of values or a range from, to, step.
+std::vector<Axis> read_axes(const json& axes, Mode mode, const std::string& source) {
+  std::vector<Axis> out;
+  for (const auto& [name, spec] : axes.items()) {
     Axis a;
     a.name = name;
     const std::string where = source + "/axes/" + name;
@@ -76,10 +78,15 @@ SweepSpec sweep_from_json(const json& doc, const std::string& source, const std:
       if (n > 100000) throw InputError(where, "more than 100000 values");
       for (long k = 0; k < n; ++k) a.values.push_back(from + k * step);
     }
-    if (s.mode == Mode::fcrit && name == "f")
+    if (mode == Mode::fcrit && name == "f")
       throw InputError(where, "f is searched by bisection in fcrit mode; use mode grid to list it");
-    s.axes.push_back(std::move(a));
+    out.push_back(std::move(a));
   }
+  return out;
+}
+
+// "fcrit": the method and its settings, each method refusing the other's.
+void read_fcrit(const json& doc, const std::string& source, SweepSpec& s) {
   const json fc = doc.value("fcrit", json::object());
   s.method = fc.value("method", std::string("statistical")) == "bisection"
                  ? FcritMethod::bisection
@@ -110,6 +117,10 @@ SweepSpec sweep_from_json(const json& doc, const std::string& source, const std:
                        "must be at least 2 x replicates (" + std::to_string(2 * st.replicates) +
                            "): f = 0 and f_max take replicates runs each");
   }
+}
+
+// "probability", which only mode probability takes (and which takes no "fcrit").
+void read_probability(const json& doc, const std::string& source, SweepSpec& s) {
   const json pr = doc.value("probability", json::object());
   if (!pr.empty() && s.mode != Mode::probability)
     throw InputError(source + "/probability", "is a setting of mode probability");
@@ -117,11 +128,10 @@ SweepSpec sweep_from_json(const json& doc, const std::string& source, const std:
     throw InputError(source + "/fcrit", "is a setting of mode fcrit, not probability");
   s.probability.replicates = pr.value("replicates", s.probability.replicates);
   s.probability.confidence = pr.value("confidence", s.probability.confidence);
-  const json th = doc.value("thresholds", json::object());
-  s.thresholds.none = th.value("none", s.thresholds.none);
-  s.thresholds.total = th.value("total", s.thresholds.total);
-  if (!(s.thresholds.none < s.thresholds.total))
-    throw InputError(source + "/thresholds", "none must be below total");
+}
+
+// "table": the axes of the rows and of the columns, each one of the sweep's.
+void read_table(const json& doc, const std::string& source, SweepSpec& s) {
   const json table = doc.value("table", json::object());
   s.rows = table.value("rows", std::string("B"));
   s.columns = table.value("columns", std::string("h"));
@@ -134,19 +144,17 @@ SweepSpec sweep_from_json(const json& doc, const std::string& source, const std:
     throw InputError(source + "/table/rows", "'" + s.rows + "' is not an axis");
   if (!has_axis(s.columns))
     throw InputError(source + "/table/columns", "'" + s.columns + "' is not an axis");
-  const json arc = doc.value("arc", json::object());
-  s.arc.B_crit = arc.value("B_crit", s.arc.B_crit);
-  if (arc.contains("packing")) s.arc.packing = arc["packing"].get<double>();
-  if (arc.contains("phi_w_deg")) s.arc.phi_w_deg = arc["phi_w_deg"].get<double>();
-  const json paper = doc.value("paper", json::object());
-  for (const auto& [row, cols] : paper.items())
-    for (const auto& [col, text] : cols.items()) s.paper[row][col] = text.get<std::string>();
-  s.definition = doc;
-  s.definition["scene"] = scene;
-  s.definition.erase("set");
-  // Stored resolved, so a stored definition never depends on this program's defaults.
+}
+
+// The definition as stored: the base scene inlined, and the settings resolved, so a stored
+// definition never depends on this program's defaults.
+json stored_definition(const json& doc, const json& scene, const SweepSpec& s) {
+  json d = doc;
+  d["scene"] = scene;
+  d.erase("set");
   if (s.mode == Mode::fcrit) {
-    json& f = s.definition["fcrit"];
+    const StatisticalSettings& st = s.statistical;
+    json& f = d["fcrit"];
     f = {{"method", to_string(s.method)},
          {"f_max", s.fcrit.f_max},
          {"tolerance", s.fcrit.tolerance},
@@ -159,13 +167,17 @@ SweepSpec sweep_from_json(const json& doc, const std::string& source, const std:
     }
   }
   if (s.mode == Mode::probability)
-    s.definition["probability"] = {{"replicates", s.probability.replicates},
-                                   {"confidence", s.probability.confidence}};
-  s.definition["thresholds"] = {{"none", s.thresholds.none}, {"total", s.thresholds.total}};
-  // Validate every cell now, so a bad sweep fails before anything runs. The hash covers what
-  // defines the runs: the resolved settings and every cell's resolved scene (so a changed default
-  // of this program is another sweep); names, notes, the table layout, the paper's values and the
-  // stress-arc settings can change without invalidating a database.
+    d["probability"] = {{"replicates", s.probability.replicates},
+                        {"confidence", s.probability.confidence}};
+  d["thresholds"] = {{"none", s.thresholds.none}, {"total", s.thresholds.total}};
+  return d;
+}
+
+// Validates every cell now, so a bad sweep fails before anything runs, and hashes what defines
+// the runs: the resolved settings and every cell's resolved scene (so a changed default of this
+// program is another sweep); names, notes, the table layout, the paper's values and the
+// stress-arc settings can change without invalidating a database.
+std::string runs_hash(const SweepSpec& s) {
   const std::vector<Cell> cells = expand(s);
   json runs_part = s.definition;
   for (const char* k : {"name", "description", "table", "arc", "paper", "scene"})
@@ -176,7 +188,38 @@ SweepSpec sweep_from_json(const json& doc, const std::string& source, const std:
     text.push_back('\n');
     text.append(io::scene_to_json(c.scene).dump());
   }
-  s.hash = fnv1a_hex(text);
+  return fnv1a_hex(text);
+}
+
+}  // namespace
+
+SweepSpec sweep_from_json(const json& doc, const std::string& source, const std::string& base_dir) {
+  io::validate(doc, "sweep.schema.json", source);
+  SweepSpec s;
+  s.name = doc.value("name", std::string("sweep"));
+  const json scene = base_scene(doc, source, base_dir);
+  s.base_scene = scene;
+  s.mode = doc["mode"] == "grid"          ? Mode::grid
+           : doc["mode"] == "probability" ? Mode::probability
+                                          : Mode::fcrit;
+  s.axes = read_axes(doc["axes"], s.mode, source);
+  read_fcrit(doc, source, s);
+  read_probability(doc, source, s);
+  const json th = doc.value("thresholds", json::object());
+  s.thresholds.none = th.value("none", s.thresholds.none);
+  s.thresholds.total = th.value("total", s.thresholds.total);
+  if (!(s.thresholds.none < s.thresholds.total))
+    throw InputError(source + "/thresholds", "none must be below total");
+  read_table(doc, source, s);
+  const json arc = doc.value("arc", json::object());
+  s.arc.B_crit = arc.value("B_crit", s.arc.B_crit);
+  if (arc.contains("packing")) s.arc.packing = arc["packing"].get<double>();
+  if (arc.contains("phi_w_deg")) s.arc.phi_w_deg = arc["phi_w_deg"].get<double>();
+  const json paper = doc.value("paper", json::object());
+  for (const auto& [row, cols] : paper.items())
+    for (const auto& [col, text] : cols.items()) s.paper[row][col] = text.get<std::string>();
+  s.definition = stored_definition(doc, scene, s);
+  s.hash = runs_hash(s);  // validates every cell
   return s;
 }
 
