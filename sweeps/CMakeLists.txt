@@ -9,7 +9,8 @@ add_library(hopperflow_sweeps STATIC
   shard.cpp
   merge.cpp
   scheduler.cpp
-  table.cpp)
+  table.cpp
+  table_render.cpp)
 target_include_directories(hopperflow_sweeps PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(hopperflow_sweeps
   PUBLIC hopperflow_dem hopperflow_io nlohmann_json::nlohmann_json

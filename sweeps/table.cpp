@@ -1,21 +1,14 @@
+// The tables of table.hpp built from a sweep database: the matrices of the DEM's entries, the
+// stress-arc prediction of every cell, the paper's values and the agreement with them.
 #include "sweeps/table.hpp"
 
-#include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <map>
 #include <numbers>
-#include <optional>
-#include <sstream>
 
 #include "arc/dem_mapping.hpp"
-#include "common/format.hpp"
 #include "common/input_error.hpp"
-#include "io/scene_json.hpp"
-#include "render/heatmap.hpp"
-#include "render/line_plot.hpp"
 
 namespace hopperflow::sweeps {
 namespace {
@@ -90,6 +83,143 @@ std::string agreement(const std::string& paper, const StoredCell& ours) {
   return lo <= p_hi && hi >= p_lo ? "yes" : "no";
 }
 
+// The runs of a cell as the table counts them.
+struct RunTally {
+  double last_fraction = 0.0;  // grid: the discharged fraction of its run
+  // probability: the runs that count (ended ok), the total ones among them, and the runs left out
+  // (unstable or escaped); the discharged fractions of the counted runs summed.
+  int counted = 0, total = 0, left_out = 0;
+  double fraction_sum = 0.0;
+};
+
+std::map<int, RunTally> tally_runs(const Store& store) {
+  std::map<int, RunTally> tally;
+  for (const StoredRun& r : store.runs()) {
+    RunTally& t = tally[r.cell];
+    t.last_fraction = r.fraction;
+    if (r.status != dem::RunStatus::ok) {
+      ++t.left_out;
+      continue;
+    }
+    ++t.counted, t.total += r.flow == "total" ? 1 : 0;
+    t.fraction_sum += r.fraction;
+  }
+  return tally;
+}
+
+// What the table's cells are filled from: the sweep, its database and the records read from it.
+struct Records {
+  const SweepSpec& spec;
+  const Store& store;
+  std::map<int, StoredCell> cells;  // by cell index
+  std::map<int, RunTally> runs;     // by cell index
+  RunTally runs_of(int cell) const {
+    const auto it = runs.find(cell);
+    return it == runs.end() ? RunTally{} : it->second;
+  }
+};
+
+// The tables' title, axes and settings, from the sweep; no matrix yet.
+Tables tables_of(const SweepSpec& spec) {
+  Tables t;
+  t.name = spec.name;
+  t.row_axis = spec.rows;
+  t.grid = spec.mode == Mode::grid;
+  t.column_axis = spec.columns;
+  t.statistical = spec.mode == Mode::fcrit && spec.method == FcritMethod::statistical;
+  t.settings = spec.statistical;
+  t.probability = spec.mode == Mode::probability;
+  t.probability_settings = spec.probability;
+  t.f_max = spec.fcrit.f_max;
+  t.arc_note = "stress-arc: T calibrated so the unvibrated critical outlet is " +
+               value_key(json(spec.arc.B_crit)) +
+               " D; 0 = flows unvibrated, flow = flows with the vibrator at h, arch = does not";
+  return t;
+}
+
+// The keys of an axis's values (value_key), in file order.
+std::vector<std::string> axis_keys(const SweepSpec& spec, const std::string& axis) {
+  std::vector<std::string> keys;
+  for (const Axis& a : spec.axes)
+    if (a.name == axis)
+      for (const json& v : a.values) keys.push_back(value_key(v));
+  return keys;
+}
+
+// The matrix a cell belongs to: the values of its axes other than the rows and the columns.
+std::string group_of(const Cell& cell, const SweepSpec& spec) {
+  std::string group;
+  for (const auto& [name, v] : cell.params.items())
+    if (name != spec.rows && name != spec.columns)
+      group += (group.empty() ? "" : ", ") + name + " = " + value_key(v);
+  return group;
+}
+
+// A matrix with no cell in it yet.
+Matrix blank_matrix(const std::string& group, const std::vector<std::string>& row_keys,
+                    const std::vector<std::string>& col_keys) {
+  Matrix m;
+  m.group = group;
+  m.rows = row_keys;
+  m.columns = col_keys;
+  const std::vector<std::string> blank(col_keys.size());
+  m.dem = m.paper = m.agree = std::vector<std::vector<std::string>>(row_keys.size(), blank);
+  m.arc.assign(row_keys.size(), std::vector<ArcPrediction>(col_keys.size(), ArcPrediction::none));
+  m.kind.assign(row_keys.size(), std::vector<CellKind>(col_keys.size(), CellKind::none));
+  m.stored.assign(row_keys.size(), std::vector<StoredCell>(col_keys.size()));
+  m.cell_id.assign(row_keys.size(), std::vector<int>(col_keys.size(), -1));
+  m.mean_p.assign(row_keys.size(), std::vector<double>(col_keys.size(), std::nan("")));
+  m.p_total.assign(row_keys.size(), std::vector<BinomialEstimate>(col_keys.size()));
+  return m;
+}
+
+// A probability cell's entry: P(total) [interval] k/n, the mean discharged fraction, and the runs
+// left out.
+std::string probability_text(const BinomialEstimate& e, const RunTally& runs) {
+  const int k = runs.total, n = runs.counted;
+  std::string text = n == 0 ? std::string("no run counts")
+                            : fraction_text(e.p) + " [" + fraction_text(e.lo) + "\u2013" +
+                                  fraction_text(e.hi) + "] " + std::to_string(k) + "/" +
+                                  std::to_string(n) + "; fraction " +
+                                  fraction_text(runs.fraction_sum / n);
+  if (runs.left_out > 0) text += " (" + std::to_string(runs.left_out) + " left out)";
+  return text;
+}
+
+// The DEM's entry of the cell at [r][c] and its kind: pending until settled (`settled` null),
+// then its f_crit, its P(total) or its discharged fraction, as the mode has it.
+void fill_dem(Matrix& m, std::size_t r, std::size_t c, const Cell& cell, const StoredCell* settled,
+              const Records& rec, const Tables& t) {
+  if (!settled) {
+    m.dem[r][c] = "...";
+    m.kind[r][c] = CellKind::pending;
+  } else if (rec.spec.mode == Mode::fcrit) {
+    m.dem[r][c] = settled->f_crit;
+    m.kind[r][c] = settled->kind;
+    m.stored[r][c] = *settled;
+    if (t.statistical) m.mean_p[r][c] = mean_probability(rec.store.fit_curve(cell.index), t.f_max);
+  } else if (t.probability) {
+    const RunTally runs = rec.runs_of(cell.index);
+    const BinomialEstimate e =
+        clopper_pearson(runs.total, runs.counted, rec.spec.probability.confidence);
+    m.p_total[r][c] = e;
+    m.mean_p[r][c] = e.p;
+    m.kind[r][c] = CellKind::probability;
+    m.dem[r][c] = probability_text(e, runs);
+  } else {
+    m.dem[r][c] = fraction_text(rec.runs_of(cell.index).last_fraction);
+    m.kind[r][c] = CellKind::grid;
+  }
+}
+
+// The paper's value at row key `rk` and column key `ck`, or "".
+std::string paper_value(const SweepSpec& spec, const std::string& rk, const std::string& ck) {
+  const auto pr = spec.paper.find(rk);
+  if (pr == spec.paper.end()) return "";
+  const auto pc = pr->second.find(ck);
+  return pc == pr->second.end() ? "" : pc->second;
+}
+
 }  // namespace
 
 const char* to_string(ArcPrediction p) {
@@ -113,482 +243,35 @@ Tables build_tables(const Store& store) {
   if (def.is_null()) throw InputError("--db", "the database holds no sweep");
   const SweepSpec spec = sweep_from_json(def, "stored definition:", ".");
   const std::vector<Cell> cells = expand(spec);
-  Tables t;
-  t.name = spec.name;
-  t.row_axis = spec.rows;
-  t.grid = spec.mode == Mode::grid;
-  t.column_axis = spec.columns;
-  t.statistical = spec.mode == Mode::fcrit && spec.method == FcritMethod::statistical;
-  t.settings = spec.statistical;
-  t.probability = spec.mode == Mode::probability;
-  t.probability_settings = spec.probability;
-  t.f_max = spec.fcrit.f_max;
-  t.arc_note = "stress-arc: T calibrated so the unvibrated critical outlet is " +
-               value_key(json(spec.arc.B_crit)) +
-               " D; 0 = flows unvibrated, flow = flows with the vibrator at h, arch = does not";
-  std::vector<std::string> row_keys, col_keys;
-  for (const Axis& a : spec.axes) {
-    if (a.name == spec.rows)
-      for (const json& v : a.values) row_keys.push_back(value_key(v));
-    if (a.name == spec.columns)
-      for (const json& v : a.values) col_keys.push_back(value_key(v));
-  }
-  std::map<int, StoredCell> stored;
-  for (StoredCell& c : store.cells()) stored[c.cell] = c;
-  std::map<int, double> grid_fraction;
-  std::map<int, std::array<int, 3>> tally;  // probability: total, counted, left out
-  std::map<int, double> fraction_sum;       // probability: over the counted runs
-  for (const StoredRun& r : store.runs()) {
-    grid_fraction[r.cell] = r.fraction;
-    auto& [k, n, out] = tally[r.cell];
-    if (r.status != dem::RunStatus::ok) {
-      ++out;
-      continue;
-    }
-    ++n, k += r.flow == "total" ? 1 : 0;
-    fraction_sum[r.cell] += r.fraction;
-  }
-  std::map<std::string, std::size_t> groups;
+  Tables t = tables_of(spec);
+  const std::vector<std::string> row_keys = axis_keys(spec, spec.rows),
+                                 col_keys = axis_keys(spec, spec.columns);
+  Records rec{spec, store, {}, {}};
+  for (StoredCell& c : store.cells()) rec.cells[c.cell] = c;
+  rec.runs = tally_runs(store);
+  std::map<std::string, std::size_t> groups;  // matrix of each group
   for (const Cell& cell : cells) {
-    std::string group;
-    for (const auto& [name, v] : cell.params.items())
-      if (name != spec.rows && name != spec.columns)
-        group += (group.empty() ? "" : ", ") + name + " = " + value_key(v);
+    const std::string group = group_of(cell, spec);
     if (!groups.count(group)) {
       groups[group] = t.matrices.size();
-      Matrix m;
-      m.group = group;
-      m.rows = row_keys;
-      m.columns = col_keys;
-      const std::vector<std::string> blank(col_keys.size());
-      m.dem = m.paper = m.agree = std::vector<std::vector<std::string>>(row_keys.size(), blank);
-      m.arc.assign(row_keys.size(),
-                   std::vector<ArcPrediction>(col_keys.size(), ArcPrediction::none));
-      m.kind.assign(row_keys.size(), std::vector<CellKind>(col_keys.size(), CellKind::none));
-      m.stored.assign(row_keys.size(), std::vector<StoredCell>(col_keys.size()));
-      m.cell_id.assign(row_keys.size(), std::vector<int>(col_keys.size(), -1));
-      m.mean_p.assign(row_keys.size(), std::vector<double>(col_keys.size(), std::nan("")));
-      m.p_total.assign(row_keys.size(), std::vector<BinomialEstimate>(col_keys.size()));
-      t.matrices.push_back(std::move(m));
+      t.matrices.push_back(blank_matrix(group, row_keys, col_keys));
     }
     Matrix& m = t.matrices[groups[group]];
     const std::string rk = value_key(cell.params[spec.rows]),
                       ck = value_key(cell.params[spec.columns]);
     const std::size_t r = index_of(row_keys, rk), c = index_of(col_keys, ck);
     m.cell_id[r][c] = cell.index;
-    const auto it = stored.find(cell.index);
-    const bool done = it != stored.end() && it->second.done;
-    if (!done) {
-      m.dem[r][c] = "...";
-      m.kind[r][c] = CellKind::pending;
-    } else if (spec.mode == Mode::fcrit) {
-      m.dem[r][c] = it->second.f_crit;
-      m.kind[r][c] = it->second.kind;
-      m.stored[r][c] = it->second;
-      if (t.statistical) m.mean_p[r][c] = mean_probability(store.fit_curve(cell.index), t.f_max);
-    } else if (t.probability) {
-      const auto [k, n, out] = tally[cell.index];
-      const BinomialEstimate e = clopper_pearson(k, n, spec.probability.confidence);
-      m.p_total[r][c] = e;
-      m.mean_p[r][c] = e.p;
-      m.kind[r][c] = CellKind::probability;
-      m.dem[r][c] = n == 0 ? std::string("no run counts")
-                           : fraction_text(e.p) + " [" + fraction_text(e.lo) + "\u2013" +
-                                 fraction_text(e.hi) + "] " + std::to_string(k) + "/" +
-                                 std::to_string(n) + "; fraction " +
-                                 fraction_text(fraction_sum[cell.index] / n);
-      if (out > 0) m.dem[r][c] += " (" + std::to_string(out) + " left out)";
-    } else {
-      m.dem[r][c] = fraction_text(grid_fraction[cell.index]);
-      m.kind[r][c] = CellKind::grid;
-    }
+    const auto it = rec.cells.find(cell.index);
+    const StoredCell* settled = it != rec.cells.end() && it->second.done ? &it->second : nullptr;
+    fill_dem(m, r, c, cell, settled, rec, t);
     m.arc[r][c] = arc_prediction(cell.scene, spec.arc);
-    const auto pr = spec.paper.find(rk);
-    if (pr != spec.paper.end()) {
-      const auto pc = pr->second.find(ck);
-      if (pc != pr->second.end()) m.paper[r][c] = pc->second;
-    }
-    if (t.statistical && done) {
-      m.agree[r][c] = agreement(m.paper[r][c], it->second);
+    m.paper[r][c] = paper_value(spec, rk, ck);
+    if (t.statistical && settled) {
+      m.agree[r][c] = agreement(m.paper[r][c], *settled);
       if (!m.agree[r][c].empty()) ++t.compared, t.agreed += m.agree[r][c] == "yes" ? 1 : 0;
     }
   }
   return t;
-}
-
-namespace {
-
-// An axis as a label: with " (D)" when it is a length given in D.
-std::string axis_label(const std::string& axis) {
-  return io::is_length_in_D(axis) ? axis + " (D)" : axis;
-}
-
-void md_matrix(std::ostringstream& o, const Tables& t, const Matrix& m,
-               const std::vector<std::vector<std::string>>& cells, const std::string& title) {
-  // Lengths are in D: one "(D)" for a pair of lengths, else on the axis that is one.
-  const bool both = io::is_length_in_D(t.row_axis) && io::is_length_in_D(t.column_axis);
-  o << "**" << title << "**\n\n| " << (both ? t.row_axis : axis_label(t.row_axis)) << " \\ "
-    << axis_label(t.column_axis) << " |";
-  for (const std::string& c : m.columns) o << " " << c << " |";
-  o << "\n|---|";
-  for (std::size_t c = 0; c < m.columns.size(); ++c) o << "---|";
-  o << "\n";
-  for (std::size_t r = m.rows.size(); r-- > 0;) {  // largest orifice first, as Table 4
-    o << "| " << m.rows[r] << " |";
-    for (std::size_t c = 0; c < m.columns.size(); ++c) o << " " << cells[r][c] << " |";
-    o << "\n";
-  }
-  o << "\n";
-}
-
-bool any(const std::vector<std::vector<std::string>>& cells) {
-  for (const auto& row : cells)
-    for (const std::string& s : row)
-      if (!s.empty()) return true;
-  return false;
-}
-
-std::string csv_quote(const std::string& s) {
-  if (s.find_first_of(",\"") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char ch : s) out += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-  return out + "\"";
-}
-
-std::string tex_escape(std::string s) {
-  std::string out;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (s.compare(i, 3, "\u221e") == 0)
-      out += "$\\infty$", i += 2;
-    else if (s.compare(i, 3, "\u2013") == 0)
-      out += "--", i += 2;
-    else if (s[i] == '_' || s[i] == '%' || s[i] == '&')
-      out += std::string("\\") + s[i];
-    else
-      out += s[i];
-  }
-  return out;
-}
-
-}  // namespace
-
-std::string render(const Tables& t, TableFormat format) {
-  std::ostringstream o;
-  if (format == TableFormat::csv && t.statistical) {
-    o << "group," << t.row_axis << "," << t.column_axis
-      << ",kind,f_crit,ci_lo,ci_hi,p_edge,p_edge_lo,p_edge_hi,mean_p,runs,unstable,non_monotonic,"
-         "monotonic_p,design_effect,slow_f,text,stress_arc,paper\n";
-    auto num = [](const std::optional<double>& v) { return v ? format_number(*v) : std::string(); };
-    for (const Matrix& m : t.matrices)
-      for (std::size_t r = m.rows.size(); r-- > 0;)
-        for (std::size_t c = 0; c < m.columns.size(); ++c) {
-          if (m.kind[r][c] == CellKind::none) continue;
-          const StoredCell& sc = m.stored[r][c];
-          const double mp = m.mean_p[r][c];
-          o << csv_quote(m.group) << "," << m.rows[r] << "," << m.columns[c] << ","
-            << to_string(m.kind[r][c]) << "," << num(sc.estimate) << "," << num(sc.ci_lo) << ","
-            << num(sc.ci_hi) << "," << num(sc.p_edge) << "," << num(sc.p_edge_lo) << ","
-            << num(sc.p_edge_hi) << "," << (std::isnan(mp) ? std::string() : format_number(mp))
-            << "," << (m.kind[r][c] == CellKind::pending ? std::string() : std::to_string(sc.runs))
-            << ","
-            << (m.kind[r][c] == CellKind::pending ? std::string() : std::to_string(sc.unstable))
-            << ","
-            << (m.kind[r][c] == CellKind::pending ? std::string()
-                                                  : std::to_string(sc.non_monotonic ? 1 : 0))
-            << "," << num(sc.monotonic_p) << "," << num(sc.design_effect) << "," << num(sc.slow_f)
-            << "," << csv_quote(m.dem[r][c]) << "," << to_string(m.arc[r][c]) << ","
-            << csv_quote(m.paper[r][c]) << "\n";
-        }
-    return o.str();
-  }
-  if (format == TableFormat::csv) {
-    o << "group," << t.row_axis << "," << t.column_axis << ",dem,stress_arc,paper\n";
-    for (const Matrix& m : t.matrices)
-      for (std::size_t r = m.rows.size(); r-- > 0;)
-        for (std::size_t c = 0; c < m.columns.size(); ++c)
-          if (m.kind[r][c] != CellKind::none)
-            o << csv_quote(m.group) << "," << m.rows[r] << "," << m.columns[c] << ","
-              << csv_quote(m.dem[r][c]) << "," << to_string(m.arc[r][c]) << ","
-              << csv_quote(m.paper[r][c]) << "\n";
-    return o.str();
-  }
-  if (format == TableFormat::tex) {
-    for (const Matrix& m : t.matrices) {
-      o << "% " << t.name << (m.group.empty() ? "" : " (" + m.group + ")")
-        << ": DEM f_crit (Hz); stress-arc prediction and paper value in brackets\n"
-        << "\\begin{tabular}{l" << std::string(m.columns.size(), 'c') << "}\n\\hline\n$"
-        << t.row_axis << " \\backslash " << t.column_axis << "$ (D)";
-      for (const std::string& c : m.columns) o << " & " << c;
-      o << " \\\\\n\\hline\n";
-      for (std::size_t r = m.rows.size(); r-- > 0;) {
-        o << m.rows[r];
-        for (std::size_t c = 0; c < m.columns.size(); ++c) {
-          o << " & ";
-          if (m.kind[r][c] == CellKind::none) continue;
-          o << tex_escape(m.dem[r][c]) << " [" << to_string(m.arc[r][c]);
-          if (!m.paper[r][c].empty()) o << "; " << tex_escape(m.paper[r][c]);
-          o << "]";
-        }
-        o << " \\\\\n";
-      }
-      o << "\\hline\n\\end{tabular}\n\n";
-    }
-    return o.str();
-  }
-  o << "### " << t.name << "\n\n";
-  for (const Matrix& m : t.matrices) {
-    if (!m.group.empty()) o << "#### " << m.group << "\n\n";
-    md_matrix(
-        o, t, m, m.dem,
-        t.grid          ? "DEM (this database): discharged fraction at the end of the run"
-        : t.probability ? "DEM (this database): P(total) [" +
-                              format_number(100.0 * t.probability_settings.confidence) +
-                              " % interval] k/n; mean discharged fraction"
-        : t.statistical
-            ? "DEM (this database): critical frequency f_crit, Hz, where P(total | f) reaches " +
-                  format_number(t.settings.level) + ", [" +
-                  format_number(100.0 * t.settings.confidence) + " % interval]"
-            : "DEM (this database): critical frequency f_crit, Hz");
-    std::vector<std::vector<std::string>> arc;
-    for (const auto& row : m.arc) {
-      arc.emplace_back();
-      for (const ArcPrediction p : row) arc.back().push_back(to_string(p));
-    }
-    md_matrix(o, t, m, arc, "Stress-arc model");
-    if (any(m.paper)) md_matrix(o, t, m, m.paper, "Paper (Table 4)");
-    if (any(m.agree)) md_matrix(o, t, m, m.agree, "Agreement with the paper");
-  }
-  if (t.compared > 0)
-    o << "**" << t.agreed << " of " << t.compared
-      << " paper cells agree**: a paper bracket lo\u2013hi agrees when it overlaps our interval of "
-         "f_crit, 0 when our "
-         "interval reaches 0 Hz, \u221e(F) when it reaches past F Hz (SPEC section 5).\n\n";
-  if (t.grid)
-    o << "Cells: the discharged fraction at the end of each run; ... = not yet run. ";
-  else if (t.probability)
-    o << "Cells: P(total) = k/n, the share of the cell's " << t.probability_settings.replicates
-      << " seeds (each its own fill) that discharged totally, with its exact "
-         "(Clopper\u2013Pearson) "
-      << format_number(100.0 * t.probability_settings.confidence)
-      << " % interval; fraction = their mean discharged fraction at the end (a sweep stops a run "
-         "at "
-         "max(0.9, thresholds.total)); (n left out) = runs that ended unstable or escaped, not "
-         "counted; ... = not yet run. ";
-  else if (t.statistical)
-    o << "Notation: f [lo\u2013hi] = the frequency where the fitted P(total | f) reaches "
-      << format_number(t.settings.level) << ", with its "
-      << format_number(100.0 * t.settings.confidence)
-      << " % interval (Hz; a logistic curve fitted to runs of " << t.settings.replicates
-      << " seeds per frequency, docs/statistics.md); 0 (P p [lo\u2013hi]) = P(total | 0) reaches "
-         "the level, "
-         "\u221e(f) (P p [lo\u2013hi]) = P(total | f_max) does not, with P and its interval; c f = "
-         "total but "
-         "significantly slower at f; (non-monotonic) = the runs contradict a P rising with f (test "
-         "at "
-      << format_number(kMonotonicAlpha)
-      << "); (n unstable) = runs left out of the fit; ... = not yet run. ";
-  else
-    o << "Notation: 0 = total discharge without vibration; lo\u2013hi = no significant discharge "
-         "at lo, "
-         "total at hi; c f = total but significantly slower at f; \u221e(f) = no total discharge "
-         "up to "
-         "f; (unstable) = a probe ended unstable; ... = not yet run. ";
-  o << t.arc_note << ".\n";
-  return o.str();
-}
-
-namespace {
-// A sequential scale that colour-blind readers can read (the viridis end points and middle).
-std::array<double, 3> probability_colour(double p) {
-  const std::array<std::array<double, 3>, 3> stops{
-      {{0.99, 0.91, 0.15}, {0.13, 0.57, 0.55}, {0.27, 0.00, 0.33}}};
-  p = std::clamp(p, 0.0, 1.0);
-  const double x = (1.0 - p) * 2.0;  // p = 1: yellow; 0.5: teal; 0: purple
-  const std::size_t i = std::min<std::size_t>(1, static_cast<std::size_t>(x));
-  const double u = x - static_cast<double>(i);
-  std::array<double, 3> out{};
-  for (int k = 0; k < 3; ++k) out[k] = stops[i][k] + u * (stops[i + 1][k] - stops[i][k]);
-  // Pale enough that the black cell text stays readable.
-  for (double& v : out) v = 0.45 + 0.55 * v;
-  return out;
-}
-}  // namespace
-
-void write_heatmaps(const Tables& t, const std::string& path) {
-  for (std::size_t k = 0; k < t.matrices.size(); ++k) {
-    const Matrix& m = t.matrices[k];
-    render::HeatMap h;
-    h.title = t.name + (m.group.empty() ? "" : " (" + m.group + ")") +
-              (t.grid          ? ": discharged fraction"
-               : t.probability ? ": P(total)"
-                               : ": f_crit (Hz)");
-    h.row_label = axis_label(t.row_axis);
-    h.column_label = axis_label(t.column_axis);
-    h.columns = m.columns;
-    for (std::size_t r = m.rows.size(); r-- > 0;) {
-      h.rows.push_back(m.rows[r]);
-      h.text.push_back(m.dem[r]);
-      std::vector<std::array<double, 3>> colours;
-      for (std::size_t c = 0; c < m.columns.size(); ++c) {
-        const CellKind kind = m.kind[r][c];
-        std::array<double, 3> col{1, 1, 1};
-        if (kind == CellKind::zero)
-          col = {0.55, 0.85, 0.55};
-        else if (kind == CellKind::bracket)
-          col = {0.98, 0.85, 0.45};
-        else if (kind == CellKind::infinite)
-          col = {0.93, 0.55, 0.50};
-        else if (kind == CellKind::pending)
-          col = {0.85, 0.85, 0.85};
-        if ((t.statistical || t.probability) && kind != CellKind::pending &&
-            std::isfinite(m.mean_p[r][c]))
-          col = probability_colour(m.mean_p[r][c]);
-        if (kind == CellKind::grid) {
-          const double f = std::atof(m.dem[r][c].c_str());
-          col = {1.0 - 0.45 * f, 0.55 + 0.3 * f, 0.5};
-        }
-        colours.push_back(col);
-      }
-      h.rgb.push_back(colours);
-    }
-    if (t.probability)
-      h.legend = {{"P(total) 1", probability_colour(1.0)},
-                  {"0.5", probability_colour(0.5)},
-                  {"0", probability_colour(0.0)},
-                  {"pending", {0.85, 0.85, 0.85}}};
-    else if (t.statistical)
-      h.legend = {{"mean P(total | f), 0 to f_max: 1", probability_colour(1.0)},
-                  {"0.5", probability_colour(0.5)},
-                  {"0: never total", probability_colour(0.0)},
-                  {"pending", {0.85, 0.85, 0.85}}};
-    else if (t.grid)
-      h.legend = {{"1: total discharge", {0.55, 0.85, 0.5}},
-                  {"0: no discharge", {1.0, 0.55, 0.5}},
-                  {"pending", {0.85, 0.85, 0.85}}};
-    else
-      h.legend = {{"0: flows without vibration", {0.55, 0.85, 0.55}},
-                  {"lo-hi: flows above f_crit", {0.98, 0.85, 0.45}},
-                  {"infinite: no total discharge up to f_max", {0.93, 0.55, 0.50}},
-                  {"pending", {0.85, 0.85, 0.85}}};
-    std::string file = path;
-    if (t.matrices.size() > 1) {
-      const auto dot = file.rfind(".png");
-      file = (dot == std::string::npos ? file : file.substr(0, dot)) + "-" + std::to_string(k + 1) +
-             ".png";
-    }
-    render::write_heatmap_png(h, file);
-  }
-}
-
-namespace {
-
-// Probability sweeps: P(total) against the row axis, one line per column value.
-int write_probability_curves(const Tables& t, const std::string& dir) {
-  int written = 0;
-  for (std::size_t g = 0; g < t.matrices.size(); ++g) {
-    const Matrix& m = t.matrices[g];
-    render::LinePlot plot;
-    plot.title = t.name + (m.group.empty() ? "" : " (" + m.group + ")") + ": P(total), " +
-                 format_number(100.0 * t.probability_settings.confidence) + " % interval dashed";
-    plot.x_label = axis_label(t.row_axis);
-    plot.y_label = "P(total)";
-    for (std::size_t c = 0; c < m.columns.size(); ++c) {
-      const auto colour = render::palette(c);
-      render::Series mid{t.column_axis + " = " + m.columns[c], {}, {}, colour};
-      render::Series lo{"", {}, {}, colour, true}, hi{"", {}, {}, colour, true};
-      render::Series dots{"", {}, {}, colour, false, 4.0};
-      for (std::size_t r = 0; r < m.rows.size(); ++r) {
-        const BinomialEstimate& e = m.p_total[r][c];
-        if (m.kind[r][c] != CellKind::probability || !std::isfinite(e.p)) continue;
-        const double x = std::atof(m.rows[r].c_str());
-        mid.x.push_back(x), mid.y.push_back(e.p);
-        dots.x.push_back(x), dots.y.push_back(e.p);
-        lo.x.push_back(x), lo.y.push_back(e.lo);
-        hi.x.push_back(x), hi.y.push_back(e.hi);
-      }
-      if (mid.x.empty()) continue;
-      plot.series.insert(plot.series.end(), {mid, lo, hi, dots});
-    }
-    if (plot.series.empty()) continue;
-    const std::string name =
-        t.matrices.size() > 1 ? "p_total-" + std::to_string(g + 1) + ".png" : "p_total.png";
-    try {
-      render::write_png(plot, (std::filesystem::path(dir) / name).string());
-    } catch (const std::runtime_error& e) {
-      throw InputError("--curves", e.what());
-    }
-    ++written;
-  }
-  return written;
-}
-
-}  // namespace
-
-int write_curves(const Store& store, const Tables& t, const std::string& dir) {
-  if (!t.statistical && !t.probability)
-    throw InputError("--curves",
-                     "the sweep is neither statistical nor probability: it has no P(total)");
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir))
-    throw InputError("--curves", "cannot create folder '" + dir + "'");
-  if (t.probability) return write_probability_curves(t, dir);
-  std::map<int, std::vector<StoredRun>> runs;
-  for (StoredRun& r : store.runs()) runs[r.cell].push_back(std::move(r));
-  const std::uint64_t base_seed = store.definition()["scene"].value("seed", std::uint64_t{1});
-  int written = 0;
-  for (const StoredCell& c : store.cells()) {
-    if (!c.done || c.method != "statistical") continue;
-    const std::vector<FitPoint> fit = store.fit_curve(c.cell);
-    const std::uint64_t cell_seed = c.params.value("seed", base_seed);
-    render::LinePlot plot;
-    std::string name = "cell" + std::to_string(c.cell);
-    std::string title;
-    for (const auto& [k, v] : c.params.items()) {
-      name += "_" + k + value_key(v);
-      title += (title.empty() ? "" : ", ") + k + " = " + value_key(v);
-    }
-    plot.title = t.name + ": " + title + ": f_crit " + c.f_crit;
-    plot.x_label = "f (Hz)";
-    plot.y_label = "P(total | f)";
-    render::Series median{"fitted P(total | f)", {}, {}, {0.13, 0.40, 0.67}};
-    render::Series lo{
-        format_number(100.0 * t.settings.confidence) + " % band", {}, {}, {0.13, 0.40, 0.67}, true};
-    render::Series hi{"", {}, {}, {0.13, 0.40, 0.67}, true};
-    for (const FitPoint& p : fit) {
-      median.x.push_back(p.f), median.y.push_back(p.p);
-      lo.x.push_back(p.f), lo.y.push_back(p.lo);
-      hi.x.push_back(p.f), hi.y.push_back(p.hi);
-    }
-    render::Series points{"runs (1: total, 0: not)", {}, {}, {0.0, 0.0, 0.0}, false, 2.5};
-    render::Series share{"share total at f", {}, {}, {0.84, 0.37, 0.0}, false, 5.0};
-    std::map<double, std::pair<int, int>> counts;  // f -> (total, counted)
-    for (const StoredRun& r : runs[c.cell]) {
-      if (r.status != dem::RunStatus::ok) continue;
-      const bool total = r.flow == "total";
-      // Replicates apart, so that coinciding runs show.
-      const int reps = std::max(1, t.settings.replicates);
-      const auto replicate =
-          static_cast<double>((r.seed - cell_seed) % static_cast<std::uint64_t>(reps)) / reps;
-      const double spread = 0.1 * replicate;
-      points.x.push_back(std::clamp(r.f + 0.025 * t.f_max * (replicate - 0.5), 0.0, t.f_max));
-      points.y.push_back(total ? 1.0 - spread : spread);
-      auto& [k, n] = counts[r.f];
-      k += total ? 1 : 0;
-      ++n;
-    }
-    for (const auto& [f, kn] : counts)
-      share.x.push_back(f), share.y.push_back(static_cast<double>(kn.first) / kn.second);
-    plot.series = {median, lo, hi, points, share};
-    const std::string file = (std::filesystem::path(dir) / (name + ".png")).string();
-    try {
-      render::write_png(plot, file);
-    } catch (const std::runtime_error& e) {
-      throw InputError("--curves", e.what());
-    }
-    ++written;
-  }
-  return written;
 }
 
 }  // namespace hopperflow::sweeps

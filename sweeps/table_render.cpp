@@ -1,0 +1,419 @@
+// The tables of table.hpp rendered: as Markdown, CSV or LaTeX text (render), as heat maps, and
+// as the P(total) curves of statistical and probability sweeps.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <sstream>
+
+#include "common/format.hpp"
+#include "common/input_error.hpp"
+#include "io/scene_json.hpp"
+#include "render/heatmap.hpp"
+#include "render/line_plot.hpp"
+#include "sweeps/table.hpp"
+
+namespace hopperflow::sweeps {
+namespace {
+
+// An axis as a label: with " (D)" when it is a length given in D.
+std::string axis_label(const std::string& axis) {
+  return io::is_length_in_D(axis) ? axis + " (D)" : axis;
+}
+
+void md_matrix(std::ostringstream& o, const Tables& t, const Matrix& m,
+               const std::vector<std::vector<std::string>>& cells, const std::string& title) {
+  // Lengths are in D: one "(D)" for a pair of lengths, else on the axis that is one.
+  const bool both = io::is_length_in_D(t.row_axis) && io::is_length_in_D(t.column_axis);
+  o << "**" << title << "**\n\n| " << (both ? t.row_axis : axis_label(t.row_axis)) << " \\ "
+    << axis_label(t.column_axis) << " |";
+  for (const std::string& c : m.columns) o << " " << c << " |";
+  o << "\n|---|";
+  for (std::size_t c = 0; c < m.columns.size(); ++c) o << "---|";
+  o << "\n";
+  for (std::size_t r = m.rows.size(); r-- > 0;) {  // largest orifice first, as Table 4
+    o << "| " << m.rows[r] << " |";
+    for (std::size_t c = 0; c < m.columns.size(); ++c) o << " " << cells[r][c] << " |";
+    o << "\n";
+  }
+  o << "\n";
+}
+
+bool any(const std::vector<std::vector<std::string>>& cells) {
+  for (const auto& row : cells)
+    for (const std::string& s : row)
+      if (!s.empty()) return true;
+  return false;
+}
+
+std::string csv_quote(const std::string& s) {
+  if (s.find_first_of(",\"") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char ch : s) out += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return out + "\"";
+}
+
+std::string tex_escape(std::string s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s.compare(i, 3, "\u221e") == 0)
+      out += "$\\infty$", i += 2;
+    else if (s.compare(i, 3, "\u2013") == 0)
+      out += "--", i += 2;
+    else if (s[i] == '_' || s[i] == '%' || s[i] == '&')
+      out += std::string("\\") + s[i];
+    else
+      out += s[i];
+  }
+  return out;
+}
+
+// CSV of a statistical sweep: every cell's numbers, one row a cell.
+std::string statistical_csv(const Tables& t) {
+  std::ostringstream o;
+  o << "group," << t.row_axis << "," << t.column_axis
+    << ",kind,f_crit,ci_lo,ci_hi,p_edge,p_edge_lo,p_edge_hi,mean_p,runs,unstable,non_monotonic,"
+       "monotonic_p,design_effect,slow_f,text,stress_arc,paper\n";
+  auto num = [](const std::optional<double>& v) { return v ? format_number(*v) : std::string(); };
+  for (const Matrix& m : t.matrices)
+    for (std::size_t r = m.rows.size(); r-- > 0;)
+      for (std::size_t c = 0; c < m.columns.size(); ++c) {
+        if (m.kind[r][c] == CellKind::none) continue;
+        const StoredCell& sc = m.stored[r][c];
+        const double mp = m.mean_p[r][c];
+        o << csv_quote(m.group) << "," << m.rows[r] << "," << m.columns[c] << ","
+          << to_string(m.kind[r][c]) << "," << num(sc.estimate) << "," << num(sc.ci_lo) << ","
+          << num(sc.ci_hi) << "," << num(sc.p_edge) << "," << num(sc.p_edge_lo) << ","
+          << num(sc.p_edge_hi) << "," << (std::isnan(mp) ? std::string() : format_number(mp)) << ","
+          << (m.kind[r][c] == CellKind::pending ? std::string() : std::to_string(sc.runs)) << ","
+          << (m.kind[r][c] == CellKind::pending ? std::string() : std::to_string(sc.unstable))
+          << ","
+          << (m.kind[r][c] == CellKind::pending ? std::string()
+                                                : std::to_string(sc.non_monotonic ? 1 : 0))
+          << "," << num(sc.monotonic_p) << "," << num(sc.design_effect) << "," << num(sc.slow_f)
+          << "," << csv_quote(m.dem[r][c]) << "," << to_string(m.arc[r][c]) << ","
+          << csv_quote(m.paper[r][c]) << "\n";
+      }
+  return o.str();
+}
+
+// CSV of the other sweeps: the DEM's entry, the stress-arc prediction and the paper's value.
+std::string plain_csv(const Tables& t) {
+  std::ostringstream o;
+  o << "group," << t.row_axis << "," << t.column_axis << ",dem,stress_arc,paper\n";
+  for (const Matrix& m : t.matrices)
+    for (std::size_t r = m.rows.size(); r-- > 0;)
+      for (std::size_t c = 0; c < m.columns.size(); ++c)
+        if (m.kind[r][c] != CellKind::none)
+          o << csv_quote(m.group) << "," << m.rows[r] << "," << m.columns[c] << ","
+            << csv_quote(m.dem[r][c]) << "," << to_string(m.arc[r][c]) << ","
+            << csv_quote(m.paper[r][c]) << "\n";
+  return o.str();
+}
+
+// LaTeX: a tabular per matrix, the stress-arc prediction and the paper's value in brackets.
+std::string tex_tables(const Tables& t) {
+  std::ostringstream o;
+  for (const Matrix& m : t.matrices) {
+    o << "% " << t.name << (m.group.empty() ? "" : " (" + m.group + ")")
+      << ": DEM f_crit (Hz); stress-arc prediction and paper value in brackets\n"
+      << "\\begin{tabular}{l" << std::string(m.columns.size(), 'c') << "}\n\\hline\n$" << t.row_axis
+      << " \\backslash " << t.column_axis << "$ (D)";
+    for (const std::string& c : m.columns) o << " & " << c;
+    o << " \\\\\n\\hline\n";
+    for (std::size_t r = m.rows.size(); r-- > 0;) {
+      o << m.rows[r];
+      for (std::size_t c = 0; c < m.columns.size(); ++c) {
+        o << " & ";
+        if (m.kind[r][c] == CellKind::none) continue;
+        o << tex_escape(m.dem[r][c]) << " [" << to_string(m.arc[r][c]);
+        if (!m.paper[r][c].empty()) o << "; " << tex_escape(m.paper[r][c]);
+        o << "]";
+      }
+      o << " \\\\\n";
+    }
+    o << "\\hline\n\\end{tabular}\n\n";
+  }
+  return o.str();
+}
+
+// The title of a matrix's DEM entries in Markdown.
+std::string dem_title(const Tables& t) {
+  return t.grid          ? "DEM (this database): discharged fraction at the end of the run"
+         : t.probability ? "DEM (this database): P(total) [" +
+                               format_number(100.0 * t.probability_settings.confidence) +
+                               " % interval] k/n; mean discharged fraction"
+         : t.statistical
+             ? "DEM (this database): critical frequency f_crit, Hz, where P(total | f) reaches " +
+                   format_number(t.settings.level) + ", [" +
+                   format_number(100.0 * t.settings.confidence) + " % interval]"
+             : "DEM (this database): critical frequency f_crit, Hz";
+}
+
+// The paragraph under the Markdown tables: the agreement count, the notation, the stress-arc note.
+void md_notes(std::ostringstream& o, const Tables& t) {
+  if (t.compared > 0)
+    o << "**" << t.agreed << " of " << t.compared
+      << " paper cells agree**: a paper bracket lo\u2013hi agrees when it overlaps our interval of "
+         "f_crit, 0 when our "
+         "interval reaches 0 Hz, \u221e(F) when it reaches past F Hz (SPEC section 5).\n\n";
+  if (t.grid)
+    o << "Cells: the discharged fraction at the end of each run; ... = not yet run. ";
+  else if (t.probability)
+    o << "Cells: P(total) = k/n, the share of the cell's " << t.probability_settings.replicates
+      << " seeds (each its own fill) that discharged totally, with its exact "
+         "(Clopper\u2013Pearson) "
+      << format_number(100.0 * t.probability_settings.confidence)
+      << " % interval; fraction = their mean discharged fraction at the end (a sweep stops a run "
+         "at "
+         "max(0.9, thresholds.total)); (n left out) = runs that ended unstable or escaped, not "
+         "counted; ... = not yet run. ";
+  else if (t.statistical)
+    o << "Notation: f [lo\u2013hi] = the frequency where the fitted P(total | f) reaches "
+      << format_number(t.settings.level) << ", with its "
+      << format_number(100.0 * t.settings.confidence)
+      << " % interval (Hz; a logistic curve fitted to runs of " << t.settings.replicates
+      << " seeds per frequency, docs/statistics.md); 0 (P p [lo\u2013hi]) = P(total | 0) reaches "
+         "the level, "
+         "\u221e(f) (P p [lo\u2013hi]) = P(total | f_max) does not, with P and its interval; c f = "
+         "total but "
+         "significantly slower at f; (non-monotonic) = the runs contradict a P rising with f (test "
+         "at "
+      << format_number(kMonotonicAlpha)
+      << "); (n unstable) = runs left out of the fit; ... = not yet run. ";
+  else
+    o << "Notation: 0 = total discharge without vibration; lo\u2013hi = no significant discharge "
+         "at lo, "
+         "total at hi; c f = total but significantly slower at f; \u221e(f) = no total discharge "
+         "up to "
+         "f; (unstable) = a probe ended unstable; ... = not yet run. ";
+  o << t.arc_note << ".\n";
+}
+
+// Markdown: per matrix the DEM's entries, the stress-arc prediction, the paper's values and the
+// agreement with them, then the notes.
+std::string markdown(const Tables& t) {
+  std::ostringstream o;
+  o << "### " << t.name << "\n\n";
+  for (const Matrix& m : t.matrices) {
+    if (!m.group.empty()) o << "#### " << m.group << "\n\n";
+    md_matrix(o, t, m, m.dem, dem_title(t));
+    std::vector<std::vector<std::string>> arc;
+    for (const auto& row : m.arc) {
+      arc.emplace_back();
+      for (const ArcPrediction p : row) arc.back().push_back(to_string(p));
+    }
+    md_matrix(o, t, m, arc, "Stress-arc model");
+    if (any(m.paper)) md_matrix(o, t, m, m.paper, "Paper (Table 4)");
+    if (any(m.agree)) md_matrix(o, t, m, m.agree, "Agreement with the paper");
+  }
+  md_notes(o, t);
+  return o.str();
+}
+
+}  // namespace
+
+std::string render(const Tables& t, TableFormat format) {
+  if (format == TableFormat::csv) return t.statistical ? statistical_csv(t) : plain_csv(t);
+  if (format == TableFormat::tex) return tex_tables(t);
+  return markdown(t);
+}
+
+namespace {
+// A sequential scale that colour-blind readers can read (the viridis end points and middle).
+std::array<double, 3> probability_colour(double p) {
+  const std::array<std::array<double, 3>, 3> stops{
+      {{0.99, 0.91, 0.15}, {0.13, 0.57, 0.55}, {0.27, 0.00, 0.33}}};
+  p = std::clamp(p, 0.0, 1.0);
+  const double x = (1.0 - p) * 2.0;  // p = 1: yellow; 0.5: teal; 0: purple
+  const std::size_t i = std::min<std::size_t>(1, static_cast<std::size_t>(x));
+  const double u = x - static_cast<double>(i);
+  std::array<double, 3> out{};
+  for (int k = 0; k < 3; ++k) out[k] = stops[i][k] + u * (stops[i + 1][k] - stops[i][k]);
+  // Pale enough that the black cell text stays readable.
+  for (double& v : out) v = 0.45 + 0.55 * v;
+  return out;
+}
+}  // namespace
+
+void write_heatmaps(const Tables& t, const std::string& path) {
+  for (std::size_t k = 0; k < t.matrices.size(); ++k) {
+    const Matrix& m = t.matrices[k];
+    render::HeatMap h;
+    h.title = t.name + (m.group.empty() ? "" : " (" + m.group + ")") +
+              (t.grid          ? ": discharged fraction"
+               : t.probability ? ": P(total)"
+                               : ": f_crit (Hz)");
+    h.row_label = axis_label(t.row_axis);
+    h.column_label = axis_label(t.column_axis);
+    h.columns = m.columns;
+    for (std::size_t r = m.rows.size(); r-- > 0;) {
+      h.rows.push_back(m.rows[r]);
+      h.text.push_back(m.dem[r]);
+      std::vector<std::array<double, 3>> colours;
+      for (std::size_t c = 0; c < m.columns.size(); ++c) {
+        const CellKind kind = m.kind[r][c];
+        std::array<double, 3> col{1, 1, 1};
+        if (kind == CellKind::zero)
+          col = {0.55, 0.85, 0.55};
+        else if (kind == CellKind::bracket)
+          col = {0.98, 0.85, 0.45};
+        else if (kind == CellKind::infinite)
+          col = {0.93, 0.55, 0.50};
+        else if (kind == CellKind::pending)
+          col = {0.85, 0.85, 0.85};
+        if ((t.statistical || t.probability) && kind != CellKind::pending &&
+            std::isfinite(m.mean_p[r][c]))
+          col = probability_colour(m.mean_p[r][c]);
+        if (kind == CellKind::grid) {
+          const double f = std::atof(m.dem[r][c].c_str());
+          col = {1.0 - 0.45 * f, 0.55 + 0.3 * f, 0.5};
+        }
+        colours.push_back(col);
+      }
+      h.rgb.push_back(colours);
+    }
+    if (t.probability)
+      h.legend = {{"P(total) 1", probability_colour(1.0)},
+                  {"0.5", probability_colour(0.5)},
+                  {"0", probability_colour(0.0)},
+                  {"pending", {0.85, 0.85, 0.85}}};
+    else if (t.statistical)
+      h.legend = {{"mean P(total | f), 0 to f_max: 1", probability_colour(1.0)},
+                  {"0.5", probability_colour(0.5)},
+                  {"0: never total", probability_colour(0.0)},
+                  {"pending", {0.85, 0.85, 0.85}}};
+    else if (t.grid)
+      h.legend = {{"1: total discharge", {0.55, 0.85, 0.5}},
+                  {"0: no discharge", {1.0, 0.55, 0.5}},
+                  {"pending", {0.85, 0.85, 0.85}}};
+    else
+      h.legend = {{"0: flows without vibration", {0.55, 0.85, 0.55}},
+                  {"lo-hi: flows above f_crit", {0.98, 0.85, 0.45}},
+                  {"infinite: no total discharge up to f_max", {0.93, 0.55, 0.50}},
+                  {"pending", {0.85, 0.85, 0.85}}};
+    std::string file = path;
+    if (t.matrices.size() > 1) {
+      const auto dot = file.rfind(".png");
+      file = (dot == std::string::npos ? file : file.substr(0, dot)) + "-" + std::to_string(k + 1) +
+             ".png";
+    }
+    render::write_heatmap_png(h, file);
+  }
+}
+
+namespace {
+
+// Probability sweeps: P(total) against the row axis, one line per column value.
+int write_probability_curves(const Tables& t, const std::string& dir) {
+  int written = 0;
+  for (std::size_t g = 0; g < t.matrices.size(); ++g) {
+    const Matrix& m = t.matrices[g];
+    render::LinePlot plot;
+    plot.title = t.name + (m.group.empty() ? "" : " (" + m.group + ")") + ": P(total), " +
+                 format_number(100.0 * t.probability_settings.confidence) + " % interval dashed";
+    plot.x_label = axis_label(t.row_axis);
+    plot.y_label = "P(total)";
+    for (std::size_t c = 0; c < m.columns.size(); ++c) {
+      const auto colour = render::palette(c);
+      render::Series mid{t.column_axis + " = " + m.columns[c], {}, {}, colour};
+      render::Series lo{"", {}, {}, colour, true}, hi{"", {}, {}, colour, true};
+      render::Series dots{"", {}, {}, colour, false, 4.0};
+      for (std::size_t r = 0; r < m.rows.size(); ++r) {
+        const BinomialEstimate& e = m.p_total[r][c];
+        if (m.kind[r][c] != CellKind::probability || !std::isfinite(e.p)) continue;
+        const double x = std::atof(m.rows[r].c_str());
+        mid.x.push_back(x), mid.y.push_back(e.p);
+        dots.x.push_back(x), dots.y.push_back(e.p);
+        lo.x.push_back(x), lo.y.push_back(e.lo);
+        hi.x.push_back(x), hi.y.push_back(e.hi);
+      }
+      if (mid.x.empty()) continue;
+      plot.series.insert(plot.series.end(), {mid, lo, hi, dots});
+    }
+    if (plot.series.empty()) continue;
+    const std::string name =
+        t.matrices.size() > 1 ? "p_total-" + std::to_string(g + 1) + ".png" : "p_total.png";
+    try {
+      render::write_png(plot, (std::filesystem::path(dir) / name).string());
+    } catch (const std::runtime_error& e) {
+      throw InputError("--curves", e.what());
+    }
+    ++written;
+  }
+  return written;
+}
+
+}  // namespace
+
+int write_curves(const Store& store, const Tables& t, const std::string& dir) {
+  if (!t.statistical && !t.probability)
+    throw InputError("--curves",
+                     "the sweep is neither statistical nor probability: it has no P(total)");
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir))
+    throw InputError("--curves", "cannot create folder '" + dir + "'");
+  if (t.probability) return write_probability_curves(t, dir);
+  std::map<int, std::vector<StoredRun>> runs;
+  for (StoredRun& r : store.runs()) runs[r.cell].push_back(std::move(r));
+  const std::uint64_t base_seed = store.definition()["scene"].value("seed", std::uint64_t{1});
+  int written = 0;
+  for (const StoredCell& c : store.cells()) {
+    if (!c.done || c.method != "statistical") continue;
+    const std::vector<FitPoint> fit = store.fit_curve(c.cell);
+    const std::uint64_t cell_seed = c.params.value("seed", base_seed);
+    render::LinePlot plot;
+    std::string name = "cell" + std::to_string(c.cell);
+    std::string title;
+    for (const auto& [k, v] : c.params.items()) {
+      name += "_" + k + value_key(v);
+      title += (title.empty() ? "" : ", ") + k + " = " + value_key(v);
+    }
+    plot.title = t.name + ": " + title + ": f_crit " + c.f_crit;
+    plot.x_label = "f (Hz)";
+    plot.y_label = "P(total | f)";
+    render::Series median{"fitted P(total | f)", {}, {}, {0.13, 0.40, 0.67}};
+    render::Series lo{
+        format_number(100.0 * t.settings.confidence) + " % band", {}, {}, {0.13, 0.40, 0.67}, true};
+    render::Series hi{"", {}, {}, {0.13, 0.40, 0.67}, true};
+    for (const FitPoint& p : fit) {
+      median.x.push_back(p.f), median.y.push_back(p.p);
+      lo.x.push_back(p.f), lo.y.push_back(p.lo);
+      hi.x.push_back(p.f), hi.y.push_back(p.hi);
+    }
+    render::Series points{"runs (1: total, 0: not)", {}, {}, {0.0, 0.0, 0.0}, false, 2.5};
+    render::Series share{"share total at f", {}, {}, {0.84, 0.37, 0.0}, false, 5.0};
+    std::map<double, std::pair<int, int>> counts;  // f -> (total, counted)
+    for (const StoredRun& r : runs[c.cell]) {
+      if (r.status != dem::RunStatus::ok) continue;
+      const bool total = r.flow == "total";
+      // Replicates apart, so that coinciding runs show.
+      const int reps = std::max(1, t.settings.replicates);
+      const auto replicate =
+          static_cast<double>((r.seed - cell_seed) % static_cast<std::uint64_t>(reps)) / reps;
+      const double spread = 0.1 * replicate;
+      points.x.push_back(std::clamp(r.f + 0.025 * t.f_max * (replicate - 0.5), 0.0, t.f_max));
+      points.y.push_back(total ? 1.0 - spread : spread);
+      auto& [k, n] = counts[r.f];
+      k += total ? 1 : 0;
+      ++n;
+    }
+    for (const auto& [f, kn] : counts)
+      share.x.push_back(f), share.y.push_back(static_cast<double>(kn.first) / kn.second);
+    plot.series = {median, lo, hi, points, share};
+    const std::string file = (std::filesystem::path(dir) / (name + ".png")).string();
+    try {
+      render::write_png(plot, file);
+    } catch (const std::runtime_error& e) {
+      throw InputError("--curves", e.what());
+    }
+    ++written;
+  }
+  return written;
+}
+
+}  // namespace hopperflow::sweeps
