@@ -6,6 +6,7 @@ add_library(hopperflow_sweeps STATIC
   synthetic.cpp
   sweep_spec.cpp
   store.cpp
+  store_read.cpp
   shard.cpp
   merge.cpp
   scheduler.cpp
