@@ -274,7 +274,8 @@ int predict_wedge(const PredictOptions& o) {
   return 0;
 }
 
-int predict_dem(const PredictOptions& o) {
+// DEM mode's hopper from the options, lengths in D.
+arc::DemHopperGeometry dem_geometry(const PredictOptions& o) {
   arc::DemHopperGeometry g;
   g.alpha = o.alpha_deg * kDeg;
   g.dim = o.dim;
@@ -284,55 +285,42 @@ int predict_dem(const PredictOptions& o) {
   g.packing = o.packing.value_or(arc::default_packing(o.dim));
   g.R_vib = o.R_vib;
   g.A = o.A;
-  arc::DemMaterial m;
-  friction_angles(o, m.phi, m.phi_w);
-  m.D = o.D;
-  if (!(o.rho_p > 0.0)) throw InputError("--rho", "must be > 0 kg/m^3");
-  m.rho_b = arc::bulk_density(o.rho_p, g.packing, o.dim);
-  arc::validate(arc::dem_hopper(g, m, 1.0, o.B_crit, {}).material);
-  double T = 0.0;
-  if (o.critical_outlet)
-    throw InputError("--critical-outlet", "is for wedge mode; with --dem give --B-crit in D");
-  if (o.T) {
-    T = *o.T;
-  } else {
-    T = arc::calibrate_dem_T(g, m, o.B_crit);
-  }
-  for (double B : o.B)
-    if (!(B > 0.0)) throw InputError("--B", "every orifice must be > 0 D");
-  for (double h : o.h)
-    if (!(h >= 0.0)) throw InputError("--h", "every vibrator height must be >= 0 D");
+  return g;
+}
 
-  std::vector<arc::DemCellPrediction> cells;
-  for (double B : o.B)
-    for (double h : o.h) cells.push_back(arc::predict_cell(g, m, T, B, h));
+// DEM mode in JSON: the model's inputs and T, then every (B, h) cell's arches and verdicts.
+void print_dem_json(const PredictOptions& o, const arc::DemHopperGeometry& g,
+                    const arc::DemMaterial& m, double T,
+                    const std::vector<arc::DemCellPrediction>& cells) {
+  json rows = json::array();
+  for (const arc::DemCellPrediction& c : cells)
+    rows.push_back({{"B", c.B},
+                    {"h", c.h},
+                    {"x_out_D", c.x_out},
+                    {"x_crit_unvibrated_D", c.x_crit_still},
+                    {"x_crit_vibrated_D", c.x_crit_vibrated},
+                    {"vibrated_from_D", c.section.x_bottom},
+                    {"vibrated_to_D", c.section.x_top},
+                    {"flows_unvibrated", c.flows_still},
+                    {"flows_vibrated", c.flows_vibrated}});
+  std::cout << json{{"dim", g.dim},
+                    {"N", g.N},
+                    {"alpha_deg", o.alpha_deg},
+                    {"phi_deg", m.phi / kDeg},
+                    {"phi_w_deg", m.phi_w / kDeg},
+                    {"packing", g.packing},
+                    {"rho_b", m.rho_b},
+                    {"T_Pa", T},
+                    {"B_crit_D", o.T ? json(nullptr) : json(o.B_crit)},
+                    {"cells", rows}}
+                   .dump(2)
+            << "\n";
+}
 
-  if (o.format == Format::json) {
-    json rows = json::array();
-    for (const arc::DemCellPrediction& c : cells)
-      rows.push_back({{"B", c.B},
-                      {"h", c.h},
-                      {"x_out_D", c.x_out},
-                      {"x_crit_unvibrated_D", c.x_crit_still},
-                      {"x_crit_vibrated_D", c.x_crit_vibrated},
-                      {"vibrated_from_D", c.section.x_bottom},
-                      {"vibrated_to_D", c.section.x_top},
-                      {"flows_unvibrated", c.flows_still},
-                      {"flows_vibrated", c.flows_vibrated}});
-    std::cout << json{{"dim", g.dim},
-                      {"N", g.N},
-                      {"alpha_deg", o.alpha_deg},
-                      {"phi_deg", m.phi / kDeg},
-                      {"phi_w_deg", m.phi_w / kDeg},
-                      {"packing", g.packing},
-                      {"rho_b", m.rho_b},
-                      {"T_Pa", T},
-                      {"B_crit_D", o.T ? json(nullptr) : json(o.B_crit)},
-                      {"cells", rows}}
-                     .dump(2)
-              << "\n";
-    return 0;
-  }
+// DEM mode in Markdown: the inputs and T, then flow or arch for every B by h, and unvibrated.
+void print_dem_table(const PredictOptions& o, const arc::DemHopperGeometry& g,
+                     const arc::DemMaterial& m, double T,
+                     const std::vector<arc::DemCellPrediction>& cells) {
   std::cout << "Stress-arc prediction for the DEM hopper (" << g.dim << "D, N = " << g.N
             << ", alpha = " << o.alpha_deg << " deg, phi = " << fixed(m.phi / kDeg, 2)
             << " deg, phi_w = " << fixed(m.phi_w / kDeg, 2) << " deg, R_vib = " << g.R_vib
@@ -356,6 +344,37 @@ int predict_dem(const PredictOptions& o) {
     }
     std::cout << " " << (still ? "flow" : "arch") << " |\n";
   }
+}
+
+int predict_dem(const PredictOptions& o) {
+  const arc::DemHopperGeometry g = dem_geometry(o);
+  arc::DemMaterial m;
+  friction_angles(o, m.phi, m.phi_w);
+  m.D = o.D;
+  if (!(o.rho_p > 0.0)) throw InputError("--rho", "must be > 0 kg/m^3");
+  m.rho_b = arc::bulk_density(o.rho_p, g.packing, o.dim);
+  arc::validate(arc::dem_hopper(g, m, 1.0, o.B_crit, {}).material);
+  double T = 0.0;
+  if (o.critical_outlet)
+    throw InputError("--critical-outlet", "is for wedge mode; with --dem give --B-crit in D");
+  if (o.T) {
+    T = *o.T;
+  } else {
+    T = arc::calibrate_dem_T(g, m, o.B_crit);
+  }
+  for (double B : o.B)
+    if (!(B > 0.0)) throw InputError("--B", "every orifice must be > 0 D");
+  for (double h : o.h)
+    if (!(h >= 0.0)) throw InputError("--h", "every vibrator height must be >= 0 D");
+
+  std::vector<arc::DemCellPrediction> cells;
+  for (double B : o.B)
+    for (double h : o.h) cells.push_back(arc::predict_cell(g, m, T, B, h));
+
+  if (o.format == Format::json)
+    print_dem_json(o, g, m, T, cells);
+  else
+    print_dem_table(o, g, m, T, cells);
   return 0;
 }
 

@@ -86,14 +86,18 @@ std::string duration(double s) {
   return buf;
 }
 
-int sweep(const SweepOptions& o) {
-  // Everything is validated before the database is touched: a bad sweep writes nothing.
-  const sweeps::SweepSpec spec = sweeps::load_sweep(o.file);
-  const sweeps::Shard shard = o.shard.empty() ? sweeps::Shard{} : sweeps::parse_shard(o.shard);
-  const std::vector<sweeps::Cell> all = sweeps::expand(spec);
-  const std::vector<sweeps::Cell> cells = sweeps::cells_of(all, shard, spec.hash);
-  if (o.threads_given && o.threads < 1) throw InputError("--threads", "must be >= 1");
-  if (o.plan && o.plan_format == Format::json) {
+// The folder a file is to be made in must exist (`field` names the option).
+void require_folder_of(const std::string& file, const std::string& field) {
+  const auto dir = std::filesystem::path(file).parent_path();
+  if (!dir.empty() && !std::filesystem::is_directory(dir))
+    throw InputError(field, "folder '" + dir.string() + "' does not exist");
+}
+
+// --plan: the sweep and the cells it would run (the shard's), as text lines or as JSON.
+int print_plan(const sweeps::SweepSpec& spec, const sweeps::Shard& shard,
+               const std::vector<sweeps::Cell>& all, const std::vector<sweeps::Cell>& cells,
+               Format format) {
+  if (format == Format::json) {
     nlohmann::json listed = nlohmann::json::array();
     for (const sweeps::Cell& c : cells)
       listed.push_back({{"index", c.index}, {"params", c.params}});
@@ -107,30 +111,88 @@ int sweep(const SweepOptions& o) {
               << "\n";
     return 0;
   }
-  if (o.plan) {
-    std::cout << "sweep " << spec.name << " (hash " << spec.hash << "): " << all.size() << " cells";
-    if (!shard.whole()) std::cout << "; shard " << shard.text() << ": " << cells.size();
-    std::cout << "\n";
-    for (const sweeps::Cell& c : cells)
-      std::cout << "  cell " << c.index << " " << c.params.dump() << "\n";
-    return 0;
+  std::cout << "sweep " << spec.name << " (hash " << spec.hash << "): " << all.size() << " cells";
+  if (!shard.whole()) std::cout << "; shard " << shard.text() << ": " << cells.size();
+  std::cout << "\n";
+  for (const sweeps::Cell& c : cells)
+    std::cout << "  cell " << c.index << " " << c.params.dump() << "\n";
+  return 0;
+}
+
+// Another definition's file is refused before it is opened for writing (which would upgrade an
+// older file in place).
+void refuse_another_sweep(const std::string& db, const sweeps::SweepSpec& spec) {
+  if (!std::filesystem::exists(db)) return;
+  if (const std::string held = sweeps::stored_sweep_hash(db); !held.empty() && held != spec.hash)
+    throw InputError("--db", "'" + db + "' holds another sweep (hash " + held +
+                                 "; this sweep's is " + spec.hash +
+                                 "): use a new database file for a changed definition");
+}
+
+// The progress line on stderr: runs done, rate and ETA, cells settled; at most once a second
+// (and at the end).
+class ProgressLine {
+ public:
+  void operator()(int done, int estimated, int cells_done, int cells_total) {
+    const double t =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    if (t - last_print_ < 1.0 && cells_done < cells_total) return;  // at most once a second
+    last_print_ = t;
+    const double rate = done / std::max(t, 1e-9) * 60.0;
+    const double eta = done > 0 ? (estimated - done) * t / done : 0.0;
+    std::fprintf(stderr, "\rsweep: runs %d/~%d, %.1f runs/min, ETA %s, cells settled %d/%d   ",
+                 done, estimated, rate, duration(std::max(0.0, eta)).c_str(), cells_done,
+                 cells_total);
   }
+
+ private:
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  double last_print_ = -1.0;
+};
+
+// Ctrl-C (or SIGTERM) stops after the runs in flight, while this lives; the default handlers come
+// back on every exit.
+struct InterruptHandlers {
+  InterruptHandlers() {
+    std::signal(SIGINT, on_interrupt);
+    std::signal(SIGTERM, on_interrupt);
+  }
+  ~InterruptHandlers() {
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+  }
+  InterruptHandlers(const InterruptHandlers&) = delete;
+  InterruptHandlers& operator=(const InterruptHandlers&) = delete;
+};
+
+// The closing lines of a sweep on stderr; exit 130 if it was interrupted.
+int report_sweep(const sweeps::SweepSummary& s, int threads, bool quiet) {
+  if (!quiet) std::fprintf(stderr, "\n");
+  std::fprintf(stderr,
+               "sweep: %d/%d cells settled; %d runs simulated, %d reused from the database; %s on "
+               "%d threads; shared settled states saved %s of simulation\n",
+               s.cells_done, s.cells_total, s.runs_new, s.runs_reused, duration(s.seconds).c_str(),
+               threads, duration(s.saved_seconds).c_str());
+  if (s.interrupted) {
+    std::fprintf(stderr, "sweep: interrupted; run the same command again to finish\n");
+    return 130;
+  }
+  return 0;
+}
+
+int sweep(const SweepOptions& o) {
+  // Everything is validated before the database is touched: a bad sweep writes nothing.
+  const sweeps::SweepSpec spec = sweeps::load_sweep(o.file);
+  const sweeps::Shard shard = o.shard.empty() ? sweeps::Shard{} : sweeps::parse_shard(o.shard);
+  const std::vector<sweeps::Cell> all = sweeps::expand(spec);
+  const std::vector<sweeps::Cell> cells = sweeps::cells_of(all, shard, spec.hash);
+  if (o.threads_given && o.threads < 1) throw InputError("--threads", "must be >= 1");
+  if (o.plan) return print_plan(spec, shard, all, cells, o.plan_format);
   if (o.plan_format != Format::md) throw InputError("--format", "is for --plan");
   if (o.db.empty()) throw InputError("--db", "is required (unless --plan)");
-  {
-    const auto dir = std::filesystem::path(o.db).parent_path();
-    if (!dir.empty() && !std::filesystem::is_directory(dir))
-      throw InputError("--db", "folder '" + dir.string() + "' does not exist");
-  }
+  require_folder_of(o.db, "--db");
   const SweepLock lock(o.db);
-  // Another definition's file is refused before it is opened for writing (which would upgrade
-  // an older file in place).
-  if (std::filesystem::exists(o.db))
-    if (const std::string held = sweeps::stored_sweep_hash(o.db);
-        !held.empty() && held != spec.hash)
-      throw InputError("--db", "'" + o.db + "' holds another sweep (hash " + held +
-                                   "; this sweep's is " + spec.hash +
-                                   "): use a new database file for a changed definition");
+  refuse_another_sweep(o.db, spec);
   sweeps::Store store(o.db, false, o.journal);
   const std::string version = kVersion;
   store.attach(spec, cells, version, shard);
@@ -145,48 +207,18 @@ int sweep(const SweepOptions& o) {
                         ? o.threads
                         : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   options.code_version = version;
-  const auto start = std::chrono::steady_clock::now();
-  double last_print = -1.0;
+  ProgressLine progress;
   if (!o.quiet)
-    options.on_progress = [&](int done, int estimated, int cells_done, int cells_total) {
-      const double t =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      if (t - last_print < 1.0 && cells_done < cells_total) return;  // at most once a second
-      last_print = t;
-      const double rate = done / std::max(t, 1e-9) * 60.0;
-      const double eta = done > 0 ? (estimated - done) * t / done : 0.0;
-      std::fprintf(stderr, "\rsweep: runs %d/~%d, %.1f runs/min, ETA %s, cells settled %d/%d   ",
-                   done, estimated, rate, duration(std::max(0.0, eta)).c_str(), cells_done,
-                   cells_total);
+    options.on_progress = [&progress](int done, int estimated, int cells_done, int cells_total) {
+      progress(done, estimated, cells_done, cells_total);
     };
   g_stop = 0;
-  // Ctrl-C (or SIGTERM) stops after the runs in flight; the handlers are restored on every exit.
-  struct Handlers {
-    Handlers() {
-      std::signal(SIGINT, on_interrupt);
-      std::signal(SIGTERM, on_interrupt);
-    }
-    ~Handlers() {
-      std::signal(SIGINT, SIG_DFL);
-      std::signal(SIGTERM, SIG_DFL);
-    }
-  };
   sweeps::SweepSummary s;
   {
-    const Handlers handlers;
+    const InterruptHandlers handlers;
     s = sweeps::run_sweep(spec, cells, store, options, g_stop);
   }
-  if (!o.quiet) std::fprintf(stderr, "\n");
-  std::fprintf(stderr,
-               "sweep: %d/%d cells settled; %d runs simulated, %d reused from the database; %s on "
-               "%d threads; shared settled states saved %s of simulation\n",
-               s.cells_done, s.cells_total, s.runs_new, s.runs_reused, duration(s.seconds).c_str(),
-               options.threads, duration(s.saved_seconds).c_str());
-  if (s.interrupted) {
-    std::fprintf(stderr, "sweep: interrupted; run the same command again to finish\n");
-    return 130;
-  }
-  return 0;
+  return report_sweep(s, options.threads, o.quiet);
 }
 
 int table(const std::string& db, sweeps::TableFormat format, const std::string& out,
@@ -313,11 +345,7 @@ int status(const std::vector<std::string>& dbs) {
 }
 
 int merge(const std::string& into, const std::vector<std::string>& shards) {
-  {
-    const auto dir = std::filesystem::path(into).parent_path();
-    if (!dir.empty() && !std::filesystem::is_directory(dir))
-      throw InputError("--into", "folder '" + dir.string() + "' does not exist");
-  }
+  require_folder_of(into, "--into");
   const sweeps::MergeSummary m = sweeps::merge_databases(into, shards);
   std::fprintf(stderr,
                "merge: %d database%s into %s%s: %d runs added, %d already there; %d cells newly "
@@ -327,9 +355,8 @@ int merge(const std::string& into, const std::vector<std::string>& shards) {
   return 0;
 }
 
-}  // namespace
-
-void add_sweep_commands(CLI::App& app, Action& action) {
+// `hopperflow sweep`: runs a sweep file into a database.
+void add_sweep_command(CLI::App& app, Action& action) {
   static SweepOptions sweep_options;
   CLI::App* sw = app.add_subcommand(
       "sweep",
@@ -368,7 +395,10 @@ void add_sweep_commands(CLI::App& app, Action& action) {
           std::map<std::string, Format>{{"text", Format::md}, {"json", Format::json}}))
       ->default_str("text");
   sw->callback([&action] { action = [] { return sweep(sweep_options); }; });
+}
 
+// `hopperflow table`: the matrices of a database as text, heat maps and curves.
+void add_table_command(CLI::App& app, Action& action) {
   static std::string table_db, table_out, table_heatmap, table_curves;
   static sweeps::TableFormat table_format = sweeps::TableFormat::md;
   CLI::App* tb =
@@ -395,7 +425,10 @@ void add_sweep_commands(CLI::App& app, Action& action) {
   tb->callback([&action] {
     action = [] { return table(table_db, table_format, table_out, table_heatmap, table_curves); };
   });
+}
 
+// `hopperflow upgrade`: a database of an older schema upgraded in place.
+void add_upgrade_command(CLI::App& app, Action& action) {
   static std::string upgrade_db;
   CLI::App* up = app.add_subcommand(
       "upgrade",
@@ -404,7 +437,10 @@ void add_sweep_commands(CLI::App& app, Action& action) {
       "itself; table, status and merge refuse an old file and name this command)");
   up->add_option("--db", upgrade_db, "Sweep database")->required();
   up->callback([&action] { action = [] { return upgrade(upgrade_db); }; });
+}
 
+// `hopperflow status`: the progress of a database or of a set of shards.
+void add_status_command(CLI::App& app, Action& action) {
   static std::vector<std::string> status_dbs;
   CLI::App* st = app.add_subcommand(
       "status",
@@ -414,7 +450,10 @@ void add_sweep_commands(CLI::App& app, Action& action) {
       ->required()
       ->expected(1, -1);
   st->callback([&action] { action = [] { return status(status_dbs); }; });
+}
 
+// `hopperflow merge`: shard databases into one.
+void add_merge_command(CLI::App& app, Action& action) {
   static std::string merge_into;
   static std::vector<std::string> merge_shards;
   CLI::App* mg = app.add_subcommand(
@@ -426,6 +465,17 @@ void add_sweep_commands(CLI::App& app, Action& action) {
   mg->add_option("SHARD", merge_shards, "Shard databases (any databases of the same sweep)")
       ->required();
   mg->callback([&action] { action = [] { return merge(merge_into, merge_shards); }; });
+}
+
+}  // namespace
+
+// In this order in the help: sweep, table, upgrade, status, merge.
+void add_sweep_commands(CLI::App& app, Action& action) {
+  add_sweep_command(app, action);
+  add_table_command(app, action);
+  add_upgrade_command(app, action);
+  add_status_command(app, action);
+  add_merge_command(app, action);
 }
 
 }  // namespace hopperflow::cli
