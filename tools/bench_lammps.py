@@ -5,7 +5,9 @@ For a scene, hopperflow fills and settles the hopper up to t_open and writes the
 LAMMPS (pair gran/hooke/history, the same N, diameters, positions, k_n, k_t, damping, mu and dt;
 walls by fix wall/gran/region, no cohesion since the style has none) then runs the discharge phase
 from that state, and hopperflow runs the same phase (with cohesion). Both are timed serially over
-the same number of steps after the gate opens; each is run `runs` times and the median taken.
+the same number of steps after the gate opens; the two take turns, `runs` times, and the medians
+are taken. With --tune, LAMMPS's deck is first tuned on the state (neighbour skin and rebuild
+rule: tune()) and the fastest deck is timed. Both report how many particles left in the window.
 """
 import json
 import math
@@ -28,7 +30,13 @@ def read_vtk(path):
     return pos, rad
 
 
-def lammps_input(scene, pos, rad, steps, workdir):
+# The deck's tunable settings (tools/bench_lammps.py --tune searches them): the neighbour skin in
+# D (None: the scene's) and how often a rebuild is considered (every N steps, rebuilt only if some
+# atom moved half the skin).
+DEFAULT_DECK = {"skin_D": None, "every": 1}
+
+
+def lammps_input(scene, pos, rad, steps, workdir, deck=DEFAULT_DECK):
     dim = scene["dim"]
     D = scene["d_max"]
     B = scene["B"] * D
@@ -75,12 +83,16 @@ def lammps_input(scene, pos, rad, steps, workdir):
         "units si", "atom_style sphere", "dimension %d" % dim, "boundary f f %s" % ("p" if dim == 2 else "f"),
         "comm_modify vel yes", "read_data %s" % data,
         "pair_style gran/hooke/history %.9g %.9g %.9g 0.0 %.9g 0" % (kn, kt, gamma_pp, mu),
-        "pair_coeff * *", "neighbor %.9g bin" % (scene["skin"] * D),
-        "neigh_modify delay 0 every 1 check yes", "timestep %.9g" % dt,
+        "pair_coeff * *",
+        "neighbor %.9g bin" % ((deck["skin_D"] if deck["skin_D"] is not None else scene["skin"] / D) * D),
+        "neigh_modify delay 0 every %d check yes" % deck["every"], "timestep %.9g" % dt,
         "fix integrate all nve/sphere",
         "fix grav all gravity 9.81 vector 0 %s" % ("-1 0" if dim == 2 else "0 -1"),
-        # Wedge walls: half-planes through the orifice edges, cut at the orifice level.
-        "region above block INF INF 0 INF INF INF" if dim == 2 else "region above block INF INF INF INF 0 INF",
+        # Wedge walls: half-planes through the orifice edges, cut at the orifice level. The cut is
+        # an open face of the block (face 3 = ylo in 2D, 5 = zlo in 3D): closed, it would be a
+        # floor across the orifice, which region intersect keeps wherever it lies inside the plane.
+        "region above block INF INF 0 INF INF INF open 3" if dim == 2
+        else "region above block INF INF INF INF 0 INF open 5",
         "region planeL plane %s %s side in" % (pt(-0.5 * B, 0), nrm(ca, sa)),
         "region planeR plane %s %s side in" % (pt(0.5 * B, 0), nrm(-ca, sa)),
         "region wallL intersect 2 planeL above side in",
@@ -103,7 +115,11 @@ def lammps_input(scene, pos, rad, steps, workdir):
         lines.append("fix plane all enforce2d")
     else:
         lines.append("fix fb all wall/gran %s yplane 0 %.9g" % (wall, scene["W"] * D))
-    lines += ["thermo %d" % (10 * steps), "run %d" % steps]
+    # How many left through the orifice in the window (LAMMPS has no cohesion: it flows).
+    below = ("region below block INF INF INF 0 INF INF" if dim == 2
+             else "region below block INF INF INF INF INF 0")
+    lines += ["thermo %d" % (10 * steps), "thermo_modify lost ignore", "run %d" % steps, below,
+              "variable below equal count(all,below)", 'print "DISCHARGED ${below}"']
     path = os.path.join(workdir, "in.hopper")
     open(path, "w").write("\n".join(lines) + "\n")
     return path
@@ -118,20 +134,35 @@ def time_lammps(inp, workdir):
     if not m:
         raise RuntimeError("no loop time in LAMMPS output:\n" + out.stdout[-2000:])
     seconds, steps, atoms = float(m.group(1)), int(m.group(2)), int(m.group(3))
-    return seconds * 1e9 / (steps * atoms), atoms
+    d = re.search(r"^DISCHARGED (\d+)", out.stdout, re.M)
+    return seconds * 1e9 / (steps * atoms), atoms, int(d.group(1)) if d else None
 
 
-def time_ours(binary, scene_path, sets, runs):
-    values = []
-    for _ in range(runs):
-        out = subprocess.run([binary, "run", scene_path, "--quiet"] + sum((["--set", s] for s in sets), []),
-                             capture_output=True, text=True, check=True)
-        values.append(json.loads(out.stdout)["discharge_ns_per_particle_step"])
-    return values
+def time_ours(binary, scene_path, sets):
+    out = subprocess.run([binary, "run", scene_path, "--quiet"] + sum((["--set", s] for s in sets), []),
+                         capture_output=True, text=True, check=True)
+    r = json.loads(out.stdout)
+    return r["discharge_ns_per_particle_step"], r["discharged"]
+
+
+def tune(scene, pos, rad, steps, work):
+    """The fastest deck of the grid: skin 0.1-0.5 D, a rebuild considered every 1, 2 or 5 steps.
+    One run each; the table goes to stderr."""
+    best = None
+    for skin in (0.1, 0.2, 0.3, 0.5):
+        for every in (1, 2, 5):
+            deck = {"skin_D": skin, "every": every}
+            ns, _, out = time_lammps(lammps_input(scene, pos, rad, steps, work, deck), work)
+            print("lammps tune %s: skin %.1f D, every %d: %.1f ns, discharged %s"
+                  % (scene["name"] if "name" in scene else "", skin, every, ns, out), file=sys.stderr)
+            if best is None or ns < best[0]:
+                best = (ns, deck)
+    return best[1]
 
 
 def main():
     root, scene_path, runs, steps = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+    tuned = "--tune" in sys.argv[5:]
     binary = os.path.join(root, "build", "hopperflow")
     doc = json.load(open(scene_path))
     with tempfile.TemporaryDirectory() as work:
@@ -143,14 +174,23 @@ def main():
         vtk = [f for f in os.listdir(work) if f.endswith(".vtk")]
         pos, rad = read_vtk(os.path.join(work, sorted(vtk)[-1]))
         t_end = doc["t_open"] + steps * scene["dt"]
-        # Vibration starts after the window, so both codes see the vibrators at rest.
-        ours = time_ours(binary, scene_path, ["t_end=%r" % t_end], runs)
-        inp = lammps_input(scene, pos, rad, steps, work)
-        theirs = [time_lammps(inp, work)[0] for _ in range(runs)]
+        deck = tune(scene, pos, rad, steps, work) if tuned else DEFAULT_DECK
+        inp = lammps_input(scene, pos, rad, steps, work, deck)
+        # Vibration starts after the window, so both codes see the vibrators at rest. The two
+        # codes take turns, so that the machine's load changes touch both alike.
+        ours, theirs, ours_out, theirs_out = [], [], [], []
+        for _ in range(runs):
+            ns, out = time_ours(binary, scene_path, ["t_end=%r" % t_end])
+            ours.append(ns)
+            ours_out.append(out)
+            ns, _, out = time_lammps(inp, work)
+            theirs.append(ns)
+            theirs_out.append(out)
     o, t = statistics.median(ours), statistics.median(theirs)
     print(json.dumps({"scene": os.path.basename(scene_path), "dim": scene["dim"], "N": len(pos),
-                      "steps": steps, "runs": runs,
+                      "steps": steps, "runs": runs, "lammps_deck": deck,
                       "hopperflow_ns_per_particle_step": ours, "lammps_ns_per_particle_step": theirs,
+                      "hopperflow_discharged": ours_out, "lammps_discharged": theirs_out,
                       "hopperflow_median": o, "lammps_median": t, "ratio": o / t}))
 
 

@@ -136,6 +136,8 @@ class HopperRun {
   const System<Dim>& system() const { return sys_; }
   // Times the system's steps by phase from now on (System::phase_times).
   void set_profiling(bool on) { sys_.set_profiling(on); }
+  // Threads inside each step from now on (the same result at any count).
+  void set_threads(int threads) { sys_.set_threads(threads); }
   RunResult result() const;
 
  private:

@@ -36,10 +36,11 @@ bool within(const Particles<Dim>& p, std::size_t i, std::size_t j, double cohesi
 }
 
 // Cell list: bins particles into cubes of side >= the largest pair cutoff, then visits each
-// cell and its neighbours once. Output pairs are ordered by (i, j) index.
+// cell and its neighbours once. Output pairs are ordered by (i, j) index, whatever the number of
+// threads that search.
 template <int Dim>
-std::vector<Pair<Dim>> cell_list_pairs(const Particles<Dim>& p, double cohesion_range,
-                                       double skin) {
+std::vector<Pair<Dim>> cell_list_pairs(const Particles<Dim>& p, double cohesion_range, double skin,
+                                       int threads = 1) {
   std::vector<Pair<Dim>> out;
   const std::size_t n = p.size();
   if (n < 2) return out;
@@ -90,31 +91,46 @@ std::vector<Pair<Dim>> cell_list_pairs(const Particles<Dim>& p, double cohesion_
     std::vector<int> fill(start.begin(), start.end() - 1);
     for (std::size_t i = 0; i < n; ++i) sorted[fill[cell_of[i]]++] = static_cast<int>(i);
   }
-  std::vector<std::vector<int>> found(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!finite[i]) continue;
-    std::int64_t c[3] = {0, 0, 0};
-    for (int d = 0; d < Dim; ++d) c[d] = coord(i, d);
-    std::int64_t o[3];
-    const std::int64_t zr = Dim == 3 ? 1 : 0;
-    for (o[2] = -zr; o[2] <= zr; ++o[2])
-      for (o[1] = -1; o[1] <= 1; ++o[1])
-        for (o[0] = -1; o[0] <= 1; ++o[0]) {
-          std::int64_t nc[3] = {c[0] + o[0], c[1] + o[1], c[2] + o[2]};
-          bool ok = true;
-          for (int d = 0; d < Dim; ++d) ok = ok && nc[d] >= 0 && nc[d] < dims[d];
-          if (!ok) continue;
-          const std::int64_t k = index(nc);
-          for (int s = start[k]; s < start[k + 1]; ++s) {
-            const int j = sorted[s];
-            if (j > static_cast<int>(i) && within(p, i, j, cohesion_range, skin))
-              found[i].push_back(j);
+  // Each thread searches a consecutive range of particles and keeps its pairs in order; the
+  // ranges are joined in order, so the list is the same on any number of threads.
+  const int T = std::max(1, std::min(threads, static_cast<int>(n / 1024) + 1));
+  std::vector<std::vector<Pair<Dim>>> part(static_cast<std::size_t>(T));
+  auto search = [&](std::size_t first, std::size_t last, std::vector<Pair<Dim>>& found) {
+    std::vector<int> near;
+    for (std::size_t i = first; i < last; ++i) {
+      if (!finite[i]) continue;
+      std::int64_t c[3] = {0, 0, 0};
+      for (int d = 0; d < Dim; ++d) c[d] = coord(i, d);
+      std::int64_t o[3];
+      const std::int64_t zr = Dim == 3 ? 1 : 0;
+      near.clear();
+      for (o[2] = -zr; o[2] <= zr; ++o[2])
+        for (o[1] = -1; o[1] <= 1; ++o[1])
+          for (o[0] = -1; o[0] <= 1; ++o[0]) {
+            std::int64_t nc[3] = {c[0] + o[0], c[1] + o[1], c[2] + o[2]};
+            bool ok = true;
+            for (int d = 0; d < Dim; ++d) ok = ok && nc[d] >= 0 && nc[d] < dims[d];
+            if (!ok) continue;
+            const std::int64_t k = index(nc);
+            for (int s = start[k]; s < start[k + 1]; ++s) {
+              const int j = sorted[s];
+              if (j > static_cast<int>(i) && within(p, i, j, cohesion_range, skin))
+                near.push_back(j);
+            }
           }
-        }
-    std::sort(found[i].begin(), found[i].end());
+      std::sort(near.begin(), near.end());
+      for (int j : near) found.push_back({static_cast<int>(i), j, Vec<Dim>::Zero()});
+    }
+  };
+#pragma omp parallel for num_threads(T) if (T > 1) schedule(static, 1)
+  for (int t = 0; t < T; ++t) {
+    const std::size_t u = static_cast<std::size_t>(t), parts = static_cast<std::size_t>(T);
+    search(n * u / parts, n * (u + 1) / parts, part[u]);
   }
-  for (std::size_t i = 0; i < n; ++i)
-    for (int j : found[i]) out.push_back({static_cast<int>(i), j, Vec<Dim>::Zero()});
+  std::size_t total_pairs = 0;
+  for (const auto& found : part) total_pairs += found.size();
+  out.reserve(total_pairs);
+  for (const auto& found : part) out.insert(out.end(), found.begin(), found.end());
   return out;
 }
 

@@ -173,7 +173,7 @@ class System {
   void step(double dt) {
     if (dirty_ || !set_.economies.rebuild_lists_on_half_skin_move) {
       PhaseClock rebuild_clock(profiling_);
-      rebuild(save_history());
+      rebuild(nullptr);  // no particle has moved in the arrays: histories carried by index
       count_rebuild(rebuild_clock);
     }
     PhaseClock clock(profiling_);
@@ -212,7 +212,7 @@ class System {
     PhaseClock clock(profiling_);
     const History h = save_history();
     for (auto it = doomed.rbegin(); it != doomed.rend(); ++it) particles_.remove(*it);
-    rebuild(h);
+    rebuild(&h);
     count_rebuild(clock);
     return static_cast<int>(doomed.size());
   }
@@ -266,55 +266,13 @@ class System {
   }
 
   // Tangential histories by particle ids, oriented from the lower id; walls by (-1 - wall, id).
-  History save_history() const {
-    History h;
-    const Particles<Dim>& p = particles_;
-    for (const Pair<Dim>& pr : pairs_) {
-      if (pr.delta_t.squaredNorm() == 0.0 || pr.i >= static_cast<int>(p.size()) ||
-          pr.j >= static_cast<int>(p.size()))
-        continue;
-      const int a = p.id[pr.i], b = p.id[pr.j];
-      h[a < b ? key(a, b) : key(b, a)] = a < b ? pr.delta_t : V(-pr.delta_t);
-    }
-    for (std::size_t w = 0; w < wall_lists_.size(); ++w)
-      for (const WallContact<Dim>& c : wall_lists_[w])
-        if (c.delta_t.squaredNorm() != 0.0 && c.i < static_cast<int>(p.size()))
-          h[key(-1 - static_cast<int>(w), p.id[c.i])] = c.delta_t;
-    return h;
-  }
+  History save_history() const;
 
-  void rebuild(const History& history) {
-    const Particles<Dim>& p = particles_;
-    // Without cohesion nothing acts beyond touching: the pair list stops there.
-    pairs_ = cell_list_pairs(p, cohesive_ ? set_.cohesion_range : 0.0, set_.skin);
-    for (Pair<Dim>& pr : pairs_) {
-      const int a = p.id[pr.i], b = p.id[pr.j];
-      const auto it = history.find(a < b ? key(a, b) : key(b, a));
-      if (it != history.end()) pr.delta_t = a < b ? it->second : V(-it->second);
-    }
-    wall_lists_.assign(wall_count_, {});
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      const double reach = p.radius[i] + set_.skin;
-      const Vec2 q(p.x[i][0], p.x[i][S::up]);
-      for (std::size_t k = 0; k < segments_.size(); ++k)
-        if ((q - closest_point(segments_[k], q)).squaredNorm() < reach * reach)
-          push_wall(segment_index_[k], i, history);
-      for (std::size_t k = 0; k < vibrators_.size(); ++k) {
-        const double r = max_radius(vibrators_[k]) + reach;
-        if ((q - vibrators_[k].centre).squaredNorm() < r * r ||
-            !set_.economies.vibrator_contacts_within_reach)
-          push_wall(vibrator_index_[k], i, history);
-      }
-      if constexpr (Dim == 3)
-        for (std::size_t k = 0; k < planes_.size(); ++k)
-          if (planes_[k].facing * (p.x[i][1] - planes_[k].position) < reach)
-            push_wall(plane_index_[k], i, history);
-    }
-    schedule_ = schedule_pairs(pairs_, p.size(), threads_);
-    x_at_rebuild_ = p.x;
-    dirty_ = false;
-    ++rebuilds_;
-  }
+  // The lists for the current positions. The tangential histories are carried over from
+  // `history` (by particle id: particles were removed, so indices moved) or, without it, from the
+  // lists being replaced, whose particle indices still hold: both are sorted by index, so one merge
+  // finds each surviving contact (the same values as through ids, with no hashing).
+  void rebuild(const History* history);
 
   // A rebuild's time (the histories saved, the lists built, the histories carried over).
   void count_rebuild(PhaseClock& clock) {
@@ -322,21 +280,20 @@ class System {
     times_.rebuilds += profiling_ ? 1 : 0;
   }
 
-  void push_wall(std::size_t w, std::size_t i, const History& history) {
-    WallContact<Dim> c;
-    c.i = static_cast<int>(i);
-    const auto it = history.find(key(-1 - static_cast<int>(w), particles_.id[i]));
-    if (it != history.end()) c.delta_t = it->second;
-    wall_lists_[w].push_back(c);
-  }
+  // Particle i joins wall w's list (particles come in index order), with its history.
+  void push_wall(std::size_t w, std::size_t i, const History* history);
 
   // v at the force time from the half-step velocity and the last step's force (still in force).
   void predict_velocities(double dt, std::vector<V>& out) const {
     const Particles<Dim>& p = particles_;
     out.resize(p.size());
     const V gravity = -set_.g * up_vector<Dim>();
-    for (std::size_t i = 0; i < p.size(); ++i)
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
+#pragma omp parallel for num_threads(threads_) if (threads_ > 1) schedule(static)
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+      const std::size_t i = static_cast<std::size_t>(k);
       out[i] = p.v[i] + (0.5 * dt) * (p.force[i] * p.inv_mass[i] + gravity);
+    }
   }
 
   void clear_forces() {
@@ -344,7 +301,9 @@ class System {
     for (auto& t : particles_.torque) t = S::zero_spin();
   }
 
-  static V lift(const Vec2& n) { return make_vec<Dim>(n.x(), 0.0, n.y()); }
+  static V lift(const Vec2& n) {
+    return make_vec<Dim>(n.x(), 0.0, n.y());
+  }
 
   // Geometry of pair (i, j) seen from i, with the torque arms to the middle of the overlap;
   // false if beyond the cohesion reach.
@@ -451,101 +410,7 @@ class System {
   // With a clock, each kind of wall's time is added to the phase times.
   template <bool Apply, class Self, class Law>
   static void wall_pass(Self& self, const std::vector<V>& v_force, Law&& law,
-                        std::vector<ContactRecord<Dim>>* out, PhaseClock* clock) {
-    auto lap = [&](double PhaseTimes::*phase) {
-      if constexpr (Apply)
-        if (clock) self.times_.*phase += clock->lap();
-    };
-    auto& p = self.particles_;
-    double worst = 0.0;
-    int worst_i = -1;
-    auto handle = [&](auto& c, const ContactGeometry<Dim>& g) {
-      const std::size_t i = static_cast<std::size_t>(c.i);
-      if constexpr (Apply) {
-        const ContactForce<Dim> f = law(i, g, c.delta_t);
-        p.force[i] += f.total();
-        p.torque[i] -= (p.radius[i] - 0.5 * g.delta) * S::torque(g.n, f.tangential);
-        if (g.delta > worst * p.radius[i]) worst = g.delta / p.radius[i], worst_i = c.i;
-      } else {
-        if (g.delta <= 0.0) return;
-        const ContactForce<Dim> f = law(i, g, c.delta_t);
-        out->push_back({V(p.x[i] - p.radius[i] * g.n), f.without_cohesion()});
-      }
-    };
-    auto apart = [&](auto& c) {
-      if constexpr (Apply) c.delta_t.setZero();
-    };
-    // The particle's surface velocity at the middle of the overlap over the last step, and its
-    // normal velocity at the force time, against a wall whose surface moves at u.
-    auto wall_motion = [&](std::size_t i, ContactGeometry<Dim>& g, const V& u) {
-      g.v_rel = p.v[i] - S::cross(p.omega[i], (p.radius[i] - 0.5 * g.delta) * g.n) - u;
-      g.v_n = (v_force[i] - u).dot(g.n);
-    };
-    for (std::size_t s = 0; s < self.segments_.size(); ++s) {
-      const bool exists = self.time < self.segment_until_[s];
-      for (auto& c : self.wall_lists_[self.segment_index_[s]]) {
-        const std::size_t i = static_cast<std::size_t>(c.i);
-        const Vec2 q(p.x[i][0], p.x[i][S::up]);
-        const Vec2 d = q - closest_point(self.segments_[s], q);
-        const double dist2 = d.squaredNorm();
-        if (!exists || dist2 >= p.radius[i] * p.radius[i] || dist2 == 0.0) {
-          apart(c);
-          continue;
-        }
-        const double dist = std::sqrt(dist2);
-        ContactGeometry<Dim> g;
-        g.n = lift(d / dist);
-        g.delta = p.radius[i] - dist;
-        g.r_c = 0.0;
-        wall_motion(i, g, V::Zero());
-        handle(c, g);
-      }
-    }
-    lap(&PhaseTimes::segments);
-    for (std::size_t k = 0; k < self.vibrators_.size(); ++k) {
-      const Vibrator& v = self.vibrators_[k];
-      const VibratorBody body(v, radius(v, self.time));
-      // The disc dilates: its point p moves at (dr/dt / r)(p - centre), dr/dt on the arc.
-      // (a radius of 0, reached when A = R_vib, is a point that does not dilate)
-      const double rate = body.radius() > 0.0 ? radial_velocity(v, self.time) / body.radius() : 0.0;
-      for (auto& c : self.wall_lists_[self.vibrator_index_[k]]) {
-        const std::size_t i = static_cast<std::size_t>(c.i);
-        const Vec2 q(p.x[i][0], p.x[i][S::up]);
-        const BodyDistance b = body.distance(q);
-        if (!(b.distance < p.radius[i])) {  // also apart for an empty body (infinite distance)
-          apart(c);
-          continue;
-        }
-        ContactGeometry<Dim> g;
-        g.n = lift(b.normal);
-        g.delta = p.radius[i] - b.distance;
-        g.r_c = 0.0;
-        wall_motion(i, g, lift(rate * (b.point - body.centre())));
-        handle(c, g);
-      }
-    }
-    lap(&PhaseTimes::vibrators);
-    if constexpr (Dim == 3)
-      for (std::size_t k = 0; k < self.planes_.size(); ++k) {
-        const PlaneWallY& pl = self.planes_[k];
-        for (auto& c : self.wall_lists_[self.plane_index_[k]]) {
-          const std::size_t i = static_cast<std::size_t>(c.i);
-          const double gap = pl.facing * (p.x[i][1] - pl.position);
-          if (gap >= p.radius[i]) {
-            apart(c);
-            continue;
-          }
-          ContactGeometry<Dim> g;
-          g.n = V(0.0, pl.facing, 0.0);
-          g.delta = p.radius[i] - gap;
-          g.r_c = 0.0;
-          wall_motion(i, g, V::Zero());
-          handle(c, g);
-        }
-      }
-    lap(&PhaseTimes::planes);
-    if constexpr (Apply) self.note_overlap(worst, worst_i);
-  }
+                        std::vector<ContactRecord<Dim>>* out, PhaseClock* clock);
 
   void note_overlap(double ratio, int index) {
     if (ratio > max_overlap_ratio_) max_overlap_ratio_ = ratio;
@@ -560,19 +425,27 @@ class System {
     gravity[S::up] = -set_.g;
     const double limit2 = 0.25 * set_.skin * set_.skin;
     bool moved = false;
-    for (std::size_t i = 0; i < p.size(); ++i) {
+    std::size_t bad = p.size();  // the first particle with a non-finite position
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
+#pragma omp parallel for num_threads(threads_) if (threads_ > 1) schedule(static) \
+    reduction(||                                                                  \
+              : moved) reduction(min                                              \
+                                 : bad)
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+      const std::size_t i = static_cast<std::size_t>(k);
       p.v[i] += (p.force[i] * p.inv_mass[i] + gravity) * dt;
       p.omega[i] += p.torque[i] * (p.inv_inertia[i] * dt);
       p.x[i] += p.v[i] * dt;
       const double d2 = (p.x[i] - x_at_rebuild_[i]).squaredNorm();
       if (!(d2 <= limit2)) {  // also true for NaN
         moved = true;
-        if (!std::isfinite(d2) && !instability_.found)
-          instability_ = {true, time + dt, p.id[i], std::numeric_limits<double>::quiet_NaN(),
-                          "non-finite position"};
+        if (!std::isfinite(d2)) bad = std::min(bad, i);
       }
     }
     if (moved) dirty_ = true;
+    if (bad < p.size() && !instability_.found)
+      instability_ = {true, time + dt, p.id[bad], std::numeric_limits<double>::quiet_NaN(),
+                      "non-finite position"};
   }
 
   SystemSettings set_;
@@ -588,6 +461,8 @@ class System {
   std::size_t wall_count_ = 0;
   std::vector<Pair<Dim>> pairs_;
   std::vector<std::vector<WallContact<Dim>>> wall_lists_;
+  std::vector<std::vector<WallContact<Dim>>> old_walls_;  // the lists a rebuild replaces
+  std::vector<std::size_t> old_wall_cursor_;              // and its place in each
   std::vector<V> x_at_rebuild_;
   std::vector<V> v_force_;  // velocities predicted at the force time, for the dashpot
   PairSchedule schedule_;   // the pairs shared among the threads
@@ -603,3 +478,6 @@ class System {
 };
 
 }  // namespace hopperflow::dem
+
+// The member functions that build and walk the contact lists.
+#include "dem/system_lists.hpp"  // IWYU pragma: export

@@ -69,6 +69,10 @@ void add_bench_command(CLI::App& app, Action& action) {
       ->check(CLI::Range(1, 20));
   pr->add_option("--dims", o.dims, "Scenes by dimension: 2 (paper-2d), 3 (paper-3d) (default 2 3)")
       ->check(CLI::IsMember({2, 3}));
+  pr->add_option("--threads", o.threads,
+                 "Threads inside a step, each count timed side by side (default 1), e.g. 1 2")
+      ->check(CLI::Range(1, 256));
+  pr->add_option("--set", o.sets, "Override a scene field, NAME=VALUE (repeatable), e.g. N=20000");
   pr->callback([&action] { action = [] { return bench::run_profile(o); }; });
   add_bench_fcrit_command(*b, action);
 }

@@ -33,7 +33,8 @@ dem::Scene scene_named(const BenchOptions& o, const std::string& name) {
   if (!std::filesystem::exists(path))
     throw InputError("--scenes",
                      "no '" + path + "' (run from the repository root, or give the folder)");
-  return io::scene_from_json(io::read_json_file(path, "--scenes"), path + ":");
+  return io::scene_from_json(io::apply_overrides(io::read_json_file(path, "--scenes"), o.sets),
+                             path + ":");
 }
 
 struct Phase {
@@ -48,8 +49,38 @@ constexpr Phase kPhases[] = {{"neighbour and wall lists (rebuild)", &dem::PhaseT
                              {"front and back planes", &dem::PhaseTimes::planes},
                              {"integration", &dem::PhaseTimes::integrate}};
 
-// The phases of `repeat` timed windows of `steps` steps from t_open, each from the same filled
-// state: medians, in ns per particle-step.
+// One timed window's numbers, per particle-step.
+struct Window {
+  std::vector<double> phase_ns;
+  double other_ns = 0.0, total_ns = 0.0, pairs_per_particle = 0.0, steps_per_rebuild = 0.0;
+  double particles = 0.0;
+  long steps = 0;
+};
+
+template <int Dim>
+Window time_window(const dem::HopperRun<Dim>& filled, double until, int threads) {
+  dem::HopperRun<Dim> run = filled;
+  run.set_threads(threads);
+  run.set_profiling(true);
+  const auto start = dem::PhaseClock::Clock::now();
+  run.advance_to(until);
+  const double wall = std::chrono::duration<double>(dem::PhaseClock::Clock::now() - start).count();
+  const dem::PhaseTimes& t = run.system().phase_times();
+  const double per = 1e9 / t.particle_steps;
+  Window w;
+  for (const Phase& phase : kPhases) w.phase_ns.push_back(t.*phase.seconds * per);
+  w.other_ns = (wall - t.total()) * per;
+  w.total_ns = wall * per;
+  w.pairs_per_particle = t.pair_entries / t.particle_steps;
+  w.steps_per_rebuild = t.rebuilds ? static_cast<double>(t.steps) / static_cast<double>(t.rebuilds)
+                                   : std::numeric_limits<double>::infinity();
+  w.particles = t.particle_steps / static_cast<double>(t.steps);
+  w.steps = t.steps;
+  return w;
+}
+
+// The phases of `repeat` timed windows of `steps` steps from t_open on each thread count, all
+// from the same filled state, the thread counts taking turns: medians, ns per particle-step.
 template <int Dim>
 void profile_scene(const std::string& name, const BenchOptions& o, std::ostringstream& md) {
   const dem::Scene scene = scene_named(o, name);
@@ -57,46 +88,53 @@ void profile_scene(const std::string& name, const BenchOptions& o, std::ostrings
   std::fprintf(stderr, "bench profile: %s, filling to t_open = %g s\n", name.c_str(), scene.t_open);
   filled.advance_to(scene.t_open);
   const double until = scene.t_open + static_cast<double>(o.steps) * scene.dt;
-  std::vector<std::vector<double>> ns(std::size(kPhases));
-  std::vector<double> other, total, pairs_per_particle, steps_per_rebuild;
-  for (int r = 0; r < o.repeat; ++r) {
-    dem::HopperRun<Dim> run = filled;
-    run.set_profiling(true);
-    const auto start = dem::PhaseClock::Clock::now();
-    run.advance_to(until);
-    const double wall =
-        std::chrono::duration<double>(dem::PhaseClock::Clock::now() - start).count();
-    const dem::PhaseTimes& t = run.system().phase_times();
-    const double per = 1e9 / t.particle_steps;
-    for (std::size_t k = 0; k < std::size(kPhases); ++k)
-      ns[k].push_back(t.*kPhases[k].seconds * per);
-    other.push_back((wall - t.total()) * per);
-    total.push_back(wall * per);
-    pairs_per_particle.push_back(t.pair_entries / t.particle_steps);
-    steps_per_rebuild.push_back(t.rebuilds ? static_cast<double>(t.steps) / t.rebuilds
-                                           : std::numeric_limits<double>::infinity());
-    if (r == 0)
-      md << "### " << name << " (" << Dim << "D, "
-         << fixed(t.particle_steps / static_cast<double>(t.steps), 0) << " particles, " << t.steps
-         << " steps from t_open, median of " << o.repeat << ")\n\n";
-  }
-  const double all = median_of(total);
-  md << "| phase | ns / particle-step | share |\n|---|---|---|\n";
-  auto row = [&](const char* name, double v) {
-    md << "| " << name << " | " << fixed(v, 1) << " | " << fixed(100.0 * v / all, 0) << " % |\n";
+  std::vector<std::vector<Window>> runs(o.threads.size());
+  for (int r = 0; r < o.repeat; ++r)
+    for (std::size_t c = 0; c < o.threads.size(); ++c)
+      runs[c].push_back(time_window(filled, until, o.threads[c]));
+  auto med = [&](std::size_t c, auto get) {
+    std::vector<double> v;
+    for (const Window& w : runs[c]) v.push_back(get(w));
+    return median_of(v);
   };
-  for (std::size_t k = 0; k < std::size(kPhases); ++k) row(kPhases[k].name, median_of(ns[k]));
-  row("protocol (counting, curve, fill checks)", median_of(other));
-  md << "| **whole step** | **" << fixed(all, 1) << "** | 100 % |\n\n"
-     << "Pair-list entries per particle: " << fixed(median_of(pairs_per_particle), 2)
-     << "; steps per rebuild: " << fixed(median_of(steps_per_rebuild), 0) << ".\n\n";
+  const Window& first = runs[0][0];
+  md << "### " << name << " (" << Dim << "D, " << fixed(first.particles, 0) << " particles, "
+     << first.steps << " steps from t_open, median of " << o.repeat << ")\n\n| phase |";
+  for (int t : o.threads)
+    md << " ns / particle-step, " << t << (t == 1 ? " thread" : " threads") << " | share |";
+  md << "\n|---|";
+  for (std::size_t c = 0; c < o.threads.size(); ++c) md << "---|---|";
+  md << "\n";
+  auto row = [&](const std::string& label, auto get) {
+    md << "| " << label << " |";
+    for (std::size_t c = 0; c < o.threads.size(); ++c) {
+      const double v = med(c, get), all = med(c, [](const Window&w) { return w.total_ns; });
+      md << " " << fixed(v, 1) << " | " << fixed(100.0 * v / all, 0) << " % |";
+    }
+    md << "\n";
+  };
+  for (std::size_t k = 0; k < std::size(kPhases); ++k)
+    row(kPhases[k].name, [k](const Window& w) { return w.phase_ns[k]; });
+  row("protocol (counting, curve, fill checks)", [](const Window& w) { return w.other_ns; });
+  row("**whole step**", [](const Window& w) { return w.total_ns; });
+  md << "\nPair-list entries per particle: "
+     << fixed(med(0, [](const Window& w) { return w.pairs_per_particle; }), 2)
+     << "; steps per rebuild: "
+     << fixed(med(0, [](const Window& w) { return w.steps_per_rebuild; }), 0) << ".";
+  for (std::size_t c = 1; c < o.threads.size(); ++c)
+    md << " " << o.threads[c] << " threads against " << o.threads[0] << ": "
+       << fixed(med(0, [](const Window& w) { return w.total_ns; }) /
+                    med(c, [](const Window& w) { return w.total_ns; }),
+                2)
+       << "x faster.";
+  md << "\n\n";
 }
 
 }  // namespace
 
 int run_profile(const BenchOptions& o) {
   std::ostringstream md;
-  md << "## Where a step spends its time (`hopperflow bench profile`, single thread)\n\n";
+  md << "## Where a step spends its time (`hopperflow bench profile`)\n\n";
   for (int dim : o.dims)
     if (dim == 2)
       profile_scene<2>("paper-2d", o, md);

@@ -1,0 +1,197 @@
+// System's contact lists, defined apart from the class (engine/dem/system.hpp, which includes
+// this file at its end; include that one): the histories saved by particle id, the neighbour and
+// wall lists rebuilt with their histories carried over, and the pass over the wall contacts.
+#pragma once
+
+#include "dem/system.hpp"
+
+namespace hopperflow::dem {
+
+// Tangential histories by particle ids, oriented from the lower id; walls by (-1 - wall, id).
+template <int Dim>
+typename System<Dim>::History System<Dim>::save_history() const {
+  History h;
+  const Particles<Dim>& p = particles_;
+  for (const Pair<Dim>& pr : pairs_) {
+    if (pr.delta_t.squaredNorm() == 0.0 || pr.i >= static_cast<int>(p.size()) ||
+        pr.j >= static_cast<int>(p.size()))
+      continue;
+    const int a = p.id[pr.i], b = p.id[pr.j];
+    h[a < b ? key(a, b) : key(b, a)] = a < b ? pr.delta_t : V(-pr.delta_t);
+  }
+  for (std::size_t w = 0; w < wall_lists_.size(); ++w)
+    for (const WallContact<Dim>& c : wall_lists_[w])
+      if (c.delta_t.squaredNorm() != 0.0 && c.i < static_cast<int>(p.size()))
+        h[key(-1 - static_cast<int>(w), p.id[c.i])] = c.delta_t;
+  return h;
+}
+
+// The lists for the current positions. The tangential histories are carried over from
+// `history` (by particle id: particles were removed, so indices moved) or, without it, from the
+// lists being replaced, whose particle indices still hold: both are sorted by index, so one merge
+// finds each surviving contact (the same values as through ids, with no hashing).
+template <int Dim>
+void System<Dim>::rebuild(const History* history) {
+  const Particles<Dim>& p = particles_;
+  // Without cohesion nothing acts beyond touching: the pair list stops there.
+  std::vector<Pair<Dim>> old = std::move(pairs_);
+  pairs_ = cell_list_pairs(p, cohesive_ ? set_.cohesion_range : 0.0, set_.skin, threads_);
+  if (history) {
+    for (Pair<Dim>& pr : pairs_) {
+      const int a = p.id[pr.i], b = p.id[pr.j];
+      const auto it = history->find(a < b ? key(a, b) : key(b, a));
+      if (it != history->end()) pr.delta_t = a < b ? it->second : V(-it->second);
+    }
+  } else {
+    std::size_t k = 0;
+    for (Pair<Dim>& pr : pairs_) {
+      while (k < old.size() && (old[k].i < pr.i || (old[k].i == pr.i && old[k].j < pr.j))) ++k;
+      if (k < old.size() && old[k].i == pr.i && old[k].j == pr.j) pr.delta_t = old[k].delta_t;
+    }
+  }
+  old_walls_ = std::move(wall_lists_);
+  old_wall_cursor_.assign(old_walls_.size(), 0);
+  wall_lists_.assign(wall_count_, {});
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double reach = p.radius[i] + set_.skin;
+    const Vec2 q(p.x[i][0], p.x[i][S::up]);
+    for (std::size_t k = 0; k < segments_.size(); ++k)
+      if ((q - closest_point(segments_[k], q)).squaredNorm() < reach * reach)
+        push_wall(segment_index_[k], i, history);
+    for (std::size_t k = 0; k < vibrators_.size(); ++k) {
+      const double r = max_radius(vibrators_[k]) + reach;
+      if ((q - vibrators_[k].centre).squaredNorm() < r * r ||
+          !set_.economies.vibrator_contacts_within_reach)
+        push_wall(vibrator_index_[k], i, history);
+    }
+    if constexpr (Dim == 3)
+      for (std::size_t k = 0; k < planes_.size(); ++k)
+        if (planes_[k].facing * (p.x[i][1] - planes_[k].position) < reach)
+          push_wall(plane_index_[k], i, history);
+  }
+  schedule_ = schedule_pairs(pairs_, p.size(), threads_);
+  x_at_rebuild_ = p.x;
+  dirty_ = false;
+  ++rebuilds_;
+}
+
+// Particle i joins wall w's list (particles come in index order), with its history.
+template <int Dim>
+void System<Dim>::push_wall(std::size_t w, std::size_t i, const History* history) {
+  WallContact<Dim> c;
+  c.i = static_cast<int>(i);
+  if (history) {
+    const auto it = history->find(key(-1 - static_cast<int>(w), particles_.id[i]));
+    if (it != history->end()) c.delta_t = it->second;
+  } else if (w < old_walls_.size()) {
+    const std::vector<WallContact<Dim>>& old = old_walls_[w];
+    std::size_t& k = old_wall_cursor_[w];
+    while (k < old.size() && old[k].i < c.i) ++k;
+    if (k < old.size() && old[k].i == c.i) c.delta_t = old[k].delta_t;
+  }
+  wall_lists_[w].push_back(c);
+}
+
+// One pass over every wall contact within reach. Apply = true: forces, torques, histories and
+// overlap tracking (Self = System); Apply = false: records for pictures (Self = const System).
+// With a clock, each kind of wall's time is added to the phase times.
+template <int Dim>
+template <bool Apply, class Self, class Law>
+void System<Dim>::wall_pass(Self& self, const std::vector<V>& v_force, Law&& law,
+                            std::vector<ContactRecord<Dim>>* out, PhaseClock* clock) {
+  auto lap = [&](double PhaseTimes::*phase) {
+    if constexpr (Apply)
+      if (clock) self.times_.*phase += clock->lap();
+  };
+  auto& p = self.particles_;
+  double worst = 0.0;
+  int worst_i = -1;
+  auto handle = [&](auto& c, const ContactGeometry<Dim>& g) {
+    const std::size_t i = static_cast<std::size_t>(c.i);
+    if constexpr (Apply) {
+      const ContactForce<Dim> f = law(i, g, c.delta_t);
+      p.force[i] += f.total();
+      p.torque[i] -= (p.radius[i] - 0.5 * g.delta) * S::torque(g.n, f.tangential);
+      if (g.delta > worst * p.radius[i]) worst = g.delta / p.radius[i], worst_i = c.i;
+    } else {
+      if (g.delta <= 0.0) return;
+      const ContactForce<Dim> f = law(i, g, c.delta_t);
+      out->push_back({V(p.x[i] - p.radius[i] * g.n), f.without_cohesion()});
+    }
+  };
+  auto apart = [&](auto& c) {
+    if constexpr (Apply) c.delta_t.setZero();
+  };
+  // The particle's surface velocity at the middle of the overlap over the last step, and its
+  // normal velocity at the force time, against a wall whose surface moves at u.
+  auto wall_motion = [&](std::size_t i, ContactGeometry<Dim>& g, const V& u) {
+    g.v_rel = p.v[i] - S::cross(p.omega[i], (p.radius[i] - 0.5 * g.delta) * g.n) - u;
+    g.v_n = (v_force[i] - u).dot(g.n);
+  };
+  for (std::size_t s = 0; s < self.segments_.size(); ++s) {
+    const bool exists = self.time < self.segment_until_[s];
+    for (auto& c : self.wall_lists_[self.segment_index_[s]]) {
+      const std::size_t i = static_cast<std::size_t>(c.i);
+      const Vec2 q(p.x[i][0], p.x[i][S::up]);
+      const Vec2 d = q - closest_point(self.segments_[s], q);
+      const double dist2 = d.squaredNorm();
+      if (!exists || dist2 >= p.radius[i] * p.radius[i] || dist2 == 0.0) {
+        apart(c);
+        continue;
+      }
+      const double dist = std::sqrt(dist2);
+      ContactGeometry<Dim> g;
+      g.n = lift(d / dist);
+      g.delta = p.radius[i] - dist;
+      g.r_c = 0.0;
+      wall_motion(i, g, V::Zero());
+      handle(c, g);
+    }
+  }
+  lap(&PhaseTimes::segments);
+  for (std::size_t k = 0; k < self.vibrators_.size(); ++k) {
+    const Vibrator& v = self.vibrators_[k];
+    const VibratorBody body(v, radius(v, self.time));
+    // The disc dilates: its point p moves at (dr/dt / r)(p - centre), dr/dt on the arc.
+    // (a radius of 0, reached when A = R_vib, is a point that does not dilate)
+    const double rate = body.radius() > 0.0 ? radial_velocity(v, self.time) / body.radius() : 0.0;
+    for (auto& c : self.wall_lists_[self.vibrator_index_[k]]) {
+      const std::size_t i = static_cast<std::size_t>(c.i);
+      const Vec2 q(p.x[i][0], p.x[i][S::up]);
+      const BodyDistance b = body.distance(q);
+      if (!(b.distance < p.radius[i])) {  // also apart for an empty body (infinite distance)
+        apart(c);
+        continue;
+      }
+      ContactGeometry<Dim> g;
+      g.n = lift(b.normal);
+      g.delta = p.radius[i] - b.distance;
+      g.r_c = 0.0;
+      wall_motion(i, g, lift(rate * (b.point - body.centre())));
+      handle(c, g);
+    }
+  }
+  lap(&PhaseTimes::vibrators);
+  if constexpr (Dim == 3)
+    for (std::size_t k = 0; k < self.planes_.size(); ++k) {
+      const PlaneWallY& pl = self.planes_[k];
+      for (auto& c : self.wall_lists_[self.plane_index_[k]]) {
+        const std::size_t i = static_cast<std::size_t>(c.i);
+        const double gap = pl.facing * (p.x[i][1] - pl.position);
+        if (gap >= p.radius[i]) {
+          apart(c);
+          continue;
+        }
+        ContactGeometry<Dim> g;
+        g.n = V(0.0, pl.facing, 0.0);
+        g.delta = p.radius[i] - gap;
+        g.r_c = 0.0;
+        wall_motion(i, g, V::Zero());
+        handle(c, g);
+      }
+    }
+  lap(&PhaseTimes::planes);
+  if constexpr (Apply) self.note_overlap(worst, worst_i);
+}
+
+}  // namespace hopperflow::dem
