@@ -89,6 +89,7 @@ std::vector<double> row_depth_sites(const Scene& s, const RowGeometry& g) {
   const int ny = static_cast<int>(usable / g.spacing) + 1;
   const double y0 = g.clearance + 0.5 * (usable - (ny - 1) * g.spacing);
   std::vector<double> ys;
+  ys.reserve(static_cast<std::size_t>(ny));
   for (int k = 0; k < ny; ++k) ys.push_back(y0 + k * g.spacing);
   return ys;
 }
