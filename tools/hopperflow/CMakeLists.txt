@@ -1,6 +1,13 @@
 # The benchmark experiments of `hopperflow bench` (tools/lab/): runs of the DEM timed and compared,
 # tables and plots written; a library above the engine and the sweeps, the command a thin front.
-add_library(hopperflow_lab STATIC ${CMAKE_CURRENT_SOURCE_DIR}/../lab/lab.cpp)
+set(HOPPERFLOW_LAB_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../lab)
+add_library(hopperflow_lab STATIC
+  ${HOPPERFLOW_LAB_DIR}/shared.cpp
+  ${HOPPERFLOW_LAB_DIR}/accuracy.cpp
+  ${HOPPERFLOW_LAB_DIR}/savings.cpp
+  ${HOPPERFLOW_LAB_DIR}/scaling.cpp
+  ${HOPPERFLOW_LAB_DIR}/stress.cpp
+  ${HOPPERFLOW_LAB_DIR}/impact.cpp)
 target_include_directories(hopperflow_lab PUBLIC ${CMAKE_SOURCE_DIR}/tools)
 target_link_libraries(hopperflow_lab PRIVATE hopperflow_options hopperflow_dem hopperflow_io hopperflow_render
                       hopperflow_sweeps nlohmann_json::nlohmann_json)
