@@ -4,38 +4,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
-#include <iostream>
 #include <limits>
 #include <sstream>
 #include <vector>
 
-#include "common/files.hpp"
 #include "common/format.hpp"
-#include "common/input_error.hpp"
 #include "dem/hopper.hpp"
-#include "io/scene_json.hpp"
-#include "io/schemas.hpp"
-#include "lab/lab.hpp"
+#include "lab/shared.hpp"
 
 namespace hopperflow::bench {
 namespace {
-
-double median_of(std::vector<double> v) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-dem::Scene scene_named(const BenchOptions& o, const std::string& name) {
-  const std::string path = (std::filesystem::path(o.scenes) / (name + ".json")).string();
-  if (!std::filesystem::exists(path))
-    throw InputError("--scenes",
-                     "no '" + path + "' (run from the repository root, or give the folder)");
-  return io::scene_from_json(io::apply_overrides(io::read_json_file(path, "--scenes"), o.sets),
-                             path + ":");
-}
 
 struct Phase {
   const char* name;
@@ -83,7 +61,7 @@ Window time_window(const dem::HopperRun<Dim>& filled, double until, int threads)
 // from the same filled state, the thread counts taking turns: medians, ns per particle-step.
 template <int Dim>
 void profile_scene(const std::string& name, const BenchOptions& o, std::ostringstream& md) {
-  const dem::Scene scene = scene_named(o, name);
+  const dem::Scene scene = load(o, name, o.sets);
   dem::HopperRun<Dim> filled(scene);
   std::fprintf(stderr, "bench profile: %s, filling to t_open = %g s\n", name.c_str(), scene.t_open);
   filled.advance_to(scene.t_open);
@@ -95,7 +73,7 @@ void profile_scene(const std::string& name, const BenchOptions& o, std::ostrings
   auto med = [&](std::size_t c, auto get) {
     std::vector<double> v;
     for (const Window& w : runs[c]) v.push_back(get(w));
-    return median_of(v);
+    return median(v);
   };
   const Window& first = runs[0][0];
   md << "### " << name << " (" << Dim << "D, " << fixed(first.particles, 0) << " particles, "
@@ -140,9 +118,8 @@ int run_profile(const BenchOptions& o) {
       profile_scene<2>("paper-2d", o, md);
     else
       profile_scene<3>("paper-3d", o, md);
-  std::cout << md.str() << std::flush;
-  if (!o.out.empty()) make_out_dir(o.out);
-  if (!o.out.empty()) write_file((std::filesystem::path(o.out) / "profile.md").string(), md.str());
+  prepare_out(o);
+  publish(o, "profile.md", md.str());
   return 0;
 }
 
