@@ -67,10 +67,12 @@ endif()
 add_test(NAME style.clang_format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/style/clang_format.sh)
 set_tests_properties(style.clang_format PROPERTIES SKIP_RETURN_CODE 77)
 # The whole tree passes .clang-tidy (tests/style/clang_tidy.sh; skipped, exit 77, when clang-tidy
-# is missing). It takes both cores for about five minutes: started first, beside the rest.
+# is missing). Two clang-tidy processes for about six minutes: started first, beside the rest.
 add_test(NAME style.clang_tidy COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/style/clang_tidy.sh
                                        ${CMAKE_BINARY_DIR})
-set_tests_properties(style.clang_tidy PROPERTIES SKIP_RETURN_CODE 77 COST 20000 PROCESSORS 2)
+set_tests_properties(style.clang_tidy PROPERTIES SKIP_RETURN_CODE 77 COST 20000)
+# No source over 500 lines (tests/style/file_size.sh).
+add_test(NAME style.file_size COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/style/file_size.sh)
 
 # The stress suite of the benchmarks (hopperflow bench stress, about 3.5 min on one core): every
 # hard scene must end ok, or unstable or escaped with a diagnostic, with finite numbers (exit 1

@@ -38,7 +38,10 @@ bool within(const Particles<Dim>& p, std::size_t i, std::size_t j, double cohesi
 // Cell list: bins particles into cubes of side >= the largest pair cutoff, then visits each
 // cell and its neighbours once. Output pairs are ordered by (i, j) index, whatever the number of
 // threads that search.
+// Over 80 lines: one algorithm in its order (bounding box, grid, counting sort, search, join);
+// its pieces share the grid's lambdas, and split they would pass the whole grid around.
 template <int Dim>
+// NOLINTNEXTLINE(readability-function-size): see above
 std::vector<Pair<Dim>> cell_list_pairs(const Particles<Dim>& p, double cohesion_range, double skin,
                                        int threads = 1) {
   std::vector<Pair<Dim>> out;

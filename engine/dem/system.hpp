@@ -288,12 +288,16 @@ class System {
     const Particles<Dim>& p = particles_;
     out.resize(p.size());
     const V gravity = -set_.g * up_vector<Dim>();
-    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for num_threads(threads_) if (threads_ > 1) schedule(static)
-    for (std::ptrdiff_t k = 0; k < n; ++k) {
-      const std::size_t i = static_cast<std::size_t>(k);
+    auto predict = [&](std::size_t i) {
       out[i] = p.v[i] + (0.5 * dt) * (p.force[i] * p.inv_mass[i] + gravity);
+    };
+    if (threads_ == 1) {  // a plain loop: an OpenMP region, even of one thread, costs in 2D
+      for (std::size_t i = 0; i < p.size(); ++i) predict(i);
+      return;
     }
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (std::ptrdiff_t k = 0; k < n; ++k) predict(static_cast<std::size_t>(k));
   }
 
   void clear_forces() {
@@ -424,22 +428,34 @@ class System {
     V gravity = V::Zero();
     gravity[S::up] = -set_.g;
     const double limit2 = 0.25 * set_.skin * set_.skin;
-    bool moved = false;
-    std::size_t bad = p.size();  // the first particle with a non-finite position
-    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for num_threads(threads_) if (threads_ > 1) schedule(static) \
-    reduction(||                                                                  \
-              : moved) reduction(min                                              \
-                                 : bad)
-    for (std::ptrdiff_t k = 0; k < n; ++k) {
-      const std::size_t i = static_cast<std::size_t>(k);
+    // Moves particle i; 0: within half the skin of where the lists were built, 1: beyond it,
+    // 2: its position is not finite.
+    auto advance = [&](std::size_t i) {
       p.v[i] += (p.force[i] * p.inv_mass[i] + gravity) * dt;
       p.omega[i] += p.torque[i] * (p.inv_inertia[i] * dt);
       p.x[i] += p.v[i] * dt;
       const double d2 = (p.x[i] - x_at_rebuild_[i]).squaredNorm();
-      if (!(d2 <= limit2)) {  // also true for NaN
-        moved = true;
-        if (!std::isfinite(d2)) bad = std::min(bad, i);
+      return d2 <= limit2 ? 0 : std::isfinite(d2) ? 1 : 2;  // NaN is not within
+    };
+    bool moved = false;
+    std::size_t bad = p.size();  // the first particle with a non-finite position
+    if (threads_ == 1) {
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        const int state = advance(i);
+        moved = moved || state > 0;
+        if (state == 2) bad = std::min(bad, i);
+      }
+    } else {
+      const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(||       \
+                                                                          : moved) \
+    reduction(min                                                                  \
+              : bad)
+      for (std::ptrdiff_t k = 0; k < n; ++k) {
+        const std::size_t i = static_cast<std::size_t>(k);
+        const int state = advance(i);
+        moved = moved || state > 0;
+        if (state == 2) bad = std::min(bad, i);
       }
     }
     if (moved) dirty_ = true;

@@ -95,8 +95,11 @@ void System<Dim>::push_wall(std::size_t w, std::size_t i, const History* history
 // One pass over every wall contact within reach. Apply = true: forces, torques, histories and
 // overlap tracking (Self = System); Apply = false: records for pictures (Self = const System).
 // With a clock, each kind of wall's time is added to the phase times.
+// Over 80 lines: the three kinds of wall share the per-contact
+// lambdas (apply or record, apart, wall motion); split, each kind would repeat them.
 template <int Dim>
 template <bool Apply, class Self, class Law>
+// NOLINTNEXTLINE(readability-function-size): see above
 void System<Dim>::wall_pass(Self& self, const std::vector<V>& v_force, Law&& law,
                             std::vector<ContactRecord<Dim>>* out, PhaseClock* clock) {
   auto lap = [&](double PhaseTimes::*phase) {
