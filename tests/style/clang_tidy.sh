@@ -23,11 +23,12 @@ fi
 jobs="${HOPPERFLOW_JOBS:-$(nproc)}"
 echo "clang-tidy $(clang-tidy --version | grep -o '[0-9][0-9.]*' | head -1): ${#files[@]} sources, $jobs at once"
 # GCC-only warning flags in the compile database (-Wno-restrict) are unknown to clang: not ours.
-# clang-tidy counts the warnings it suppressed in system headers on stderr: that line is dropped.
+# clang-tidy counts the warnings it suppressed in system headers on stderr: that line is dropped
+# (and a clean run prints nothing else, so grep finding no line is no failure).
 set +o pipefail
 printf '%s\n' "${files[@]}" |
   xargs -P "$jobs" -n 1 clang-tidy -p "$build" --quiet --extra-arg=-Wno-unknown-warning-option \
-    2>&1 | grep -v '^[0-9]* warnings\? generated\.$'
+    2>&1 | { grep -v '^[0-9]* warnings\? generated\.$' || true; }
 codes=("${PIPESTATUS[@]}")
 set -o pipefail
 if [ "${codes[1]}" -ne 0 ]; then
