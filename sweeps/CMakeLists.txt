@@ -9,6 +9,8 @@ add_library(hopperflow_sweeps STATIC
   store_read.cpp
   shard.cpp
   merge.cpp
+  cell_search.cpp
+  early_stop_replay.cpp
   scheduler.cpp
   table.cpp
   table_render.cpp)

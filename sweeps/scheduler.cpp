@@ -10,9 +10,9 @@
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <variant>
 
 #include "dem/hopper.hpp"
+#include "sweeps/cell_search.hpp"
 
 namespace hopperflow::sweeps {
 namespace {
@@ -31,19 +31,13 @@ struct Checkpoint {
   int uses = 0;
 };
 
-// Grid and probability modes: the cell's replicates at its own frequency, in one round.
-struct GridSearch {
-  double f = 0.0;
-  int replicates = 1;
-  bool asked = false;
-};
-
 // One cell in progress: its search and the settled states of its replicates.
 // Its settled states live until the cell settles: at most (threads + 1) cells x the replicates
 // they have used are held at once (a few MB each in 3D).
 struct CellWork {
+  CellWork(const SweepSpec& spec, const Cell& c) : cell(&c), search(spec, c) {}
   const Cell* cell = nullptr;
-  std::variant<GridSearch, BisectionSearch, StatisticalSearch> search;
+  CellSearch search;
   int outstanding = 0;                    // tasks of the current round still running
   std::map<int, Checkpoint> checkpoints;  // by replicate
 };
@@ -87,10 +81,7 @@ class Scheduler {
 
  private:
   int runs_per_cell() const {
-    if (spec_.mode == Mode::grid) return 1;
-    if (spec_.mode == Mode::probability) return spec_.probability.replicates;
-    return spec_.method == FcritMethod::bisection ? max_probes(spec_.fcrit)
-                                                  : max_runs_of(spec_.statistical);
+    return sweeps::runs_per_cell(spec_);
   }
 
   bool stopping() const {
@@ -102,19 +93,8 @@ class Scheduler {
   void activate() {
     const std::size_t target = static_cast<std::size_t>(std::max(2, options_.threads + 1));
     while (active_.size() < target && !pending_.empty() && !stopping()) {
-      auto work = std::make_unique<CellWork>();
-      work->cell = pending_.front();
+      auto work = std::make_unique<CellWork>(spec_, *pending_.front());
       pending_.pop_front();
-      if (spec_.mode != Mode::fcrit) {
-        work->search.emplace<GridSearch>(GridSearch{work->cell->scene.f, runs_per_cell(), false});
-      } else {
-        if (spec_.method == FcritMethod::bisection) {
-          work->search.emplace<BisectionSearch>(spec_.fcrit, work->cell->scene.t_vib);
-        } else {
-          work->search.emplace<StatisticalSearch>(spec_.statistical, spec_.fcrit.f_max,
-                                                  spec_.fcrit.tolerance, spec_.fcrit.slow_factor);
-        }
-      }
       CellWork* w = work.get();
       active_.push_back(std::move(work));
       advance(*w);
@@ -125,33 +105,11 @@ class Scheduler {
     return w.cell->scene.seed + static_cast<std::uint64_t>(replicate);
   }
 
-  // Feeds a run's answer to the cell's search.
-  void answer(CellWork& w, double f, int replicate, double fraction, std::optional<double> t90,
-              bool unstable) {
-    const FlowClass flow = classify(fraction, spec_.thresholds);
-    if (auto* b = std::get_if<BisectionSearch>(&w.search)) {
-      b->add({f, fraction, t90, flow, unstable});
-    } else if (auto* st = std::get_if<StatisticalSearch>(&w.search)) {
-      std::optional<double> delay;
-      if (t90) delay = *t90 - w.cell->scene.t_vib;
-      st->add({f, replicate}, flow == FlowClass::total, unstable, delay);
-    }
-  }
-
   // The next round of a cell: requests already in the database are answered from it, the others
   // become tasks; a cell with nothing left to ask is settled. Under the lock.
   void advance(CellWork& w) {
     for (;;) {
-      std::vector<RunRequest> requests;
-      if (auto* g = std::get_if<GridSearch>(&w.search)) {
-        if (!g->asked)
-          for (int r = 0; r < g->replicates; ++r) requests.push_back({g->f, r});
-        g->asked = true;
-      } else if (auto* b = std::get_if<BisectionSearch>(&w.search)) {
-        if (const std::optional<double> f = b->next()) requests.push_back({*f, 0});
-      } else {
-        requests = std::get<StatisticalSearch>(w.search).next();
-      }
+      const std::vector<RunRequest> requests = w.search.next();
       if (requests.empty()) {
         settle(w);
         return;
@@ -160,8 +118,8 @@ class Scheduler {
       for (const RunRequest& r : requests) {
         if (const auto stored = store_.find_run(w.cell->index, r.f, seed_of(w, r.replicate))) {
           ++summary_.runs_reused;
-          answer(w, r.f, r.replicate, stored->fraction, stored->t90,
-                 stored->status != dem::RunStatus::ok);
+          w.search.add(r, stored->fraction, stored->t90, stored->status != dem::RunStatus::ok,
+                       store_.curve(stored->run_id));
           continue;
         }
         Task& t = tasks[r.replicate];
@@ -178,18 +136,7 @@ class Scheduler {
   }
 
   void settle(CellWork& w) {
-    const Cell& cell = *w.cell;
-    int requested = runs_per_cell();  // runs the cell asked for, stored or new
-    if (auto* b = std::get_if<BisectionSearch>(&w.search)) {
-      const FcritResult fc = b->result();
-      store_.finish_cell(cell.index, &fc, spec_.fcrit.f_max);
-      requested = static_cast<int>(fc.probes.size());
-    } else if (auto* st = std::get_if<StatisticalSearch>(&w.search)) {
-      store_.finish_statistical(cell.index, st->result(), spec_.fcrit.f_max);
-      requested = st->runs_requested();
-    } else {
-      store_.finish_cell(cell.index, nullptr, 0.0);
-    }
+    const int requested = w.search.settle(store_);  // runs the cell asked for, stored or new
     for (const auto& [r, c] : w.checkpoints) {
       if (c.uses > 0) summary_.shared_seconds += c.seconds;
       if (c.uses > 1) summary_.saved_seconds += (c.uses - 1) * c.seconds;
@@ -247,6 +194,9 @@ class Scheduler {
     ++c->uses;
     dem::HopperRun<Dim> run = *state;  // the filled, settled state at t_vib
     run.set_frequency(f);
+    if (options_.early_stop_margin > 0.0)
+      run.set_early_stop(
+          {t.work->search.earlier(), options_.early_stop_margin, spec_.thresholds.total});
     run.advance_to(scene.t_end);
     return run.result();
   }
@@ -262,8 +212,13 @@ class Scheduler {
       std::lock_guard<std::mutex> lock(mutex_);
       store_.add_run(w.cell->index, f, seed, params, r,
                      classify(r.discharged_fraction, spec_.thresholds), options_.code_version);
-      answer(w, f, t.replicate, r.discharged_fraction, r.t90, r.status != dem::RunStatus::ok);
+      w.search.add({f, t.replicate}, r.discharged_fraction, r.t90, r.status != dem::RunStatus::ok,
+                   r.curve);
       ++summary_.runs_new;
+      if (r.stopped_early) {
+        ++summary_.runs_stopped_early;
+        summary_.early_stop_seconds += w.cell->scene.t_end - r.t_stop;
+      }
       ++runs_done_;
       progress();
     }

@@ -97,6 +97,7 @@ std::string runs_table(const std::string& name) {
   code_version  TEXT NOT NULL,
   finished_at   TEXT NOT NULL,
   escaped       INTEGER NOT NULL DEFAULT 0,
+  stopped_early INTEGER NOT NULL DEFAULT 0,
   UNIQUE (cell_id, f, seed)
 );
 )sql";
@@ -168,10 +169,12 @@ int Store::schema_version() const {
 void Store::upgrade(int from) {
   exec("PRAGMA foreign_keys=OFF;");
   Transaction tx(db_);
-  if (from < 2)
+  if (from < 2) {
     upgrade_to_2();  // builds the runs table of the current schema
-  else
-    exec("ALTER TABLE runs ADD COLUMN escaped INTEGER NOT NULL DEFAULT 0");  // 2 -> 3
+  } else {
+    if (from < 3) exec("ALTER TABLE runs ADD COLUMN escaped INTEGER NOT NULL DEFAULT 0");
+    exec("ALTER TABLE runs ADD COLUMN stopped_early INTEGER NOT NULL DEFAULT 0");  // 3 -> 4
+  }
   exec("PRAGMA user_version = " + std::to_string(kSchemaVersion) + ";");
   tx.commit();
 }
@@ -273,14 +276,15 @@ void Store::add_run(int cell, double f, std::uint64_t seed, const json& params,
   Statement s(db_,
               "INSERT OR IGNORE INTO runs (cell_id, f, seed, params, status, diagnostic, flow, "
               "discharged_fraction, t10, t50, t90, max_overlap, N, fill_settled, steps, "
-              "wall_seconds, code_version, finished_at, escaped) "
-              "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+              "wall_seconds, code_version, finished_at, escaped, stopped_early) "
+              "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   s.bind(1, cell).bind(2, f).bind(3, static_cast<long>(seed)).bind(4, params.dump());
   s.bind(5, std::string(dem::to_string(r.status))).bind(6, r.diagnostic);
   s.bind(7, std::string(to_string(flow))).bind(8, r.discharged_fraction);
   s.bind(9, r.t10).bind(10, r.t50).bind(11, r.t90).bind(12, r.max_overlap_ratio);
   s.bind(13, r.N).bind(14, r.fill_settled ? 1 : 0).bind(15, r.steps).bind(16, r.wall_seconds);
   s.bind(17, code_version).bind(18, now_utc()).bind(19, r.escaped);
+  s.bind(20, r.stopped_early ? 1 : 0);
   s.step();
   if (sqlite3_changes(db_) == 1) {
     const long run_id = static_cast<long>(sqlite3_last_insert_rowid(db_));

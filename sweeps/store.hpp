@@ -31,8 +31,9 @@ struct StoredRun {
   std::string flow;  // none | partial | total
   double max_overlap = 0.0;
   double wall_seconds = 0.0;
-  int N = 0;                // particles filled
-  std::string finished_at;  // UTC, ISO 8601
+  int N = 0;                   // particles filled
+  bool stopped_early = false;  // its total discharge was ruled out (dem/early_stop.hpp)
+  std::string finished_at;     // UTC, ISO 8601
 };
 
 // A run's discharge curve: simulation time (s) and the fraction discharged by then.
@@ -93,10 +94,11 @@ struct FitPoint {
 enum class Journal { wal, rollback };
 
 // The layout version of the database file (PRAGMA user_version). Files of an older schema (1: no
-// user_version, before seeds were recorded; 2: before escaped particles were counted) are
+// user_version, before seeds were recorded; 2: before escaped particles were counted; 3: before
+// runs could stop early) are
 // upgraded in place by any command that writes, and refused by read-only ones with the command
 // to run.
-inline constexpr int kSchemaVersion = 3;
+inline constexpr int kSchemaVersion = 4;
 
 // The lock file a running `hopperflow sweep` holds (flock, exclusive) beside its database: one
 // sweep per file, and how `report` tells that a sweep is writing it.
@@ -138,7 +140,8 @@ class Store {
   // Every run's discharge curve by run_id, thinned to at most `max_points` points a run (the
   // first and the last kept, the rest evenly spaced in the stored rows).
   std::map<long, std::vector<CurvePoint>> curves(std::size_t max_points) const;
-  std::string created_at() const;  // UTC, ISO 8601, when the database was made
+  std::vector<CurvePoint> curve(long run_id) const;  // one run's, every stored point
+  std::string created_at() const;                    // UTC, ISO 8601, when the database was made
 
   // Commits one finished run with its curve (one transaction; a run already stored is kept).
   void add_run(int cell, double f, std::uint64_t seed, const nlohmann::json& params,

@@ -168,6 +168,14 @@ std::map<long, std::vector<CurvePoint>> Store::curves(std::size_t max_points) co
   return all;
 }
 
+std::vector<CurvePoint> Store::curve(long run_id) const {
+  std::vector<CurvePoint> points;
+  Statement st(db_, "SELECT t, fraction FROM curves WHERE run_id = ? ORDER BY t");
+  st.bind(1, run_id);
+  while (st.step()) points.push_back({st.real(0), st.real(1)});
+  return points;
+}
+
 namespace {
 StoredRun read_run(const Statement& st) {
   StoredRun r;
@@ -185,12 +193,12 @@ StoredRun read_run(const Statement& st) {
   r.t10 = st.opt(11);
   r.N = st.integer(12);
   r.finished_at = st.text(13);
+  r.stopped_early = st.integer(14) != 0;
   return r;
 }
 constexpr const char* kRunColumns =
     "SELECT cell_id, f, discharged_fraction, t50, t90, status, flow, max_overlap, wall_seconds, "
-    "seed, run_id, t10, N, "
-    "finished_at FROM runs";
+    "seed, run_id, t10, N, finished_at, stopped_early FROM runs";
 }  // namespace
 
 std::vector<StoredRun> Store::runs() const {

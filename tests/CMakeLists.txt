@@ -29,7 +29,8 @@ add_executable(hopperflow_tests
   dem/test_hopper.cpp
   dem/test_stress_state.cpp
   dem/test_stress.cpp
-  dem/test_threads.cpp)
+  dem/test_threads.cpp
+  dem/test_early_stop.cpp)
 target_link_libraries(hopperflow_tests PRIVATE hopperflow_options hopperflow_catch_main
                       hopperflow_arc hopperflow_dem hopperflow_io hopperflow_sweeps SQLite::SQLite3 nlohmann_json::nlohmann_json)
 target_compile_definitions(hopperflow_tests PRIVATE

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "dem/early_stop.hpp"
 #include "dem/random.hpp"
 #include "dem/scene.hpp"
 #include "dem/system.hpp"
@@ -81,7 +82,8 @@ struct RunResult {
   double discharged_fraction = 0.0;
   std::optional<double> t10, t50, t90;  // s, absolute simulation time
   double max_overlap_ratio = 0.0;       // largest overlap / radius seen (paper's ContactMax)
-  double t_stop = 0.0;                  // s: t_end, or earlier if everything left or unstable
+  double t_stop = 0.0;         // s: t_end, or earlier if everything left, unstable or stopped early
+  bool stopped_early = false;  // total discharge ruled out (HopperRun::set_early_stop)
   long steps = 0;
   double particle_steps = 0.0;
   double wall_seconds = 0.0;  // including any shared (checkpointed) part
@@ -131,6 +133,9 @@ class HopperRun {
   void advance_to(double t, const RunHooks<Dim>& hooks = {});
   // Changes the vibration frequency; only before vibration starts (throws after).
   void set_frequency(double f);
+  // From now on, the run stops at the first count where `e` rules its total discharge out
+  // (early_stop.hpp); the result says so (stopped_early) and keeps its fraction at that time.
+  void set_early_stop(const EarlyStop& e) { early_stop_ = e; }
   bool finished() const { return finished_; }
   double time() const { return sys_.time; }
   const System<Dim>& system() const { return sys_; }
@@ -170,6 +175,7 @@ class HopperRun {
   double first_escape_ = -1.0;     // s
   double wall_seconds_ = 0.0, discharge_seconds_ = 0.0;
   bool finished_ = false;
+  std::optional<EarlyStop> early_stop_;
   RunResult r_;
 };
 

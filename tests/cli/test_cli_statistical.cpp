@@ -34,8 +34,8 @@ std::string results(const std::string& db) {
   return db_scalar(db,
                    "SELECT group_concat(x, '|') FROM (SELECT cell_id || ',' || f || ',' || seed || "
                    "',' || "
-                   "discharged_fraction || ',' || IFNULL(t90, '') AS x FROM runs ORDER BY cell_id, "
-                   "f, seed)") +
+                   "discharged_fraction || ',' || IFNULL(t90, '') || ',' || stopped_early AS x "
+                   "FROM runs ORDER BY cell_id, f, seed)") +
          "#" +
          db_scalar(db,
                    "SELECT group_concat(y, '|') FROM (SELECT cell_id || ',' || f || ',' || p || "
@@ -145,6 +145,50 @@ TEST_CASE("a statistical sweep killed with SIGKILL resumes to the same table",
       db_scalar(killed,
                 "SELECT COUNT(*) - COUNT(DISTINCT cell_id || ':' || f || ':' || seed) FROM runs") ==
       "0");
+}
+
+namespace {
+// Field k (0-based) of the first table row of `bench early-stop` (the line after the dashes).
+std::string replay_field(const std::string& out, int k) {
+  const std::size_t dashes = out.find("|---");
+  REQUIRE(dashes != std::string::npos);
+  std::size_t at = out.find('\n', dashes) + 1;
+  for (int i = 0; i <= k; ++i) at = out.find('|', at) + 1;
+  const std::size_t end = out.find('|', at);
+  return out.substr(at + 1, end - at - 2);
+}
+}  // namespace
+
+TEST_CASE("runs whose total is ruled out stop early, flagged, and change no class",
+          "[cli][statistical][early_stop]") {
+  const std::string on = fresh("early_on"), off = fresh("early_off");
+  REQUIRE(run_hopperflow("sweep " + tiny + " --db " + on + " --quiet").status == 0);
+  REQUIRE(run_hopperflow("sweep " + tiny + " --db " + off + " --quiet --early-stop 0").status == 0);
+  const std::string stopped = db_scalar(on, "SELECT SUM(stopped_early) FROM runs");
+  CHECK(std::stoi(stopped) > 0);
+  CHECK(db_scalar(off, "SELECT SUM(stopped_early) FROM runs") == "0");
+  CHECK(db_scalar(on, "SELECT COUNT(*) FROM runs WHERE stopped_early AND flow = 'total'") == "0");
+  // The same runs with the same classes, the same table; fewer steps.
+  const std::string classes =
+      "SELECT group_concat(x, '|') FROM (SELECT cell_id || ',' || f || ',' || seed || ',' || "
+      "(flow = 'total') AS x FROM runs ORDER BY cell_id, f, seed)";
+  CHECK(db_scalar(on, classes) == db_scalar(off, classes));
+  CHECK(csv(on) == csv(off));
+  CHECK(std::stol(db_scalar(on, "SELECT SUM(steps) FROM runs")) <
+        std::stol(db_scalar(off, "SELECT SUM(steps) FROM runs")));
+  // The replay on the sweep that ran every run to its end finds the same stops, and no class
+  // they would change.
+  const CommandResult replay = run_hopperflow("bench early-stop --margins 2 -- " + off);
+  INFO(replay.all());
+  REQUIRE(replay.status == 0);
+  CHECK(replay_field(replay.out, 5) == stopped);
+  CHECK(replay_field(replay.out, 7) == "0");
+  // A margin below 1 would let a run stop while a total discharge was still possible.
+  const std::string bad = fresh("early_bad");
+  const CommandResult r = run_hopperflow("sweep " + tiny + " --db " + bad + " --early-stop 0.5");
+  CHECK(r.status == 2);
+  CHECK_THAT(r.err, Catch::Contains("--early-stop") && Catch::Contains(">= 1"));
+  CHECK_FALSE(fs::exists(bad));
 }
 
 TEST_CASE("statistical shards merged give the whole sweep", "[cli][statistical][shard]") {

@@ -31,6 +31,7 @@ add_executable(hopperflow
   cmd_report.cpp
   cmd_bench.cpp
   cmd_bench_fcrit.cpp
+  cmd_bench_early_stop.cpp
   ${HOPPERFLOW_VERSION_CPP})
 add_dependencies(hopperflow hopperflow_version)
 target_include_directories(hopperflow PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,5 +1,6 @@
-// hopperflow bench accuracy | impact | savings | scaling | float | stress | profile | fcrit: the
-// command line of the benchmark experiments (tools/lab/lab.hpp, sweeps/synthetic.hpp).
+// hopperflow bench accuracy | impact | savings | scaling | float | stress | profile | fcrit |
+// early-stop: the command line of the benchmark experiments (tools/lab/lab.hpp,
+// sweeps/synthetic.hpp, sweeps/early_stop_replay.hpp).
 #include "command.hpp"
 #include "lab/lab.hpp"
 
@@ -13,7 +14,8 @@ void add_bench_command(CLI::App& app, Action& action) {
       "step and neighbour skin against a fine reference), impact (one collision against the\n"
       "analytic spring-dashpot), savings (each shortcut off and on),\n"
       "scaling (3D run cost against N), stress (hard scenes must end ok or unstable), profile (a\n"
-      "step's time by phase), fcrit (the statistical f_crit on synthetic cells). Tables go to\n"
+      "step's time by phase), fcrit (the statistical f_crit on synthetic cells), early-stop (the\n"
+      "early stop replayed on finished sweeps). Tables go to\n"
       "stdout; --out DIR also writes them with PNG plots and the raw numbers as JSON.");
   b->require_subcommand(1);
   auto common = [](CLI::App* c) {
@@ -75,6 +77,7 @@ void add_bench_command(CLI::App& app, Action& action) {
   pr->add_option("--set", o.sets, "Override a scene field, NAME=VALUE (repeatable), e.g. N=20000");
   pr->callback([&action] { action = [] { return bench::run_profile(o); }; });
   add_bench_fcrit_command(*b, action);
+  add_bench_early_stop_command(*b, action);
 }
 
 }  // namespace hopperflow::cli

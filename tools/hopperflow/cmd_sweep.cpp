@@ -43,6 +43,7 @@ struct SweepOptions {
   std::string file, db, shard;
   int threads = 0;  // 0: not given, one per hardware thread
   bool threads_given = false;
+  double early_stop = 2.0;  // margin; 0: off
   bool quiet = false;
   bool plan = false;
   Format plan_format = Format::md;  // of --plan: md (text lines) or json
@@ -173,6 +174,11 @@ int report_sweep(const sweeps::SweepSummary& s, int threads, bool quiet) {
                "%d threads; shared settled states saved %s of simulation\n",
                s.cells_done, s.cells_total, s.runs_new, s.runs_reused, duration(s.seconds).c_str(),
                threads, duration(s.saved_seconds).c_str());
+  if (s.runs_stopped_early > 0)
+    std::fprintf(stderr,
+                 "sweep: %d runs stopped early (total ruled out), %.3f s of simulated time not "
+                 "simulated\n",
+                 s.runs_stopped_early, s.early_stop_seconds);
   if (s.interrupted) {
     std::fprintf(stderr, "sweep: interrupted; run the same command again to finish\n");
     return 130;
@@ -187,6 +193,8 @@ int sweep(const SweepOptions& o) {
   const std::vector<sweeps::Cell> all = sweeps::expand(spec);
   const std::vector<sweeps::Cell> cells = sweeps::cells_of(all, shard, spec.hash);
   if (o.threads_given && o.threads < 1) throw InputError("--threads", "must be >= 1");
+  if (!(o.early_stop == 0.0 || o.early_stop >= 1.0))
+    throw InputError("--early-stop", "must be 0 (off) or a margin >= 1");
   if (o.plan) return print_plan(spec, shard, all, cells, o.plan_format);
   if (o.plan_format != Format::md) throw InputError("--format", "is for --plan");
   if (o.db.empty()) throw InputError("--db", "is required (unless --plan)");
@@ -207,6 +215,7 @@ int sweep(const SweepOptions& o) {
                         ? o.threads
                         : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   options.code_version = version;
+  options.early_stop_margin = o.early_stop;
   ProgressLine progress;
   if (!o.quiet)
     options.on_progress = [&progress](int done, int estimated, int cells_done, int cells_total) {
@@ -383,6 +392,12 @@ void add_sweep_command(CLI::App& app, Action& action) {
       ->transform(CLI::CheckedTransformer(std::map<std::string, sweeps::Journal>{
           {"wal", sweeps::Journal::wal}, {"rollback", sweeps::Journal::rollback}}))
       ->default_str("wal");
+  sw->add_option("--early-stop", sweep_options.early_stop,
+                 "f_crit sweeps: stop a run once its total discharge is ruled out, i.e. even this\n"
+                 "many times the fastest discharge of the cell's earlier rounds could not make it\n"
+                 "total by t_end (runs.stopped_early = 1; docs/statistics.md); 0: every run goes\n"
+                 "on to t_end. Changes no run's class, only the fraction a stopped run records")
+      ->default_str("2");
   sw->add_flag("--quiet", sweep_options.quiet, "No progress line");
   sw->add_flag("--plan", sweep_options.plan,
                "Validate the sweep and list its cells (with --shard, the shard's) without running\n"

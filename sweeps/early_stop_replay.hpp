@@ -1,0 +1,33 @@
+// The early stop (dem/early_stop.hpp) replayed on a finished f_crit database: every cell's search
+// is driven again through its stored runs (CellSearch, as a resumed sweep would), each run's
+// stored curve is checked against the bound of the cell's earlier rounds, and what the stop
+// would have saved and whether it would have changed any run's class is counted. A stopped run's
+// curve is cut where it stops before it joins the bound, as in a live sweep (to the curve's 1 ms
+// sampling). `hopperflow bench early-stop` prints it (docs/statistics.md).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace hopperflow::sweeps {
+
+struct EarlyStopReplay {
+  std::string name;                  // the sweep's
+  int cells = 0;                     // settled cells replayed
+  int cells_skipped = 0;             // pending, or missing a run the search asks for
+  int runs = 0;                      // runs the searches asked for
+  int runs_not_total = 0;            // ran to t_end without a total discharge (ok status)
+  double simulated = 0.0;            // s: the sweep's simulation, settled fills counted once
+  double not_total = 0.0;            // s: of it, the vibrated part of runs that were not total
+  int stopped = 0;                   // runs the rule stops
+  double saved = 0.0;                // s of simulation those stops save
+  std::vector<std::string> changed;  // total runs the rule could have stopped before t90
+  int status_changed = 0;  // unstable or escaped runs it stops before they went wrong: a live
+                           // sweep records them ok and not total, and counts them in the fit
+};
+
+// margin: as SweepOptions::early_stop_margin (> 0). Throws InputError for a database that holds
+// no f_crit sweep.
+EarlyStopReplay replay_early_stop(const std::string& db, double margin);
+
+}  // namespace hopperflow::sweeps
