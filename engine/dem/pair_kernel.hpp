@@ -122,9 +122,12 @@ struct PairSchedule {
   std::vector<std::size_t> first_incoming;  // particle k's are incoming[first_incoming[k]..[k+1])
 };
 
-// Shares the pairs (sorted by first particle) of n particles among `threads`, about equally.
-template <int Dim>
-PairSchedule schedule_pairs(const std::vector<Pair<Dim>>& pairs, std::size_t n, int threads) {
+// Shares the pairs (sorted by first particle) of n particles among `threads`, each thread about
+// the same total of weight(k) (the cost of pair k, > 0), so that the threads end together. How
+// they are shared changes no result, only the time.
+template <int Dim, class Weight>
+PairSchedule schedule_pairs(const std::vector<Pair<Dim>>& pairs, std::size_t n, int threads,
+                            Weight&& weight) {
   PairSchedule s;
   s.threads = std::max(1, threads);
   const std::size_t T = static_cast<std::size_t>(s.threads);
@@ -132,10 +135,17 @@ PairSchedule schedule_pairs(const std::vector<Pair<Dim>>& pairs, std::size_t n, 
   s.first_pair.assign(T + 1, pairs.size());
   s.first_particle[0] = 0;
   s.first_pair[0] = 0;
+  std::vector<double> cumulative;  // weight of the pairs before k
+  if (T > 1) {
+    cumulative.resize(pairs.size() + 1, 0.0);
+    for (std::size_t q = 0; q < pairs.size(); ++q) cumulative[q + 1] = cumulative[q] + weight(q);
+  }
   std::size_t k = 0;  // pair cursor
   for (std::size_t t = 1; t < T; ++t) {
-    const std::size_t target = pairs.size() * t / T;
-    while (k < pairs.size() && k < target) ++k;
+    const double target = cumulative.back() * static_cast<double>(t) / static_cast<double>(T);
+    k = std::max(k, static_cast<std::size_t>(
+                        std::lower_bound(cumulative.begin(), cumulative.end() - 1, target) -
+                        cumulative.begin()));
     // Move to the first pair of a particle, so that each particle's pairs stay in one thread.
     while (k < pairs.size() && k > 0 && pairs[k].i == pairs[k - 1].i) ++k;
     s.first_pair[t] = k;
@@ -158,6 +168,12 @@ PairSchedule schedule_pairs(const std::vector<Pair<Dim>>& pairs, std::size_t n, 
   for (std::size_t c = 0; c < s.cross.size(); ++c)
     s.incoming[fill[static_cast<std::size_t>(pairs[s.cross[c]].j)]++] = c;
   return s;
+}
+
+// The same, every pair of one weight.
+template <int Dim>
+PairSchedule schedule_pairs(const std::vector<Pair<Dim>>& pairs, std::size_t n, int threads) {
+  return schedule_pairs(pairs, n, threads, [](std::size_t) { return 1.0; });
 }
 
 // The shared state of one pass.

@@ -280,8 +280,11 @@ class System {
     times_.rebuilds += profiling_ ? 1 : 0;
   }
 
-  // Particle i joins wall w's list (particles come in index order), with its history.
-  void push_wall(std::size_t w, std::size_t i, const History* history);
+  // The pieces of a rebuild, each over a range of the new pairs or of the particles.
+  void carry_pair_histories(const std::vector<Pair<Dim>>& old, std::size_t lo, std::size_t hi,
+                            const History* history);
+  std::vector<std::vector<WallContact<Dim>>> wall_lists_of(std::size_t lo, std::size_t hi,
+                                                           const History* history) const;
 
   // v at the force time from the half-step velocity and the last step's force (still in force).
   void predict_velocities(double dt, std::vector<V>& out) const {
@@ -428,36 +431,27 @@ class System {
     V gravity = V::Zero();
     gravity[S::up] = -set_.g;
     const double limit2 = 0.25 * set_.skin * set_.skin;
-    // Moves particle i; 0: within half the skin of where the lists were built, 1: beyond it,
-    // 2: its position is not finite.
+    // Moves particle i; true if it is not within half the skin of where the lists were built
+    // (beyond it, or its position is not finite).
     auto advance = [&](std::size_t i) {
       p.v[i] += (p.force[i] * p.inv_mass[i] + gravity) * dt;
       p.omega[i] += p.torque[i] * (p.inv_inertia[i] * dt);
       p.x[i] += p.v[i] * dt;
-      const double d2 = (p.x[i] - x_at_rebuild_[i]).squaredNorm();
-      return d2 <= limit2 ? 0 : std::isfinite(d2) ? 1 : 2;  // NaN is not within
+      return !((p.x[i] - x_at_rebuild_[i]).squaredNorm() <= limit2);  // NaN is not within
     };
-    bool moved = false;
-    std::size_t bad = p.size();  // the first particle with a non-finite position
+    int beyond = 0;
     if (threads_ == 1) {
-      for (std::size_t i = 0; i < p.size(); ++i) {
-        const int state = advance(i);
-        moved = moved || state > 0;
-        if (state == 2) bad = std::min(bad, i);
-      }
+      for (std::size_t i = 0; i < p.size(); ++i) beyond |= advance(i) ? 1 : 0;
     } else {
       const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(||       \
-                                                                          : moved) \
-    reduction(min                                                                  \
-              : bad)
-      for (std::ptrdiff_t k = 0; k < n; ++k) {
-        const std::size_t i = static_cast<std::size_t>(k);
-        const int state = advance(i);
-        moved = moved || state > 0;
-        if (state == 2) bad = std::min(bad, i);
-      }
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(| : beyond)
+      for (std::ptrdiff_t k = 0; k < n; ++k) beyond |= advance(static_cast<std::size_t>(k)) ? 1 : 0;
     }
+    const bool moved = beyond != 0;
+    std::size_t bad = p.size();  // the first particle with a non-finite position
+    if (moved)                   // rarely: only on the steps that trigger a rebuild
+      for (std::size_t i = 0; i < p.size() && bad == p.size(); ++i)
+        if (!std::isfinite((p.x[i] - x_at_rebuild_[i]).squaredNorm())) bad = i;
     if (moved) dirty_ = true;
     if (bad < p.size() && !instability_.found)
       instability_ = {true, time + dt, p.id[bad], std::numeric_limits<double>::quiet_NaN(),
@@ -478,7 +472,6 @@ class System {
   std::vector<Pair<Dim>> pairs_;
   std::vector<std::vector<WallContact<Dim>>> wall_lists_;
   std::vector<std::vector<WallContact<Dim>>> old_walls_;  // the lists a rebuild replaces
-  std::vector<std::size_t> old_wall_cursor_;              // and its place in each
   std::vector<V> x_at_rebuild_;
   std::vector<V> v_force_;  // velocities predicted at the force time, for the dashpot
   PairSchedule schedule_;   // the pairs shared among the threads

@@ -29,67 +29,120 @@ typename System<Dim>::History System<Dim>::save_history() const {
 // The lists for the current positions. The tangential histories are carried over from
 // `history` (by particle id: particles were removed, so indices moved) or, without it, from the
 // lists being replaced, whose particle indices still hold: both are sorted by index, so one merge
-// finds each surviving contact (the same values as through ids, with no hashing).
+// finds each surviving contact (the same values as through ids, with no hashing). On threads_
+// threads, each over a contiguous range of pairs and of particles: the same lists at any count.
 template <int Dim>
 void System<Dim>::rebuild(const History* history) {
   const Particles<Dim>& p = particles_;
   // Without cohesion nothing acts beyond touching: the pair list stops there.
   std::vector<Pair<Dim>> old = std::move(pairs_);
   pairs_ = cell_list_pairs(p, cohesive_ ? set_.cohesion_range : 0.0, set_.skin, threads_);
-  if (history) {
-    for (Pair<Dim>& pr : pairs_) {
-      const int a = p.id[pr.i], b = p.id[pr.j];
-      const auto it = history->find(a < b ? key(a, b) : key(b, a));
-      if (it != history->end()) pr.delta_t = a < b ? it->second : V(-it->second);
-    }
-  } else {
-    std::size_t k = 0;
-    for (Pair<Dim>& pr : pairs_) {
-      while (k < old.size() && (old[k].i < pr.i || (old[k].i == pr.i && old[k].j < pr.j))) ++k;
-      if (k < old.size() && old[k].i == pr.i && old[k].j == pr.j) pr.delta_t = old[k].delta_t;
-    }
-  }
+  const std::size_t T = static_cast<std::size_t>(threads_);
   old_walls_ = std::move(wall_lists_);
-  old_wall_cursor_.assign(old_walls_.size(), 0);
-  wall_lists_.assign(wall_count_, {});
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const double reach = p.radius[i] + set_.skin;
-    const Vec2 q(p.x[i][0], p.x[i][S::up]);
-    for (std::size_t k = 0; k < segments_.size(); ++k)
-      if ((q - closest_point(segments_[k], q)).squaredNorm() < reach * reach)
-        push_wall(segment_index_[k], i, history);
-    for (std::size_t k = 0; k < vibrators_.size(); ++k) {
-      const double r = max_radius(vibrators_[k]) + reach;
-      if ((q - vibrators_[k].centre).squaredNorm() < r * r ||
-          !set_.economies.vibrator_contacts_within_reach)
-        push_wall(vibrator_index_[k], i, history);
-    }
-    if constexpr (Dim == 3)
-      for (std::size_t k = 0; k < planes_.size(); ++k)
-        if (planes_[k].facing * (p.x[i][1] - planes_[k].position) < reach)
-          push_wall(plane_index_[k], i, history);
+  std::vector<std::vector<std::vector<WallContact<Dim>>>> parts(T);
+  auto part = [&](std::size_t t) {
+    carry_pair_histories(old, pairs_.size() * t / T, pairs_.size() * (t + 1) / T, history);
+    parts[t] = wall_lists_of(p.size() * t / T, p.size() * (t + 1) / T, history);
+  };
+  if (T == 1) {
+    part(0);
+  } else {
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(T);
+#pragma omp parallel for num_threads(threads_) schedule(static, 1)
+    for (std::ptrdiff_t t = 0; t < n; ++t) part(static_cast<std::size_t>(t));
   }
-  schedule_ = schedule_pairs(pairs_, p.size(), threads_);
+  wall_lists_ = std::move(parts[0]);
+  for (std::size_t t = 1; t < T; ++t)
+    for (std::size_t w = 0; w < wall_count_; ++w)
+      wall_lists_[w].insert(wall_lists_[w].end(), parts[t][w].begin(), parts[t][w].end());
+  // A pair within reach costs the whole contact law, one beyond it a distance (measured: about
+  // four times as much on the 3D hopper).
+  auto cost = [&](std::size_t k) {
+    const Pair<Dim>& pr = pairs_[k];
+    const double ri = p.radius[pr.i], rj = p.radius[pr.j];
+    const double reach = pair_reach(ri, rj, cohesive_ ? set_.cohesion_range : 0.0);
+    return (p.x[pr.i] - p.x[pr.j]).squaredNorm() < reach * reach ? 4.0 : 1.0;
+  };
+  schedule_ = schedule_pairs(pairs_, p.size(), threads_, cost);
   x_at_rebuild_ = p.x;
   dirty_ = false;
   ++rebuilds_;
 }
 
-// Particle i joins wall w's list (particles come in index order), with its history.
+// The histories of the new pairs [lo, hi) from `history` or from the replaced list `old`.
 template <int Dim>
-void System<Dim>::push_wall(std::size_t w, std::size_t i, const History* history) {
-  WallContact<Dim> c;
-  c.i = static_cast<int>(i);
+void System<Dim>::carry_pair_histories(const std::vector<Pair<Dim>>& old, std::size_t lo,
+                                       std::size_t hi, const History* history) {
+  const Particles<Dim>& p = particles_;
   if (history) {
-    const auto it = history->find(key(-1 - static_cast<int>(w), particles_.id[i]));
-    if (it != history->end()) c.delta_t = it->second;
-  } else if (w < old_walls_.size()) {
-    const std::vector<WallContact<Dim>>& old = old_walls_[w];
-    std::size_t& k = old_wall_cursor_[w];
-    while (k < old.size() && old[k].i < c.i) ++k;
-    if (k < old.size() && old[k].i == c.i) c.delta_t = old[k].delta_t;
+    for (std::size_t k = lo; k < hi; ++k) {
+      Pair<Dim>& pr = pairs_[k];
+      const int a = p.id[pr.i], b = p.id[pr.j];
+      const auto it = history->find(a < b ? key(a, b) : key(b, a));
+      if (it != history->end()) pr.delta_t = a < b ? it->second : V(-it->second);
+    }
+    return;
   }
-  wall_lists_[w].push_back(c);
+  auto before = [](const Pair<Dim>& x, const Pair<Dim>& y) {
+    return x.i < y.i || (x.i == y.i && x.j < y.j);
+  };
+  if (lo >= hi) return;
+  auto k = static_cast<std::size_t>(std::lower_bound(old.begin(), old.end(), pairs_[lo], before) -
+                                    old.begin());
+  for (std::size_t q = lo; q < hi; ++q) {
+    Pair<Dim>& pr = pairs_[q];
+    while (k < old.size() && before(old[k], pr)) ++k;
+    if (k < old.size() && old[k].i == pr.i && old[k].j == pr.j) pr.delta_t = old[k].delta_t;
+  }
+}
+
+// The wall lists of particles [lo, hi), in index order, with their histories from `history` or
+// from the replaced lists (old_walls_).
+template <int Dim>
+std::vector<std::vector<WallContact<Dim>>> System<Dim>::wall_lists_of(
+    std::size_t lo, std::size_t hi, const History* history) const {
+  const Particles<Dim>& p = particles_;
+  std::vector<std::vector<WallContact<Dim>>> lists(wall_count_);
+  std::vector<std::size_t> cursor(old_walls_.size());  // in each old list: the first i >= lo
+  for (std::size_t w = 0; w < old_walls_.size(); ++w)
+    cursor[w] =
+        static_cast<std::size_t>(std::lower_bound(old_walls_[w].begin(), old_walls_[w].end(), lo,
+                                                  [](const WallContact<Dim>& c, std::size_t i) {
+                                                    return static_cast<std::size_t>(c.i) < i;
+                                                  }) -
+                                 old_walls_[w].begin());
+  // Particle i joins wall w's list, with its history.
+  auto push = [&](std::size_t w, std::size_t i) {
+    WallContact<Dim> c;
+    c.i = static_cast<int>(i);
+    if (history) {
+      const auto it = history->find(key(-1 - static_cast<int>(w), p.id[i]));
+      if (it != history->end()) c.delta_t = it->second;
+    } else if (w < old_walls_.size()) {
+      const std::vector<WallContact<Dim>>& old = old_walls_[w];
+      std::size_t& k = cursor[w];
+      while (k < old.size() && old[k].i < c.i) ++k;
+      if (k < old.size() && old[k].i == c.i) c.delta_t = old[k].delta_t;
+    }
+    lists[w].push_back(c);
+  };
+  for (std::size_t i = lo; i < hi; ++i) {
+    const double reach = p.radius[i] + set_.skin;
+    const Vec2 q(p.x[i][0], p.x[i][S::up]);
+    for (std::size_t k = 0; k < segments_.size(); ++k)
+      if ((q - closest_point(segments_[k], q)).squaredNorm() < reach * reach)
+        push(segment_index_[k], i);
+    for (std::size_t k = 0; k < vibrators_.size(); ++k) {
+      const double r = max_radius(vibrators_[k]) + reach;
+      if ((q - vibrators_[k].centre).squaredNorm() < r * r ||
+          !set_.economies.vibrator_contacts_within_reach)
+        push(vibrator_index_[k], i);
+    }
+    if constexpr (Dim == 3)
+      for (std::size_t k = 0; k < planes_.size(); ++k)
+        if (planes_[k].facing * (p.x[i][1] - planes_[k].position) < reach) push(plane_index_[k], i);
+  }
+  return lists;
 }
 
 // One pass over every wall contact within reach. Apply = true: forces, torques, histories and

@@ -117,6 +117,29 @@ TEST_CASE("the pair schedule gives every particle and pair one thread, and finds
   }
 }
 
+TEST_CASE("a weighted pair schedule gives each thread about the same weight", "[dem][threads]") {
+  const std::size_t n = 300;
+  const std::vector<Pair<3>> pairs = random_pairs(n, 900, 7);
+  // The first third of the pairs costs ten times the rest: the first thread's share shrinks.
+  auto weight = [&](std::size_t k) { return k < pairs.size() / 3 ? 10.0 : 1.0; };
+  double total = 0.0;
+  for (std::size_t k = 0; k < pairs.size(); ++k) total += weight(k);
+  for (int threads : {2, 3}) {
+    const PairSchedule even = schedule_pairs(pairs, n, threads);
+    const PairSchedule s = schedule_pairs(pairs, n, threads, weight);
+    CHECK(s.first_pair[1] < even.first_pair[1]);
+    CHECK(s.first_pair.back() == pairs.size());
+    CHECK(s.first_particle.back() == n);
+    for (std::size_t t = 0; t < static_cast<std::size_t>(threads); ++t) {
+      double w = 0.0;
+      for (std::size_t k = s.first_pair[t]; k < s.first_pair[t + 1]; ++k) w += weight(k);
+      // Within one particle's pairs (a few, at most ten each) of an equal share.
+      CHECK(std::abs(w - total / threads) < 10.0 * 12);
+      if (t > 0) CHECK(pairs[s.first_pair[t]].i != pairs[s.first_pair[t] - 1].i);
+    }
+  }
+}
+
 TEST_CASE("the largest-overlap mark is the same whatever order and chunks the pairs come in",
           "[dem][threads]") {
   std::mt19937 rng(3);
