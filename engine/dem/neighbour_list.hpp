@@ -5,12 +5,14 @@
 #pragma once
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <vector>
 
 #include "dem/particles.hpp"
+#include "dem/thread_balance.hpp"
 
 namespace hopperflow::dem {
 
@@ -43,7 +45,7 @@ bool within(const Particles<Dim>& p, std::size_t i, std::size_t j, double cohesi
 template <int Dim>
 // NOLINTNEXTLINE(readability-function-size): see above
 std::vector<Pair<Dim>> cell_list_pairs(const Particles<Dim>& p, double cohesion_range, double skin,
-                                       int threads = 1) {
+                                       int threads = 1, ThreadBalance* balance = nullptr) {
   std::vector<Pair<Dim>> out;
   const std::size_t n = p.size();
   if (n < 2) return out;
@@ -95,8 +97,20 @@ std::vector<Pair<Dim>> cell_list_pairs(const Particles<Dim>& p, double cohesion_
     for (std::size_t i = 0; i < n; ++i) sorted[fill[cell_of[i]]++] = static_cast<int>(i);
   }
   // Each thread searches a consecutive range of particles and keeps its pairs in order; the
-  // ranges are joined in order, so the list is the same on any number of threads.
+  // ranges are joined in order, so the list is the same on any number of threads and any ranges
+  // (with `balance`: shared by the threads' measured speed, particles per second).
   const int T = std::max(1, std::min(threads, static_cast<int>(n / 1024) + 1));
+  std::vector<std::size_t> first(static_cast<std::size_t>(T) + 1, n);
+  first[0] = 0;
+  {
+    const bool measured = balance && balance->shares().size() == static_cast<std::size_t>(T);
+    const std::vector<double>& shares = measured ? balance->next_shares() : std::vector<double>{};
+    double before = 0.0;
+    for (std::size_t t = 1; t < static_cast<std::size_t>(T); ++t) {
+      before += measured ? shares[t - 1] : 1.0 / T;
+      first[t] = std::max(first[t - 1], std::min(n, static_cast<std::size_t>(before * n + 0.5)));
+    }
+  }
   std::vector<std::vector<Pair<Dim>>> part(static_cast<std::size_t>(T));
   auto search = [&](std::size_t first, std::size_t last, std::vector<Pair<Dim>>& found) {
     std::vector<int> near;
@@ -127,8 +141,13 @@ std::vector<Pair<Dim>> cell_list_pairs(const Particles<Dim>& p, double cohesion_
   };
 #pragma omp parallel for num_threads(T) if (T > 1) schedule(static, 1)
   for (int t = 0; t < T; ++t) {
-    const std::size_t u = static_cast<std::size_t>(t), parts = static_cast<std::size_t>(T);
-    search(n * u / parts, n * (u + 1) / parts, part[u]);
+    const std::size_t u = static_cast<std::size_t>(t);
+    const auto start = std::chrono::steady_clock::now();
+    search(first[u], first[u + 1], part[u]);
+    if (balance && balance->shares().size() == static_cast<std::size_t>(T))
+      balance->record(
+          u, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+          static_cast<double>(first[u + 1] - first[u]));
   }
   std::size_t total_pairs = 0;
   for (const auto& found : part) total_pairs += found.size();

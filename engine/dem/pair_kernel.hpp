@@ -120,14 +120,16 @@ struct PairSchedule {
   std::vector<std::size_t> first_cross;     // thread t's are cross[first_cross[t] .. [t+1])
   std::vector<std::size_t> incoming;        // cross slots by second particle, in pair order
   std::vector<std::size_t> first_incoming;  // particle k's are incoming[first_incoming[k]..[k+1])
+  std::vector<double> weight;               // of each thread's pairs (more than one thread)
 };
 
 // Shares the pairs (sorted by first particle) of n particles among `threads`, each thread about
 // the same total of weight(k) (the cost of pair k, > 0), so that the threads end together. How
 // they are shared changes no result, only the time.
+// `shares` (one per thread, summing to 1; empty: equal) gives thread t that share of the total.
 template <int Dim, class Weight>
 PairSchedule schedule_pairs(const std::vector<Pair<Dim>>& pairs, std::size_t n, int threads,
-                            Weight&& weight) {
+                            Weight&& weight, const std::vector<double>& shares = {}) {
   PairSchedule s;
   s.threads = std::max(1, threads);
   const std::size_t T = static_cast<std::size_t>(s.threads);
@@ -140,9 +142,11 @@ PairSchedule schedule_pairs(const std::vector<Pair<Dim>>& pairs, std::size_t n, 
     cumulative.resize(pairs.size() + 1, 0.0);
     for (std::size_t q = 0; q < pairs.size(); ++q) cumulative[q + 1] = cumulative[q] + weight(q);
   }
-  std::size_t k = 0;  // pair cursor
+  std::size_t k = 0;    // pair cursor
+  double before = 0.0;  // the shares of the threads before t
   for (std::size_t t = 1; t < T; ++t) {
-    const double target = cumulative.back() * static_cast<double>(t) / static_cast<double>(T);
+    before += shares.size() == T ? shares[t - 1] : 1.0 / static_cast<double>(T);
+    const double target = cumulative.back() * before;
     k = std::max(k, static_cast<std::size_t>(
                         std::lower_bound(cumulative.begin(), cumulative.end() - 1, target) -
                         cumulative.begin()));
@@ -152,6 +156,10 @@ PairSchedule schedule_pairs(const std::vector<Pair<Dim>>& pairs, std::size_t n, 
     s.first_particle[t] = k < pairs.size() ? static_cast<std::size_t>(pairs[k].i) : n;
     s.first_particle[t] = std::max(s.first_particle[t], s.first_particle[t - 1]);
   }
+  s.weight.assign(T, 0.0);
+  if (T > 1)
+    for (std::size_t t = 0; t < T; ++t)
+      s.weight[t] = cumulative[s.first_pair[t + 1]] - cumulative[s.first_pair[t]];
   s.first_cross.assign(T + 1, 0);
   for (std::size_t t = 0; t < T; ++t) {
     s.first_cross[t] = s.cross.size();

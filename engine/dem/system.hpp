@@ -11,6 +11,7 @@
 #pragma once
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -25,6 +26,7 @@
 #include "dem/particles.hpp"
 #include "dem/phase_times.hpp"
 #include "dem/scene.hpp"
+#include "dem/thread_balance.hpp"
 #include "dem/walls.hpp"
 
 namespace hopperflow::dem {
@@ -74,7 +76,7 @@ class System {
   explicit System(const SystemSettings& settings) : set_(settings) {
     cohesive_ = (set_.particle_law.k_na > 0.0 && set_.cohesion_range > 0.0) ||
                 !set_.economies.cohesionless_kernel_when_dry;
-    threads_ = std::max(1, set_.economies.threads);
+    set_threads(set_.economies.threads);
   }
 
   double time = 0.0;  // s; may be set (it moves the vibrators and the gate, not the lists)
@@ -103,6 +105,9 @@ class System {
   // Threads inside a step (OpenMP); the same result to the bit at any count.
   void set_threads(int threads) {
     threads_ = std::max(1, threads);
+    pair_balance_.reset(threads_);
+    range_balance_.reset(threads_);
+    search_balance_.reset(threads_);
     dirty_ = true;
   }
   int threads() const { return threads_; }
@@ -239,8 +244,8 @@ class System {
   std::vector<ContactRecord<Dim>> contact_records() const {
     std::vector<ContactRecord<Dim>> out;
     const Particles<Dim>& p = particles_;
-    std::vector<V> v_force;
-    predict_velocities(last_dt_, v_force);
+    std::vector<V> v_force(p.size());
+    predict_velocities(last_dt_, v_force, 0, p.size());
     for (const Pair<Dim>& pr : pairs_) {
       Vec<Dim> h = pr.delta_t;
       ContactGeometry<Dim> g;
@@ -283,24 +288,48 @@ class System {
   // The pieces of a rebuild, each over a range of the new pairs or of the particles.
   void carry_pair_histories(const std::vector<Pair<Dim>>& old, std::size_t lo, std::size_t hi,
                             const History* history);
+  void cost_pairs(std::size_t lo, std::size_t hi);
   std::vector<std::vector<WallContact<Dim>>> wall_lists_of(std::size_t lo, std::size_t hi,
                                                            const History* history) const;
 
-  // v at the force time from the half-step velocity and the last step's force (still in force).
-  void predict_velocities(double dt, std::vector<V>& out) const {
+  // v at the force time from the half-step velocity and the last step's force (still in force),
+  // for particles [lo, hi).
+  void predict_velocities(double dt, std::vector<V>& out, std::size_t lo, std::size_t hi) const {
     const Particles<Dim>& p = particles_;
-    out.resize(p.size());
     const V gravity = -set_.g * up_vector<Dim>();
-    auto predict = [&](std::size_t i) {
+    for (std::size_t i = lo; i < hi; ++i)
       out[i] = p.v[i] + (0.5 * dt) * (p.force[i] * p.inv_mass[i] + gravity);
-    };
-    if (threads_ == 1) {  // a plain loop: an OpenMP region, even of one thread, costs in 2D
-      for (std::size_t i = 0; i < p.size(); ++i) predict(i);
+  }
+  void predict_velocities(double dt, std::vector<V>& out) {
+    out.resize(particles_.size());
+    for_particle_ranges(
+        [&](std::size_t lo, std::size_t hi, std::size_t) { predict_velocities(dt, out, lo, hi); });
+  }
+
+  // Runs f(lo, hi, t) over the particles in ranges, one per thread t. One thread: a plain call
+  // (an OpenMP region, even of one thread, costs in 2D). More: the ranges of the last rebuild
+  // (ranges_, shared by the threads' measured speed), each thread's time recorded for the next.
+  template <class F>
+  void for_particle_ranges(F&& f) {
+    const std::size_t n = particles_.size();
+    if (threads_ == 1) {
+      f(0, n, 0);
       return;
     }
-    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for num_threads(threads_) schedule(static)
-    for (std::ptrdiff_t k = 0; k < n; ++k) predict(static_cast<std::size_t>(k));
+    const std::size_t T = static_cast<std::size_t>(threads_);
+    const bool current = ranges_.size() == T + 1 && ranges_.back() == n;
+    const std::ptrdiff_t parts = static_cast<std::ptrdiff_t>(T);
+#pragma omp parallel for num_threads(threads_) schedule(static, 1)
+    for (std::ptrdiff_t k = 0; k < parts; ++k) {
+      const std::size_t t = static_cast<std::size_t>(k);
+      const std::size_t lo = current ? ranges_[t] : n * t / T;
+      const std::size_t hi = current ? ranges_[t + 1] : n * (t + 1) / T;
+      const auto start = std::chrono::steady_clock::now();
+      f(lo, hi, t);
+      range_balance_.record(
+          t, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+          static_cast<double>(hi - lo));
+    }
   }
 
   void clear_forces() {
@@ -358,12 +387,26 @@ class System {
     if (T == 1) {
       part(0, false);
     } else {
+      using Clock = std::chrono::steady_clock;
+      auto seconds = [](Clock::time_point start) {
+        return std::chrono::duration<double>(Clock::now() - start).count();
+      };
+      std::vector<double> busy(static_cast<std::size_t>(T), 0.0);
 #pragma omp parallel num_threads(T)
       {
 #pragma omp for schedule(static, 1)
-        for (int t = 0; t < T; ++t) part(t, true);
+        for (int t = 0; t < T; ++t) {
+          const auto start = Clock::now();
+          part(t, true);
+          busy[static_cast<std::size_t>(t)] = seconds(start);
+        }
 #pragma omp for schedule(static, 1)
-        for (int t = 0; t < T; ++t) part(t, false);
+        for (int t = 0; t < T; ++t) {
+          const auto start = Clock::now();
+          part(t, false);
+          const std::size_t u = static_cast<std::size_t>(t);
+          pair_balance_.record(u, busy[u] + seconds(start), schedule_.weight[u]);
+        }
       }
     }
     OverlapMark worst;
@@ -439,15 +482,13 @@ class System {
       p.x[i] += p.v[i] * dt;
       return !((p.x[i] - x_at_rebuild_[i]).squaredNorm() <= limit2);  // NaN is not within
     };
-    int beyond = 0;
-    if (threads_ == 1) {
-      for (std::size_t i = 0; i < p.size(); ++i) beyond |= advance(i) ? 1 : 0;
-    } else {
-      const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(| : beyond)
-      for (std::ptrdiff_t k = 0; k < n; ++k) beyond |= advance(static_cast<std::size_t>(k)) ? 1 : 0;
-    }
-    const bool moved = beyond != 0;
+    std::vector<int> beyond(static_cast<std::size_t>(threads_), 0);  // by range
+    for_particle_ranges([&](std::size_t lo, std::size_t hi, std::size_t t) {
+      int any = 0;
+      for (std::size_t i = lo; i < hi; ++i) any |= advance(i) ? 1 : 0;
+      beyond[t] = any;
+    });
+    const bool moved = std::any_of(beyond.begin(), beyond.end(), [](int b) { return b != 0; });
     std::size_t bad = p.size();  // the first particle with a non-finite position
     if (moved)                   // rarely: only on the steps that trigger a rebuild
       for (std::size_t i = 0; i < p.size() && bad == p.size(); ++i)
@@ -473,8 +514,11 @@ class System {
   std::vector<std::vector<WallContact<Dim>>> wall_lists_;
   std::vector<std::vector<WallContact<Dim>>> old_walls_;  // the lists a rebuild replaces
   std::vector<V> x_at_rebuild_;
-  std::vector<V> v_force_;  // velocities predicted at the force time, for the dashpot
-  PairSchedule schedule_;   // the pairs shared among the threads
+  std::vector<V> v_force_;           // velocities predicted at the force time, for the dashpot
+  PairSchedule schedule_;            // the pairs shared among the threads
+  std::vector<std::size_t> ranges_;  // thread t's particles in the per-particle phases: [t, t+1)
+  ThreadBalance pair_balance_, range_balance_, search_balance_;  // the threads' measured speeds
+  std::vector<double> pair_cost_;          // of each pair, for the schedule (more than one thread)
   std::vector<PairPush<Dim>> cross_push_;  // the cross pairs' contributions
   std::vector<OverlapMark> marks_;         // each thread's largest overlap
   double last_dt_ = 0.0;                   // s

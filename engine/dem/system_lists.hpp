@@ -36,12 +36,16 @@ void System<Dim>::rebuild(const History* history) {
   const Particles<Dim>& p = particles_;
   // Without cohesion nothing acts beyond touching: the pair list stops there.
   std::vector<Pair<Dim>> old = std::move(pairs_);
-  pairs_ = cell_list_pairs(p, cohesive_ ? set_.cohesion_range : 0.0, set_.skin, threads_);
+  pairs_ = cell_list_pairs(p, cohesive_ ? set_.cohesion_range : 0.0, set_.skin, threads_,
+                           &search_balance_);
   const std::size_t T = static_cast<std::size_t>(threads_);
   old_walls_ = std::move(wall_lists_);
   std::vector<std::vector<std::vector<WallContact<Dim>>>> parts(T);
+  if (T > 1) pair_cost_.resize(pairs_.size());
   auto part = [&](std::size_t t) {
-    carry_pair_histories(old, pairs_.size() * t / T, pairs_.size() * (t + 1) / T, history);
+    const std::size_t lo = pairs_.size() * t / T, hi = pairs_.size() * (t + 1) / T;
+    carry_pair_histories(old, lo, hi, history);
+    if (T > 1) cost_pairs(lo, hi);
     parts[t] = wall_lists_of(p.size() * t / T, p.size() * (t + 1) / T, history);
   };
   if (T == 1) {
@@ -55,15 +59,18 @@ void System<Dim>::rebuild(const History* history) {
   for (std::size_t t = 1; t < T; ++t)
     for (std::size_t w = 0; w < wall_count_; ++w)
       wall_lists_[w].insert(wall_lists_[w].end(), parts[t][w].begin(), parts[t][w].end());
-  // A pair within reach costs the whole contact law, one beyond it a distance (measured: about
-  // four times as much on the 3D hopper).
-  auto cost = [&](std::size_t k) {
-    const Pair<Dim>& pr = pairs_[k];
-    const double ri = p.radius[pr.i], rj = p.radius[pr.j];
-    const double reach = pair_reach(ri, rj, cohesive_ ? set_.cohesion_range : 0.0);
-    return (p.x[pr.i] - p.x[pr.j]).squaredNorm() < reach * reach ? 4.0 : 1.0;
-  };
-  schedule_ = schedule_pairs(pairs_, p.size(), threads_, cost);
+  schedule_ = schedule_pairs(
+      pairs_, p.size(), threads_, [&](std::size_t k) { return pair_cost_[k]; },
+      pair_balance_.next_shares());
+  const std::vector<double>& shares = range_balance_.next_shares();
+  ranges_.assign(T + 1, p.size());
+  ranges_[0] = 0;
+  double before = 0.0;
+  for (std::size_t t = 1; t < T; ++t) {
+    before += shares[t - 1];
+    ranges_[t] = std::max(ranges_[t - 1],
+                          std::min(p.size(), static_cast<std::size_t>(before * p.size() + 0.5)));
+  }
   x_at_rebuild_ = p.x;
   dirty_ = false;
   ++rebuilds_;
@@ -93,6 +100,20 @@ void System<Dim>::carry_pair_histories(const std::vector<Pair<Dim>>& old, std::s
     Pair<Dim>& pr = pairs_[q];
     while (k < old.size() && before(old[k], pr)) ++k;
     if (k < old.size() && old[k].i == pr.i && old[k].j == pr.j) pr.delta_t = old[k].delta_t;
+  }
+}
+
+// The cost of pairs [lo, hi) in the pair pass, for the schedule: a pair within reach costs the
+// whole contact law, one beyond it a distance (measured: about four times as much on the 3D
+// hopper).
+template <int Dim>
+void System<Dim>::cost_pairs(std::size_t lo, std::size_t hi) {
+  const Particles<Dim>& p = particles_;
+  for (std::size_t k = lo; k < hi; ++k) {
+    const Pair<Dim>& pr = pairs_[k];
+    const double ri = p.radius[pr.i], rj = p.radius[pr.j];
+    const double reach = pair_reach(ri, rj, cohesive_ ? set_.cohesion_range : 0.0);
+    pair_cost_[k] = (p.x[pr.i] - p.x[pr.j]).squaredNorm() < reach * reach ? 4.0 : 1.0;
   }
 }
 
