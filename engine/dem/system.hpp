@@ -106,7 +106,6 @@ class System {
   void set_threads(int threads) {
     threads_ = std::max(1, threads);
     pair_balance_.reset(threads_);
-    range_balance_.reset(threads_);
     search_balance_.reset(threads_);
     dirty_ = true;
   }
@@ -307,28 +306,26 @@ class System {
   }
 
   // Runs f(lo, hi, t) over the particles in ranges, one per thread t. One thread: a plain call
-  // (an OpenMP region, even of one thread, costs in 2D). More: the ranges of the last rebuild
-  // (ranges_, shared by the threads' measured speed), each thread's time recorded for the next.
+  // (an OpenMP region, even of one thread, costs in 2D). More: each thread takes the particles it
+  // owns in the pair pass (schedule_, when it is the current one), so that a particle's data
+  // stays in one core's cache through the step: on this kind of machine the two cores share no
+  // cache, and a line moving between them costs about 200 ns (measured: a round trip of 430 ns).
   template <class F>
-  void for_particle_ranges(F&& f) {
+  void for_particle_ranges(F&& f) const {
     const std::size_t n = particles_.size();
     if (threads_ == 1) {
       f(0, n, 0);
       return;
     }
     const std::size_t T = static_cast<std::size_t>(threads_);
-    const bool current = ranges_.size() == T + 1 && ranges_.back() == n;
+    const std::vector<std::size_t>& owned = schedule_.first_particle;
+    const bool current =
+        schedule_.threads == threads_ && owned.size() == T + 1 && owned.back() == n;
     const std::ptrdiff_t parts = static_cast<std::ptrdiff_t>(T);
 #pragma omp parallel for num_threads(threads_) schedule(static, 1)
     for (std::ptrdiff_t k = 0; k < parts; ++k) {
       const std::size_t t = static_cast<std::size_t>(k);
-      const std::size_t lo = current ? ranges_[t] : n * t / T;
-      const std::size_t hi = current ? ranges_[t + 1] : n * (t + 1) / T;
-      const auto start = std::chrono::steady_clock::now();
-      f(lo, hi, t);
-      range_balance_.record(
-          t, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-          static_cast<double>(hi - lo));
+      f(current ? owned[t] : n * t / T, current ? owned[t + 1] : n * (t + 1) / T, t);
     }
   }
 
@@ -514,10 +511,9 @@ class System {
   std::vector<std::vector<WallContact<Dim>>> wall_lists_;
   std::vector<std::vector<WallContact<Dim>>> old_walls_;  // the lists a rebuild replaces
   std::vector<V> x_at_rebuild_;
-  std::vector<V> v_force_;           // velocities predicted at the force time, for the dashpot
-  PairSchedule schedule_;            // the pairs shared among the threads
-  std::vector<std::size_t> ranges_;  // thread t's particles in the per-particle phases: [t, t+1)
-  ThreadBalance pair_balance_, range_balance_, search_balance_;  // the threads' measured speeds
+  std::vector<V> v_force_;  // velocities predicted at the force time, for the dashpot
+  PairSchedule schedule_;   // the pairs shared among the threads
+  ThreadBalance pair_balance_, search_balance_;  // the threads' measured speeds
   std::vector<double> pair_cost_;          // of each pair, for the schedule (more than one thread)
   std::vector<PairPush<Dim>> cross_push_;  // the cross pairs' contributions
   std::vector<OverlapMark> marks_;         // each thread's largest overlap

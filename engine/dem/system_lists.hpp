@@ -62,15 +62,6 @@ void System<Dim>::rebuild(const History* history) {
   schedule_ = schedule_pairs(
       pairs_, p.size(), threads_, [&](std::size_t k) { return pair_cost_[k]; },
       pair_balance_.next_shares());
-  const std::vector<double>& shares = range_balance_.next_shares();
-  ranges_.assign(T + 1, p.size());
-  ranges_[0] = 0;
-  double before = 0.0;
-  for (std::size_t t = 1; t < T; ++t) {
-    before += shares[t - 1];
-    ranges_[t] = std::max(ranges_[t - 1],
-                          std::min(p.size(), static_cast<std::size_t>(before * p.size() + 0.5)));
-  }
   x_at_rebuild_ = p.x;
   dirty_ = false;
   ++rebuilds_;

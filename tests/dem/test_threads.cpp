@@ -8,6 +8,7 @@
 
 #include "dem/hopper.hpp"
 #include "dem/pair_kernel.hpp"
+#include "dem/thread_balance.hpp"
 
 using namespace hopperflow::dem;
 
@@ -173,4 +174,25 @@ TEST_CASE("the largest-overlap mark is the same whatever order and chunks the pa
     CHECK(merged.pair == serial.pair);
     CHECK(merged.index == serial.index);
   }
+}
+
+TEST_CASE("the threads' shares follow their measured speeds, half a step at a time",
+          "[dem][threads]") {
+  ThreadBalance b(2);
+  CHECK(b.shares() == std::vector<double>{0.5, 0.5});
+  b.record(0, 1.0, 200.0);  // thread 1 not measured yet: nothing changes
+  CHECK(b.next_shares() == std::vector<double>{0.5, 0.5});
+  b.record(1, 1.0, 100.0);  // thread 0 twice as fast (the measures add up until used)
+  const std::vector<double> s = b.next_shares();
+  CHECK(s[0] == Approx(0.5 * 0.5 + 0.5 * 2.0 / 3.0));
+  CHECK(s[0] + s[1] == Approx(1.0));
+  for (int k = 0; k < 30; ++k) {
+    b.record(0, 1.0, 200.0);
+    b.record(1, 1.0, 100.0);
+    b.next_shares();
+  }
+  CHECK(b.shares()[0] == Approx(2.0 / 3.0));
+  b.reset(3);
+  CHECK(b.shares().size() == 3);
+  CHECK(b.shares()[2] == Approx(1.0 / 3.0));
 }
