@@ -159,7 +159,10 @@ std::vector<std::vector<WallContact<Dim>>> System<Dim>::wall_lists_of(
 
 // One pass over every wall contact within reach. Apply = true: forces, torques, histories and
 // overlap tracking (Self = System); Apply = false: records for pictures (Self = const System).
-// With a clock, each kind of wall's time is added to the phase times.
+// With a clock, each kind of wall's time is added to the phase times. On more than one thread
+// (Apply), each thread takes the contacts of the particles it owns in the pair pass, wall by
+// wall: a particle still sums its walls in their order, and the largest overlap is merged from
+// the threads' marks of each wall in the order a serial pass meets them.
 // Over 80 lines: the three kinds of wall share the per-contact
 // lambdas (apply or record, apart, wall motion); split, each kind would repeat them.
 template <int Dim>
@@ -172,20 +175,53 @@ void System<Dim>::wall_pass(Self& self, const std::vector<V>& v_force, Law&& law
       if (clock) self.times_.*phase += clock->lap();
   };
   auto& p = self.particles_;
-  double worst = 0.0;
-  int worst_i = -1;
-  auto handle = [&](auto& c, const ContactGeometry<Dim>& g) {
+  // The running largest overlap / radius of a stretch of contacts, and its last update.
+  struct Mark {
+    double worst = 0.0, delta = 0.0, radius = 1.0;
+    int i = -1;
+  };
+  Mark pass;  // the whole pass's
+  auto handle = [&](auto& c, const ContactGeometry<Dim>& g, Mark& m) {
     const std::size_t i = static_cast<std::size_t>(c.i);
     if constexpr (Apply) {
       const ContactForce<Dim> f = law(i, g, c.delta_t);
       p.force[i] += f.total();
       p.torque[i] -= (p.radius[i] - 0.5 * g.delta) * S::torque(g.n, f.tangential);
-      if (g.delta > worst * p.radius[i]) worst = g.delta / p.radius[i], worst_i = c.i;
+      if (g.delta > m.worst * p.radius[i])
+        m.worst = g.delta / p.radius[i], m.delta = g.delta, m.radius = p.radius[i], m.i = c.i;
     } else {
       if (g.delta <= 0.0) return;
       const ContactForce<Dim> f = law(i, g, c.delta_t);
       out->push_back({V(p.x[i] - p.radius[i] * g.n), f.without_cohesion()});
     }
+  };
+  // Runs body(c, mark) over a wall's contacts: in one stretch, or in the owners' stretches at
+  // once, each with its own mark, merged after in list order.
+  const std::size_t T = static_cast<std::size_t>(self.threads_);
+  const std::vector<std::size_t>& owned = self.schedule_.first_particle;
+  const bool split = Apply && T > 1 && self.schedule_.threads == self.threads_ &&
+                     owned.size() == T + 1 && owned.back() == p.size();
+  auto over = [&](auto& list, auto&& body) {
+    if (!split) {
+      for (auto& c : list) body(c, pass);
+      return;
+    }
+    std::vector<Mark> marks(T);
+    const std::ptrdiff_t parts = static_cast<std::ptrdiff_t>(T);
+#pragma omp parallel for num_threads(self.threads_) schedule(static, 1)
+    for (std::ptrdiff_t k = 0; k < parts; ++k) {
+      const std::size_t t = static_cast<std::size_t>(k);
+      auto first_of = [&](std::size_t particle) {
+        return std::lower_bound(
+            list.begin(), list.end(), particle,
+            [](const auto& c, std::size_t q) { return static_cast<std::size_t>(c.i) < q; });
+      };
+      for (auto it = first_of(owned[t]), end = first_of(owned[t + 1]); it != end; ++it)
+        body(*it, marks[t]);
+    }
+    for (const Mark& m : marks)
+      if (m.i >= 0 && m.delta > pass.worst * m.radius)
+        pass.worst = m.delta / m.radius, pass.delta = m.delta, pass.radius = m.radius, pass.i = m.i;
   };
   auto apart = [&](auto& c) {
     if constexpr (Apply) c.delta_t.setZero();
@@ -198,14 +234,14 @@ void System<Dim>::wall_pass(Self& self, const std::vector<V>& v_force, Law&& law
   };
   for (std::size_t s = 0; s < self.segments_.size(); ++s) {
     const bool exists = self.time < self.segment_until_[s];
-    for (auto& c : self.wall_lists_[self.segment_index_[s]]) {
+    over(self.wall_lists_[self.segment_index_[s]], [&](auto& c, Mark& m) {
       const std::size_t i = static_cast<std::size_t>(c.i);
       const Vec2 q(p.x[i][0], p.x[i][S::up]);
       const Vec2 d = q - closest_point(self.segments_[s], q);
       const double dist2 = d.squaredNorm();
       if (!exists || dist2 >= p.radius[i] * p.radius[i] || dist2 == 0.0) {
         apart(c);
-        continue;
+        return;
       }
       const double dist = std::sqrt(dist2);
       ContactGeometry<Dim> g;
@@ -213,8 +249,8 @@ void System<Dim>::wall_pass(Self& self, const std::vector<V>& v_force, Law&& law
       g.delta = p.radius[i] - dist;
       g.r_c = 0.0;
       wall_motion(i, g, V::Zero());
-      handle(c, g);
-    }
+      handle(c, g, m);
+    });
   }
   lap(&PhaseTimes::segments);
   for (std::size_t k = 0; k < self.vibrators_.size(); ++k) {
@@ -223,43 +259,43 @@ void System<Dim>::wall_pass(Self& self, const std::vector<V>& v_force, Law&& law
     // The disc dilates: its point p moves at (dr/dt / r)(p - centre), dr/dt on the arc.
     // (a radius of 0, reached when A = R_vib, is a point that does not dilate)
     const double rate = body.radius() > 0.0 ? radial_velocity(v, self.time) / body.radius() : 0.0;
-    for (auto& c : self.wall_lists_[self.vibrator_index_[k]]) {
+    over(self.wall_lists_[self.vibrator_index_[k]], [&](auto& c, Mark& m) {
       const std::size_t i = static_cast<std::size_t>(c.i);
       const Vec2 q(p.x[i][0], p.x[i][S::up]);
       const BodyDistance b = body.distance(q);
       if (!(b.distance < p.radius[i])) {  // also apart for an empty body (infinite distance)
         apart(c);
-        continue;
+        return;
       }
       ContactGeometry<Dim> g;
       g.n = lift(b.normal);
       g.delta = p.radius[i] - b.distance;
       g.r_c = 0.0;
       wall_motion(i, g, lift(rate * (b.point - body.centre())));
-      handle(c, g);
-    }
+      handle(c, g, m);
+    });
   }
   lap(&PhaseTimes::vibrators);
   if constexpr (Dim == 3)
     for (std::size_t k = 0; k < self.planes_.size(); ++k) {
       const PlaneWallY& pl = self.planes_[k];
-      for (auto& c : self.wall_lists_[self.plane_index_[k]]) {
+      over(self.wall_lists_[self.plane_index_[k]], [&](auto& c, Mark& m) {
         const std::size_t i = static_cast<std::size_t>(c.i);
         const double gap = pl.facing * (p.x[i][1] - pl.position);
         if (gap >= p.radius[i]) {
           apart(c);
-          continue;
+          return;
         }
         ContactGeometry<Dim> g;
         g.n = V(0.0, pl.facing, 0.0);
         g.delta = p.radius[i] - gap;
         g.r_c = 0.0;
         wall_motion(i, g, V::Zero());
-        handle(c, g);
-      }
+        handle(c, g, m);
+      });
     }
   lap(&PhaseTimes::planes);
-  if constexpr (Apply) self.note_overlap(worst, worst_i);
+  if constexpr (Apply) self.note_overlap(pass.worst, pass.i);
 }
 
 }  // namespace hopperflow::dem

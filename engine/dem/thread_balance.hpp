@@ -2,7 +2,7 @@
 // each thread has shown (work per second) since the last split, so that the threads end together
 // even when one core is slower than the other (a cache it shares with a busy neighbour, data
 // that lives in the other core's cache). Only the time depends on it: the phases that use it
-// (the pair pass, the velocity predictor, the integration) give the same results for any split.
+// (the pair pass and the cell-list search) give the same results for any split.
 #pragma once
 
 #include <cstddef>
