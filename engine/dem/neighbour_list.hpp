@@ -108,7 +108,9 @@ std::vector<Pair<Dim>> cell_list_pairs(const Particles<Dim>& p, double cohesion_
     double before = 0.0;
     for (std::size_t t = 1; t < static_cast<std::size_t>(T); ++t) {
       before += measured ? shares[t - 1] : 1.0 / T;
-      first[t] = std::max(first[t - 1], std::min(n, static_cast<std::size_t>(before * n + 0.5)));
+      first[t] = std::max(
+          first[t - 1],
+          std::min(n, static_cast<std::size_t>(std::llround(before * static_cast<double>(n)))));
     }
   }
   std::vector<std::vector<Pair<Dim>>> part(static_cast<std::size_t>(T));

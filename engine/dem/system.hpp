@@ -363,53 +363,7 @@ class System {
 
   // The production pass (engine/dem/pair_kernel.hpp) on threads_ threads: the pairs' sums are
   // the particles' forces and torques (no other pass has touched them yet this step).
-  void pair_forces(double dt) {
-    Particles<Dim>& p = particles_;
-    const int T = schedule_.threads;
-    cross_push_.resize(schedule_.cross.size());
-    marks_.assign(static_cast<std::size_t>(T), {});
-    const PairArrays<Dim> arrays{p.x.data(),     p.radius.data(), p.v.data(),     v_force_.data(),
-                                 p.omega.data(), p.force.data(),  p.torque.data()};
-    const PairPass<Dim> pass{set_.particle_law, set_.cohesion_range, dt,        arrays,
-                             pairs_.data(),     cross_push_.data(),  &schedule_};
-    auto part = [&](int t, bool cross) {
-      const std::size_t u = static_cast<std::size_t>(t);
-      if (cross)
-        cohesive_ ? pair_pass_cross<true>(pass, u, marks_[u])
-                  : pair_pass_cross<false>(pass, u, marks_[u]);
-      else
-        cohesive_ ? pair_pass_own<true>(pass, u, marks_[u])
-                  : pair_pass_own<false>(pass, u, marks_[u]);
-    };
-    if (T == 1) {
-      part(0, false);
-    } else {
-      using Clock = std::chrono::steady_clock;
-      auto seconds = [](Clock::time_point start) {
-        return std::chrono::duration<double>(Clock::now() - start).count();
-      };
-      std::vector<double> busy(static_cast<std::size_t>(T), 0.0);
-#pragma omp parallel num_threads(T)
-      {
-#pragma omp for schedule(static, 1)
-        for (int t = 0; t < T; ++t) {
-          const auto start = Clock::now();
-          part(t, true);
-          busy[static_cast<std::size_t>(t)] = seconds(start);
-        }
-#pragma omp for schedule(static, 1)
-        for (int t = 0; t < T; ++t) {
-          const auto start = Clock::now();
-          part(t, false);
-          const std::size_t u = static_cast<std::size_t>(t);
-          pair_balance_.record(u, busy[u] + seconds(start), schedule_.weight[u]);
-        }
-      }
-    }
-    OverlapMark worst;
-    for (const OverlapMark& m : marks_) worst.merge(m);
-    note_overlap(worst.ratio, worst.index);
-  }
+  void pair_forces(double dt);
 
   // The single-precision experiment of `hopperflow bench accuracy`: the contact law in float.
   template <bool Cohesive>
@@ -466,35 +420,9 @@ class System {
                       "overlap / radius exceeded the limit"};
   }
 
-  void integrate(double dt) {
-    Particles<Dim>& p = particles_;
-    V gravity = V::Zero();
-    gravity[S::up] = -set_.g;
-    const double limit2 = 0.25 * set_.skin * set_.skin;
-    // Moves particle i; true if it is not within half the skin of where the lists were built
-    // (beyond it, or its position is not finite).
-    auto advance = [&](std::size_t i) {
-      p.v[i] += (p.force[i] * p.inv_mass[i] + gravity) * dt;
-      p.omega[i] += p.torque[i] * (p.inv_inertia[i] * dt);
-      p.x[i] += p.v[i] * dt;
-      return !((p.x[i] - x_at_rebuild_[i]).squaredNorm() <= limit2);  // NaN is not within
-    };
-    std::vector<int> beyond(static_cast<std::size_t>(threads_), 0);  // by range
-    for_particle_ranges([&](std::size_t lo, std::size_t hi, std::size_t t) {
-      int any = 0;
-      for (std::size_t i = lo; i < hi; ++i) any |= advance(i) ? 1 : 0;
-      beyond[t] = any;
-    });
-    const bool moved = std::any_of(beyond.begin(), beyond.end(), [](int b) { return b != 0; });
-    std::size_t bad = p.size();  // the first particle with a non-finite position
-    if (moved)                   // rarely: only on the steps that trigger a rebuild
-      for (std::size_t i = 0; i < p.size() && bad == p.size(); ++i)
-        if (!std::isfinite((p.x[i] - x_at_rebuild_[i]).squaredNorm())) bad = i;
-    if (moved) dirty_ = true;
-    if (bad < p.size() && !instability_.found)
-      instability_ = {true, time + dt, p.id[bad], std::numeric_limits<double>::quiet_NaN(),
-                      "non-finite position"};
-  }
+  // Advances velocities and positions by dt; marks the lists dirty once a particle has moved half
+  // the skin, and the run unstable at a non-finite position.
+  void integrate(double dt);
 
   SystemSettings set_;
   bool cohesive_ = true;
