@@ -102,8 +102,8 @@ std::vector<Pair<Dim>> cell_list_pairs(const Particles<Dim>& p, double cohesion_
   const int T = std::max(1, std::min(threads, static_cast<int>(n / 1024) + 1));
   std::vector<std::size_t> first(static_cast<std::size_t>(T) + 1, n);
   first[0] = 0;
+  const bool measured = balance && balance->shares().size() == static_cast<std::size_t>(T);
   {
-    const bool measured = balance && balance->shares().size() == static_cast<std::size_t>(T);
     const std::vector<double>& shares = measured ? balance->next_shares() : std::vector<double>{};
     double before = 0.0;
     for (std::size_t t = 1; t < static_cast<std::size_t>(T); ++t) {
@@ -146,7 +146,7 @@ std::vector<Pair<Dim>> cell_list_pairs(const Particles<Dim>& p, double cohesion_
     const std::size_t u = static_cast<std::size_t>(t);
     const auto start = std::chrono::steady_clock::now();
     search(first[u], first[u + 1], part[u]);
-    if (balance && balance->shares().size() == static_cast<std::size_t>(T))
+    if (measured)
       balance->record(
           u, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
           static_cast<double>(first[u + 1] - first[u]));

@@ -319,14 +319,22 @@ class System {
     }
     const std::size_t T = static_cast<std::size_t>(threads_);
     const std::vector<std::size_t>& owned = schedule_.first_particle;
-    const bool current =
-        schedule_.threads == threads_ && owned.size() == T + 1 && owned.back() == n;
+    const bool current = schedule_current();
     const std::ptrdiff_t parts = static_cast<std::ptrdiff_t>(T);
 #pragma omp parallel for num_threads(threads_) schedule(static, 1)
     for (std::ptrdiff_t k = 0; k < parts; ++k) {
       const std::size_t t = static_cast<std::size_t>(k);
       f(current ? owned[t] : n * t / T, current ? owned[t + 1] : n * (t + 1) / T, t);
     }
+  }
+
+  // True if schedule_ shares the present particles among the present number of threads (it is
+  // rebuilt with the pair list, so it can lag behind a removal or a change of threads).
+  bool schedule_current() const {
+    const std::vector<std::size_t>& owned = schedule_.first_particle;
+    return schedule_.threads == threads_ &&
+           owned.size() == static_cast<std::size_t>(threads_) + 1 &&
+           owned.back() == particles_.size();
   }
 
   void clear_forces() {
@@ -445,6 +453,7 @@ class System {
   std::vector<double> pair_cost_;          // of each pair, for the schedule (more than one thread)
   std::vector<PairPush<Dim>> cross_push_;  // the cross pairs' contributions
   std::vector<OverlapMark> marks_;         // each thread's largest overlap
+  std::vector<int> moved_by_range_;        // integrate: a particle left its half skin, by range
   double last_dt_ = 0.0;                   // s
   double max_overlap_ratio_ = 0.0;
   Instability instability_;

@@ -200,8 +200,7 @@ void System<Dim>::wall_pass(Self& self, const std::vector<V>& v_force, Law&& law
   // once, each with its own mark, merged after in list order.
   const std::size_t T = static_cast<std::size_t>(self.threads_);
   const std::vector<std::size_t>& owned = self.schedule_.first_particle;
-  const bool split = Apply && T > 1 && self.schedule_.threads == self.threads_ &&
-                     owned.size() == T + 1 && owned.back() == p.size();
+  const bool split = Apply && T > 1 && self.schedule_current();
   auto over = [&](auto& list, auto&& body) {
     if (!split) {
       for (auto& c : list) body(c, pass);
@@ -364,7 +363,8 @@ void System<Dim>::integrate(double dt) {
     p.x[i] += p.v[i] * dt;
     return !((p.x[i] - x_at_rebuild_[i]).squaredNorm() <= limit2);  // NaN is not within
   };
-  std::vector<int> beyond(static_cast<std::size_t>(threads_), 0);  // by range
+  std::vector<int>& beyond = moved_by_range_;
+  beyond.assign(static_cast<std::size_t>(threads_), 0);
   for_particle_ranges([&](std::size_t lo, std::size_t hi, std::size_t t) {
     int any = 0;
     for (std::size_t i = lo; i < hi; ++i) any |= advance(i) ? 1 : 0;
