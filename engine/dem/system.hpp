@@ -101,6 +101,12 @@ class System {
     times_ = {};
   }
   const PhaseTimes& phase_times() const { return times_; }
+  // Pair-list entries within reach (touching, or apart within the cohesion range) and touching, at
+  // the present positions: the pair pass runs the law on these, a distance test on the others.
+  struct PairCounts {
+    std::size_t within = 0, touching = 0;
+  };
+  PairCounts pair_counts() const;
 
   // Threads inside a step (OpenMP); the same result to the bit at any count.
   void set_threads(int threads) {

@@ -109,6 +109,20 @@ void System<Dim>::cost_pairs(std::size_t lo, std::size_t hi) {
   }
 }
 
+template <int Dim>
+typename System<Dim>::PairCounts System<Dim>::pair_counts() const {
+  const Particles<Dim>& p = particles_;
+  PairCounts c;
+  for (const Pair<Dim>& pr : pairs_) {
+    const double ri = p.radius[pr.i], rj = p.radius[pr.j];
+    const double reach = pair_reach(ri, rj, cohesive_ ? set_.cohesion_range : 0.0);
+    const double dist2 = (p.x[pr.i] - p.x[pr.j]).squaredNorm();
+    c.within += dist2 < reach * reach ? 1 : 0;
+    c.touching += dist2 < (ri + rj) * (ri + rj) ? 1 : 0;
+  }
+  return c;
+}
+
 // The wall lists of particles [lo, hi), in index order, with their histories from `history` or
 // from the replaced lists (old_walls_).
 template <int Dim>

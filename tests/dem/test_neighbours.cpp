@@ -2,8 +2,10 @@
 #include <catch2/catch.hpp>
 #include <set>
 
+#include "dem/hopper.hpp"
 #include "dem/neighbour_list.hpp"
 #include "dem/random.hpp"
+#include "dem/system.hpp"
 
 using namespace hopperflow::dem;
 
@@ -46,4 +48,26 @@ TEST_CASE("cell list copes with a particle far away from the rest", "[dem][neigh
   Particles<2> p = random_cloud<2>(200, 10e-4, 7);
   p.add(999, Vec<2>(5.0, -3.0), 0.5e-4, 900.0, 0);  // metres away
   CHECK(as_set<2>(cell_list_pairs(p, 0.01, 1e-5)) == as_set<2>(brute_force_pairs(p, 0.01, 1e-5)));
+}
+
+TEST_CASE("pair_counts: the list's entries within reach and touching, as the pair pass sees them",
+          "[dem][neighbours]") {
+  SystemSettings set = system_settings(Scene{});
+  set.cohesion_range = 0.02;  // r_c = 0.02 r for two spheres of radius r
+  const double r = 0.5e-4, r_c = 0.02 * r;
+  set.skin = 10.0 * r_c;
+  System<3> sys(set);
+  auto add_pair = [&](int id, double x, double gap) {  // gap < 0: overlap
+    sys.add_particle(id, make_vec<3>(x, 0.0, 0.0), r, 900.0, 0);
+    sys.add_particle(id + 1, make_vec<3>(x + 2.0 * r + gap, 0.0, 0.0), r, 900.0, 0);
+  };
+  add_pair(0, 0.0, -0.01 * r);        // touching
+  add_pair(2, 10.0 * r, 0.5 * r_c);   // apart, within the cohesion range
+  add_pair(4, 20.0 * r, 2.0 * r_c);   // beyond reach, within the skin
+  add_pair(6, 30.0 * r, 20.0 * r_c);  // beyond the skin: not in the list
+  sys.step(1e-9);                     // builds the lists; nothing moves measurably
+  REQUIRE(sys.pairs().size() == 3);
+  const auto counts = sys.pair_counts();
+  CHECK(counts.within == 2);
+  CHECK(counts.touching == 1);
 }

@@ -32,6 +32,7 @@ struct Window {
   std::vector<double> phase_ns;
   double other_ns = 0.0, total_ns = 0.0, pairs_per_particle = 0.0, steps_per_rebuild = 0.0;
   double particles = 0.0;
+  double within_per_particle = 0.0, touching_per_particle = 0.0;  // at the window's end
   long steps = 0;
 };
 
@@ -54,6 +55,10 @@ Window time_window(const dem::HopperRun<Dim>& filled, double until, int threads)
                                    : std::numeric_limits<double>::infinity();
   w.particles = t.particle_steps / static_cast<double>(t.steps);
   w.steps = t.steps;
+  const auto counts = run.system().pair_counts();
+  const double n = static_cast<double>(run.system().particles().size());
+  w.within_per_particle = static_cast<double>(counts.within) / n;
+  w.touching_per_particle = static_cast<double>(counts.touching) / n;
   return w;
 }
 
@@ -96,8 +101,11 @@ void profile_scene(const std::string& name, const BenchOptions& o, std::ostrings
   row("protocol (counting, curve, fill checks)", [](const Window& w) { return w.other_ns; });
   row("**whole step**", [](const Window& w) { return w.total_ns; });
   md << "\nPair-list entries per particle: "
-     << fixed(med(0, [](const Window& w) { return w.pairs_per_particle; }), 2)
-     << "; steps per rebuild: "
+     << fixed(med(0, [](const Window& w) { return w.pairs_per_particle; }), 2) << ", of which "
+     << fixed(med(0, [](const Window& w) { return w.within_per_particle; }), 2)
+     << " within reach and "
+     << fixed(med(0, [](const Window& w) { return w.touching_per_particle; }), 2)
+     << " touching at the window's end; steps per rebuild: "
      << fixed(med(0, [](const Window& w) { return w.steps_per_rebuild; }), 0) << ".";
   for (std::size_t c = 1; c < o.threads.size(); ++c)
     md << " " << o.threads[c] << " threads against " << o.threads[0] << ": "
