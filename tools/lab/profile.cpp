@@ -56,7 +56,7 @@ Window time_window(const dem::HopperRun<Dim>& filled, double until, int threads)
   w.particles = t.particle_steps / static_cast<double>(t.steps);
   w.steps = t.steps;
   const auto counts = run.system().pair_counts();
-  const double n = static_cast<double>(run.system().particles().size());
+  const double n = std::max<double>(1.0, static_cast<double>(run.system().particles().size()));
   w.within_per_particle = static_cast<double>(counts.within) / n;
   w.touching_per_particle = static_cast<double>(counts.touching) / n;
   return w;
