@@ -82,3 +82,8 @@ add_test(NAME bench.stress COMMAND $<TARGET_FILE:hopperflow> bench stress
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 # Started first (COST), so that it runs beside the rest instead of after it.
 set_tests_properties(bench.stress PROPERTIES TIMEOUT 900 COST 10000)
+# bench scaling on two small sizes and two thread counts: exit 1 if a window's final state
+# depends on the thread count (about 20 s).
+add_test(NAME bench.scaling COMMAND $<TARGET_FILE:hopperflow> bench scaling --sizes 300 600
+         --threads 1 2 --steps 200 --repeat 1 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(bench.scaling PROPERTIES TIMEOUT 300)

@@ -46,12 +46,23 @@ void add_bench_command(CLI::App& app, Action& action) {
   sav->add_flag("--quick", o.quick, "Fewer steps for the kernel comparison");
   sav->callback([&action] { action = [] { return bench::run_savings(o); }; });
   CLI::App* sc = b->add_subcommand(
-      "scaling", "3D, N = 500-10000: cost per step and the fitted exponent (about 10 min)");
+      "scaling",
+      "3D cost per particle-step against N (slab depth W = 5 D (N/2500)^(1/3), at least 2 D), on "
+      "each thread "
+      "count; every size filled once, then all sizes and counts timed taking turns (about 5 min; "
+      "N = 100000 adds about 40 min of fill)");
   common(sc);
-  sc->add_option("--sizes", o.sizes, "Particle counts (default 500 1000 2500 5000 10000)")
+  sc->add_option("--sizes", o.sizes, "Particle counts (default 1000 2500 5000 10000)")
       ->check(CLI::Range(10, 200000));
   sc->add_option("--steps", o.steps, "Steps timed after the gate opens (default 5000)")
       ->check(CLI::Range(10L, 10000000L));
+  sc->add_option("--repeat", o.repeat, "Timed windows per size and thread count (default 3)")
+      ->check(CLI::Range(1, 20));
+  sc->add_option("--threads", o.threads,
+                 "Threads inside a step, each count timed side by side and its final state "
+                 "compared with the first count's (default 1), e.g. 1 2")
+      ->check(CLI::Range(1, 256));
+  sc->add_option("--set", o.sets, "Override a scene field of every size, NAME=VALUE, e.g. W=5");
   sc->callback([&action] { action = [] { return bench::run_scaling(o); }; });
   CLI::App* fl = b->add_subcommand(
       "float", "What single-precision positions would lose in this scene (seconds)");

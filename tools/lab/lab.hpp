@@ -13,11 +13,11 @@ struct BenchOptions {
   std::string out;                       // folder for tables, plots and raw numbers
   int seeds = 6;
   int repeat = 3;
-  std::vector<int> sizes{500, 1000, 2500, 5000, 10000};
+  std::vector<int> sizes{1000, 2500, 5000, 10000};
   long steps = 5000;
   std::vector<int> dims{2, 3};    // profile: the paper's 2D and 3D scenes
-  std::vector<int> threads{1};    // profile: threads inside a step, side by side
-  std::vector<std::string> sets;  // profile: scene overrides, NAME=VALUE
+  std::vector<int> threads{1};    // profile, scaling: threads inside a step, side by side
+  std::vector<std::string> sets;  // profile, scaling: scene overrides, NAME=VALUE
   bool quick = false;
 };
 

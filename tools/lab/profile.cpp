@@ -67,7 +67,10 @@ Window time_window(const dem::HopperRun<Dim>& filled, double until, int threads)
 template <int Dim>
 void profile_scene(const std::string& name, const BenchOptions& o, std::ostringstream& md) {
   const dem::Scene scene = load(o, name, o.sets);
+  // Filled on the most threads asked for where they pay: the state is the same at any count.
   dem::HopperRun<Dim> filled(scene);
+  if (scene.N >= kThreadsPayFrom)
+    filled.set_threads(*std::max_element(o.threads.begin(), o.threads.end()));
   std::fprintf(stderr, "bench profile: %s, filling to t_open = %g s\n", name.c_str(), scene.t_open);
   filled.advance_to(scene.t_open);
   const double until = scene.t_open + static_cast<double>(o.steps) * scene.dt;

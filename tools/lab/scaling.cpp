@@ -1,14 +1,19 @@
-// bench scaling: what a 3D run costs against N, per step of the discharge, and the exponent
-// fitted on log-log.
+// bench scaling: what a 3D step costs against N, and on how many threads. Every size is filled
+// once (on the most threads asked for: the state is the same at any count), then timed windows
+// of the discharge phase, all sizes and thread counts taking turns, from those states: medians.
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "common/files.hpp"
+#include "common/format.hpp"
 #include "lab/lab.hpp"
 #include "lab/shared.hpp"
 #include "render/line_plot.hpp"
@@ -18,73 +23,228 @@ namespace {
 
 using nlohmann::json;
 
+constexpr int kReferenceN = 2500;  // the paper's slab: the size the others are compared with
+
+// Resident memory of this process, bytes (Linux /proc/self/statm; 0 where it cannot be read).
+double resident_bytes() {
+  std::ifstream statm("/proc/self/statm");
+  double total = 0.0, resident = 0.0;
+  if (!(statm >> total >> resident)) return 0.0;
+  return resident * static_cast<double>(sysconf(_SC_PAGESIZE));
+}
+
+// The slab grows with N in all three directions: depth W = 5 D (N / 2500)^(1/3), so that the
+// hopper's height grows alike and the share of particles at a wall falls as it would in a larger
+// hopper; at least 2 D. An explicit --set W=... wins.
+std::string slab_depth(int n) {
+  const double w = std::max(2.0, 5.0 * std::cbrt(static_cast<double>(n) / kReferenceN));
+  return "W=" + fixed(std::round(w * 10.0) / 10.0, 1);
+}
+
+struct Size {
+  dem::Scene scene;
+  dem::HopperRun<3> filled;
+  int rows = 0, fill_threads = 1;
+  double fill_seconds = 0.0, memory_bytes = 0.0;
+  std::vector<std::vector<double>> ns;  // per thread count, per window: ns / particle-step
+  std::vector<double> window_end_x;     // the first thread count's positions after its window
+  bool same_at_all_counts = true;
+  bool settled = false;  // complete and at rest when the gate opened (RunResult::fill_settled)
+};
+
+// The scene of one size: the paper's slab with N particles, unvibrated (the window lies after the
+// gate opens and before vibration), t_open long enough for the fill to enter and fall.
+dem::Scene size_scene(const BenchOptions& o, int n, long steps, int& rows) {
+  std::vector<std::string> sets{"N=" + std::to_string(n), "f=0", slab_depth(n)};
+  sets.insert(sets.end(), o.sets.begin(), o.sets.end());
+  dem::Scene s = load(o, "paper-3d", sets);
+  const dem::Fill fill = dem::plan_fill(s);
+  rows = static_cast<int>(fill.rows.size());
+  s.t_open = std::max(s.t_open, 0.05 + 4e-3 * static_cast<double>(fill.rows.size()) +
+                                    std::sqrt(2.0 * fill.wall_height / s.g));
+  s.t_vib = s.t_end = s.t_open + static_cast<double>(steps) * s.dt;
+  return s;
+}
+
+std::vector<double> positions(const dem::HopperRun<3>& run) {
+  std::vector<double> out;
+  for (const auto& x : run.system().particles().x) out.insert(out.end(), {x[0], x[1], x[2]});
+  return out;
+}
+
+// One window from the filled state on `threads` threads: ns per particle-step of the window.
+double time_window(Size& size, int threads, bool first_count, bool check) {
+  dem::HopperRun<3> run = size.filled;
+  run.set_threads(threads);
+  const double before = run.result().particle_steps;
+  const auto start = Clock::now();
+  run.advance_to(size.scene.t_end);
+  const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+  if (check) {
+    if (first_count) {
+      size.window_end_x = positions(run);
+      size.settled = run.result().fill_settled;
+    } else
+      size.same_at_all_counts = size.same_at_all_counts && positions(run) == size.window_end_x;
+  }
+  return wall * 1e9 / (run.result().particle_steps - before);
+}
+
+std::string range(const std::vector<double>& v) {
+  const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+  return num(*lo, 1) + "–" + num(*hi, 1);
+}
+
+// Every size of --sizes filled once, on `threads` threads where they pay.
+std::vector<Size> fill_sizes(const BenchOptions& o, int threads) {
+  std::vector<Size> sizes;
+  sizes.reserve(o.sizes.size());
+  for (int n : o.sizes) {
+    int rows = 0;
+    const dem::Scene scene = size_scene(o, n, o.steps, rows);
+    std::fprintf(stderr, "bench scaling: N = %d, W = %.1f D, %d rows: filling to t_open = %.3f s\n",
+                 n, scene.W / scene.d_max, rows, scene.t_open);
+    const double rss = resident_bytes();
+    const auto start = Clock::now();
+    dem::HopperRun<3> run(scene);
+    const int fill_threads = n >= kThreadsPayFrom ? threads : 1;
+    run.set_threads(fill_threads);
+    dem::RunHooks<3> hooks;
+    hooks.on_progress = [&](double t, double) {
+      std::fprintf(stderr, "\rbench scaling: N = %d: t = %.3f of %.3f s, %zu particles in   ", n, t,
+                   scene.t_open, run.system().particles().size());
+    };
+    run.advance_to(scene.t_open, hooks);
+    std::fprintf(stderr, "\n");
+    const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    const dem::RunResult r = run.result();
+    if (r.N < n)
+      std::fprintf(stderr, "bench scaling: note: only %d of %d particles entered by t_open\n", r.N,
+                   n);
+    sizes.push_back({scene, std::move(run), rows, fill_threads, seconds, 0.0, {}, {}, true, false});
+    sizes.back().memory_bytes = (resident_bytes() - rss) / std::max(1, r.N);
+    sizes.back().ns.resize(o.threads.size());
+  }
+  return sizes;
+}
+
+// The table's header: one column per thread count, a speed-up per count after the first.
+std::string table_header(const BenchOptions& o, int reference_n) {
+  std::ostringstream md;
+  md << "## Cost against N (3D, " << o.steps << " steps after the gate opens, median of "
+     << o.repeat << " windows, sizes and thread counts taking turns)\n\n";
+  md << "| N | W (D) | fill rows | fill, s (threads) | settled at t_open | memory, B / particle |";
+  for (int t : o.threads)
+    md << " ns / particle-step, " << t << (t == 1 ? " thread" : " threads") << " |";
+  md << " against N = " << reference_n << " |";
+  for (std::size_t c = 1; c < o.threads.size(); ++c)
+    md << " " << o.threads[c] << " threads: speed-up |";
+  if (o.threads.size() > 1) md << " same state at every count |";
+  md << "\n|---|---|---|---|---|---|";
+  const std::size_t more = 2 * o.threads.size() + (o.threads.size() > 1 ? 1 : 0);
+  for (std::size_t c = 0; c < more; ++c) md << "---|";
+  md << "\n";
+  return md.str();
+}
+
+// The plot of the cost of a step against N on each thread count, with the line proportional to N
+// from the smallest size on the first count.
+void write_plot(const BenchOptions& o, const std::vector<Size>& sizes, double exponent) {
+  std::vector<render::Series> curves;
+  for (std::size_t c = 0; c < o.threads.size(); ++c) {
+    render::Series curve{
+        std::to_string(o.threads[c]) + (o.threads[c] == 1 ? " thread" : " threads"),
+        {},
+        {},
+        render::palette(c == 0 ? 0 : c + 1),
+        false};
+    for (const Size& size : sizes) {
+      const double n = size.filled.result().N;
+      curve.x.push_back(n);
+      curve.y.push_back(median(size.ns[c]) * n * 1e-3);
+    }
+    curves.push_back(std::move(curve));
+  }
+  render::Series linear{"proportional to N", {}, {}, render::palette(1), true};
+  const render::Series& first = curves.front();
+  if (!first.x.empty()) {
+    linear.x = {first.x.front(), first.x.back()};
+    linear.y = {first.y.front(), first.y.front() * first.x.back() / first.x.front()};
+  }
+  curves.push_back(linear);
+  render::write_png({"Cost of a step against N (3D), fitted exponent " + num(exponent, 3) + " (" +
+                         curves.front().label + ")",
+                     "N", "µs per step", std::move(curves)},
+                    out_path(o, "scaling.png"));
+}
+
 int scaling(const BenchOptions& o) {
   prepare_out(o);
-  std::ostringstream md;
-  md << "## Cost against N (3D, single thread, " << o.steps << " steps after the gate opens)\n\n";
-  md << "| N | fill steps | fill, s | discharge ns / particle-step | discharge s / step | whole "
-        "run, s |\n|---|---|---|---|---|---|\n";
-  std::vector<double> logn, logt;
-  render::Series per_step{"discharge: s per step", {}, {}, render::palette(0), false};
-  json raw = json::array();
-  for (int n : o.sizes) {
-    dem::Scene s = load(o, "paper-3d", {"N=" + std::to_string(n), "f=0"});
-    // Long enough for the fill to enter and fall: its rows, then a fall through the hopper.
-    const dem::Fill fill = dem::plan_fill(s);
-    s.t_open = std::max(s.t_open, 0.05 + 4e-3 * static_cast<double>(fill.rows.size()) +
-                                      std::sqrt(2.0 * fill.wall_height / s.g));
-    s.t_vib = s.t_end = s.t_open + static_cast<double>(o.steps) * s.dt;
-    const auto start = Clock::now();
-    const dem::RunResult r = run(s);
-    const double whole = std::chrono::duration<double>(Clock::now() - start).count();
-    const double discharge_s = r.discharge_ns_per_particle_step * 1e-9 * r.N;
-    const double fill_s = r.wall_seconds - discharge_s * static_cast<double>(o.steps);
-    md << "| " << r.N << " | " << std::lround(s.t_open / s.dt) << " | " << num(fill_s, 1) << " | "
-       << num(r.discharge_ns_per_particle_step, 1) << " | " << num(discharge_s * 1e3, 3) << " ms | "
-       << num(whole, 1) << " |\n";
-    logn.push_back(std::log(static_cast<double>(r.N)));
-    logt.push_back(std::log(discharge_s));
-    per_step.x.push_back(r.N);
-    per_step.y.push_back(discharge_s * 1e6);
-    if (!r.fill_complete)
-      std::fprintf(stderr,
-                   "\nbench scaling: note: only %d of %d particles entered by t_open = %.3f s\n",
-                   r.N, n, s.t_open);
-    raw.push_back({{"N", r.N},
-                   {"N_requested", n},
-                   {"fill_complete", r.fill_complete},
-                   {"t_open", s.t_open},
-                   {"discharge_ns_per_particle_step", r.discharge_ns_per_particle_step},
-                   {"whole_seconds", whole}});
-    std::fprintf(stderr, "\rbench scaling: N = %d done          ", n);
-  }
+  std::vector<Size> sizes = fill_sizes(o, *std::max_element(o.threads.begin(), o.threads.end()));
+  for (int k = 0; k < o.repeat; ++k)
+    for (Size& size : sizes)
+      for (std::size_t c = 0; c < o.threads.size(); ++c) {
+        size.ns[c].push_back(time_window(size, o.threads[c], c == 0, k == 0));
+        std::fprintf(stderr, "\rbench scaling: window %d of %d, N = %d, %d threads      ", k + 1,
+                     o.repeat, size.filled.result().N, o.threads[c]);
+      }
   std::fprintf(stderr, "\n");
+
+  const auto reference = std::find_if(sizes.begin(), sizes.end(),
+                                      [](const Size& s) { return s.scene.N == kReferenceN; });
+  const Size& ref = reference != sizes.end() ? *reference : sizes.front();
+  const double ref_ns = median(ref.ns[0]);
+  std::ostringstream md;
+  md << table_header(o, ref.filled.result().N);
+  std::vector<double> logn, logt;
+  json raw = json::array();
+  bool all_same = true;
+  for (const Size& size : sizes) {
+    const int n = size.filled.result().N;
+    const double ns = median(size.ns[0]);
+    md << "| " << n << " | " << num(size.scene.W / size.scene.d_max, 1) << " | " << size.rows
+       << " | " << num(size.fill_seconds, 1) << " (" << size.fill_threads << ") | "
+       << (size.settled ? "yes" : "no") << " | " << std::lround(size.memory_bytes) << " |";
+    for (const auto& v : size.ns) md << " " << num(median(v), 1) << " (" << range(v) << ") |";
+    md << " " << num(ns / ref_ns, 2) << " |";
+    for (std::size_t c = 1; c < o.threads.size(); ++c)
+      md << " " << num(ns / median(size.ns[c]), 2) << "x |";
+    if (o.threads.size() > 1) md << " " << (size.same_at_all_counts ? "yes" : "**no**") << " |";
+    md << "\n";
+    all_same = all_same && size.same_at_all_counts;
+    logn.push_back(std::log(static_cast<double>(n)));
+    logt.push_back(std::log(ns * n));
+    raw.push_back({{"N", n},
+                   {"N_requested", size.scene.N},
+                   {"W_D", size.scene.W / size.scene.d_max},
+                   {"fill_settled", size.settled},
+                   {"t_open", size.scene.t_open},
+                   {"fill_seconds", size.fill_seconds},
+                   {"fill_threads", size.fill_threads},
+                   {"memory_bytes_per_particle", size.memory_bytes},
+                   {"threads", o.threads},
+                   {"ns_per_particle_step", size.ns},
+                   {"same_at_all_counts", size.same_at_all_counts}});
+  }
   // Least squares on log t = a + b log N.
   const double mx = mean(logn), my = mean(logt);
   double sxy = 0.0, sxx = 0.0;
   for (std::size_t k = 0; k < logn.size(); ++k)
     sxy += (logn[k] - mx) * (logt[k] - my), sxx += (logn[k] - mx) * (logn[k] - mx);
   const double exponent = sxx > 0 ? sxy / sxx : std::numeric_limits<double>::quiet_NaN();
-  md << "\nCost of a step grows as **N^" << num(exponent, 3)
-     << "** (least squares on log–log, N = " << o.sizes.front() << "–" << o.sizes.back()
-     << ").\n\n";
+  md << "\nCost of a step grows as **N^" << num(exponent, 3) << "** (" << o.threads[0]
+     << (o.threads[0] == 1 ? " thread" : " threads") << ", least squares on log–log). Memory: the "
+     << "resident memory the filled state added, per particle (an upper bound: the fill's freed "
+     << "memory stays resident).\n\n";
   publish(o, "scaling.md", md.str());
   if (!o.out.empty()) {
-    per_step.label = "discharge: µs per step";
-    render::Series linear{"proportional to N, from the smallest", {}, {}, render::palette(1), true};
-    if (!per_step.x.empty()) {
-      linear.x = {per_step.x.front(), per_step.x.back()};
-      linear.y = {per_step.y.front(), per_step.y.front() * per_step.x.back() / per_step.x.front()};
-    }
-    render::write_png({"Cost of a step against N (3D), fitted exponent " + num(exponent, 3),
-                       "N",
-                       "µs per step",
-                       {per_step, linear}},
-                      out_path(o, "scaling.png"));
+    write_plot(o, sizes, exponent);
     write_file(out_path(o, "scaling.json"),
-               json{{"exponent", exponent}, {"runs", raw}}.dump(1) + "\n");
+               json{{"exponent", exponent}, {"steps", o.steps}, {"sizes", raw}}.dump(1) + "\n");
   }
-  return 0;
+  if (!all_same)
+    std::fprintf(stderr, "bench scaling: the state after a window depends on the thread count\n");
+  return all_same ? 0 : 1;
 }
 
 }  // namespace

@@ -14,6 +14,10 @@ namespace hopperflow::bench {
 
 using Clock = std::chrono::steady_clock;
 
+// Particles from which a step on two threads is faster than on one (`bench scaling`,
+// docs/performance.md): the benches fill smaller scenes on one thread (the same state).
+inline constexpr int kThreadsPayFrom = 5000;
+
 // The scene NAME.json of --scenes with `sets` (key=value) applied.
 dem::Scene load(const BenchOptions& o, const std::string& name,
                 const std::vector<std::string>& sets);
