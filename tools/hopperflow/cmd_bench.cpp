@@ -5,9 +5,59 @@
 #include "lab/lab.hpp"
 
 namespace hopperflow::cli {
+namespace {
+
+bench::BenchOptions o;  // the options of the one bench subcommand a command line runs
+
+void add_common(CLI::App* c) {
+  c->add_option("--scenes", o.scenes,
+                "Folder with paper-2d.json and paper-3d.json (default sweeps/scenes)");
+  c->add_option("--out", o.out,
+                "Folder for the tables (.md), plots (.png) and raw numbers (.json)");
+}
+
+void add_scaling_command(CLI::App& bench, Action& action) {
+  CLI::App* sc = bench.add_subcommand(
+      "scaling",
+      "3D cost per particle-step against N (slab depth W = 5 D (N/2500)^(1/3), at least 2 D), on "
+      "each thread "
+      "count; every size filled once, then all sizes and counts timed taking turns (about 6 min; "
+      "N = 100000 adds about 40 min of fill)");
+  add_common(sc);
+  sc->add_option("--sizes", o.sizes, "Particle counts (default 1000 2500 5000 10000)")
+      ->check(CLI::Range(10, 200000));
+  sc->add_option("--steps", o.steps, "Steps timed after the gate opens (default 5000)")
+      ->check(CLI::Range(10L, 10000000L));
+  sc->add_option("--repeat", o.repeat, "Timed windows per size and thread count (default 3)")
+      ->check(CLI::Range(1, 20));
+  sc->add_option("--threads", o.threads,
+                 "Threads inside a step, each count timed side by side and its final state "
+                 "compared with the first count's (default 1), e.g. 1 2")
+      ->check(CLI::Range(1, 256));
+  sc->add_option("--set", o.sets, "Override a scene field of every size, NAME=VALUE, e.g. W=5");
+  sc->callback([&action] { action = [] { return bench::run_scaling(o); }; });
+}
+
+void add_profile_command(CLI::App& bench, Action& action) {
+  CLI::App* pr = bench.add_subcommand(
+      "profile", "A step's time by phase (lists, pairs, walls, integration), 2D and 3D (1 min)");
+  add_common(pr);
+  pr->add_option("--steps", o.steps, "Steps timed after the gate opens (default 5000)")
+      ->check(CLI::Range(10L, 10000000L));
+  pr->add_option("--repeat", o.repeat, "Timed windows, each from the same state (default 3)")
+      ->check(CLI::Range(1, 20));
+  pr->add_option("--dims", o.dims, "Scenes by dimension: 2 (paper-2d), 3 (paper-3d) (default 2 3)")
+      ->check(CLI::IsMember({2, 3}));
+  pr->add_option("--threads", o.threads,
+                 "Threads inside a step, each count timed side by side (default 1), e.g. 1 2")
+      ->check(CLI::Range(1, 256));
+  pr->add_option("--set", o.sets, "Override a scene field, NAME=VALUE (repeatable), e.g. N=20000");
+  pr->callback([&action] { action = [] { return bench::run_profile(o); }; });
+}
+
+}  // namespace
 
 void add_bench_command(CLI::App& app, Action& action) {
-  static bench::BenchOptions o;
   CLI::App* b = app.add_subcommand(
       "bench",
       "Measure the numerics on this machine, single thread (docs/performance.md): accuracy (time\n"
@@ -18,12 +68,7 @@ void add_bench_command(CLI::App& app, Action& action) {
       "early stop replayed on finished sweeps). Tables go to\n"
       "stdout; --out DIR also writes them with PNG plots and the raw numbers as JSON.");
   b->require_subcommand(1);
-  auto common = [](CLI::App* c) {
-    c->add_option("--scenes", o.scenes,
-                  "Folder with paper-2d.json and paper-3d.json (default sweeps/scenes)");
-    c->add_option("--out", o.out,
-                  "Folder for the tables (.md), plots (.png) and raw numbers (.json)");
-  };
+  auto common = add_common;
   CLI::App* acc = b->add_subcommand(
       "accuracy",
       "dt 0.25-4 us and skin 0.025-0.4 D against dt = 0.25 us, over seeds (about 6 min)");
@@ -45,25 +90,7 @@ void add_bench_command(CLI::App& app, Action& action) {
   sav->add_option("--repeat", o.repeat, "Pairs per shortcut (default 3)")->check(CLI::Range(1, 20));
   sav->add_flag("--quick", o.quick, "Fewer steps for the kernel comparison");
   sav->callback([&action] { action = [] { return bench::run_savings(o); }; });
-  CLI::App* sc = b->add_subcommand(
-      "scaling",
-      "3D cost per particle-step against N (slab depth W = 5 D (N/2500)^(1/3), at least 2 D), on "
-      "each thread "
-      "count; every size filled once, then all sizes and counts timed taking turns (about 5 min; "
-      "N = 100000 adds about 40 min of fill)");
-  common(sc);
-  sc->add_option("--sizes", o.sizes, "Particle counts (default 1000 2500 5000 10000)")
-      ->check(CLI::Range(10, 200000));
-  sc->add_option("--steps", o.steps, "Steps timed after the gate opens (default 5000)")
-      ->check(CLI::Range(10L, 10000000L));
-  sc->add_option("--repeat", o.repeat, "Timed windows per size and thread count (default 3)")
-      ->check(CLI::Range(1, 20));
-  sc->add_option("--threads", o.threads,
-                 "Threads inside a step, each count timed side by side and its final state "
-                 "compared with the first count's (default 1), e.g. 1 2")
-      ->check(CLI::Range(1, 256));
-  sc->add_option("--set", o.sets, "Override a scene field of every size, NAME=VALUE, e.g. W=5");
-  sc->callback([&action] { action = [] { return bench::run_scaling(o); }; });
+  add_scaling_command(*b, action);
   CLI::App* fl = b->add_subcommand(
       "float", "What single-precision positions would lose in this scene (seconds)");
   common(fl);
@@ -73,20 +100,7 @@ void add_bench_command(CLI::App& app, Action& action) {
                                    "vibration, dense fills, fast drops, 3D N = 5000)");
   common(st);
   st->callback([&action] { action = [] { return bench::run_stress(o); }; });
-  CLI::App* pr = b->add_subcommand(
-      "profile", "A step's time by phase (lists, pairs, walls, integration), 2D and 3D (1 min)");
-  common(pr);
-  pr->add_option("--steps", o.steps, "Steps timed after the gate opens (default 5000)")
-      ->check(CLI::Range(10L, 10000000L));
-  pr->add_option("--repeat", o.repeat, "Timed windows, each from the same state (default 3)")
-      ->check(CLI::Range(1, 20));
-  pr->add_option("--dims", o.dims, "Scenes by dimension: 2 (paper-2d), 3 (paper-3d) (default 2 3)")
-      ->check(CLI::IsMember({2, 3}));
-  pr->add_option("--threads", o.threads,
-                 "Threads inside a step, each count timed side by side (default 1), e.g. 1 2")
-      ->check(CLI::Range(1, 256));
-  pr->add_option("--set", o.sets, "Override a scene field, NAME=VALUE (repeatable), e.g. N=20000");
-  pr->callback([&action] { action = [] { return bench::run_profile(o); }; });
+  add_profile_command(*b, action);
   add_bench_fcrit_command(*b, action);
   add_bench_early_stop_command(*b, action);
 }
