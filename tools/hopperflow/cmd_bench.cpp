@@ -16,25 +16,29 @@ void add_common(CLI::App* c) {
                 "Folder for the tables (.md), plots (.png) and raw numbers (.json)");
 }
 
+// The timed-window options that scaling and profile share: --steps, --repeat, --threads, --set.
+void add_window_options(CLI::App* c, const char* repeat_help, const char* threads_help,
+                        const char* set_help) {
+  c->add_option("--steps", o.steps, "Steps timed after the gate opens (default 5000)")
+      ->check(CLI::Range(10L, 10000000L));
+  c->add_option("--repeat", o.repeat, repeat_help)->check(CLI::Range(1, 20));
+  c->add_option("--threads", o.threads, threads_help)->check(CLI::Range(1, 256));
+  c->add_option("--set", o.sets, set_help);
+}
+
 void add_scaling_command(CLI::App& bench, Action& action) {
   CLI::App* sc = bench.add_subcommand(
       "scaling",
       "3D cost per particle-step against N (slab depth W = 5 D (N/2500)^(1/3), at least 2 D), on "
-      "each thread "
-      "count; every size filled once, then all sizes and counts timed taking turns (about 6 min; "
-      "N = 100000 adds about 40 min of fill)");
+      "each thread count; every size filled once, then all sizes and counts timed taking turns "
+      "(about 6 min; N = 100000 adds about 40 min of fill)");
   add_common(sc);
   sc->add_option("--sizes", o.sizes, "Particle counts (default 1000 2500 5000 10000)")
       ->check(CLI::Range(10, 200000));
-  sc->add_option("--steps", o.steps, "Steps timed after the gate opens (default 5000)")
-      ->check(CLI::Range(10L, 10000000L));
-  sc->add_option("--repeat", o.repeat, "Timed windows per size and thread count (default 3)")
-      ->check(CLI::Range(1, 20));
-  sc->add_option("--threads", o.threads,
-                 "Threads inside a step, each count timed side by side and its final state "
-                 "compared with the first count's (default 1), e.g. 1 2")
-      ->check(CLI::Range(1, 256));
-  sc->add_option("--set", o.sets, "Override a scene field of every size, NAME=VALUE, e.g. W=5");
+  add_window_options(sc, "Timed windows per size and thread count (default 3)",
+                     "Threads inside a step, each count timed side by side and its final state "
+                     "compared with the first count's (default 1), e.g. 1 2",
+                     "Override a scene field of every size, NAME=VALUE, e.g. W=5");
   sc->callback([&action] { action = [] { return bench::run_scaling(o); }; });
 }
 
@@ -42,16 +46,11 @@ void add_profile_command(CLI::App& bench, Action& action) {
   CLI::App* pr = bench.add_subcommand(
       "profile", "A step's time by phase (lists, pairs, walls, integration), 2D and 3D (1 min)");
   add_common(pr);
-  pr->add_option("--steps", o.steps, "Steps timed after the gate opens (default 5000)")
-      ->check(CLI::Range(10L, 10000000L));
-  pr->add_option("--repeat", o.repeat, "Timed windows, each from the same state (default 3)")
-      ->check(CLI::Range(1, 20));
   pr->add_option("--dims", o.dims, "Scenes by dimension: 2 (paper-2d), 3 (paper-3d) (default 2 3)")
       ->check(CLI::IsMember({2, 3}));
-  pr->add_option("--threads", o.threads,
-                 "Threads inside a step, each count timed side by side (default 1), e.g. 1 2")
-      ->check(CLI::Range(1, 256));
-  pr->add_option("--set", o.sets, "Override a scene field, NAME=VALUE (repeatable), e.g. N=20000");
+  add_window_options(pr, "Timed windows, each from the same state (default 3)",
+                     "Threads inside a step, each count timed side by side (default 1), e.g. 1 2",
+                     "Override a scene field, NAME=VALUE (repeatable), e.g. N=20000");
   pr->callback([&action] { action = [] { return bench::run_profile(o); }; });
 }
 
@@ -60,19 +59,19 @@ void add_profile_command(CLI::App& bench, Action& action) {
 void add_bench_command(CLI::App& app, Action& action) {
   CLI::App* b = app.add_subcommand(
       "bench",
-      "Measure the numerics on this machine, single thread (docs/performance.md): accuracy (time\n"
-      "step and neighbour skin against a fine reference), impact (one collision against the\n"
-      "analytic spring-dashpot), savings (each shortcut off and on),\n"
-      "scaling (3D run cost against N), stress (hard scenes must end ok or unstable), profile (a\n"
-      "step's time by phase), fcrit (the statistical f_crit on synthetic cells), early-stop (the\n"
-      "early stop replayed on finished sweeps). Tables go to\n"
-      "stdout; --out DIR also writes them with PNG plots and the raw numbers as JSON.");
+      "Measure the numerics on this machine, on one thread unless --threads says otherwise\n"
+      "(docs/performance.md): accuracy (time step and neighbour skin against a fine reference),\n"
+      "impact (one collision against the analytic spring-dashpot), savings (each shortcut off and\n"
+      "on), scaling (3D run cost against N), stress (hard scenes must end ok or unstable), "
+      "profile\n"
+      "(a step's time by phase), fcrit (the statistical f_crit on synthetic cells), early-stop\n"
+      "(the early stop replayed on finished sweeps). Tables go to stdout; --out DIR also writes\n"
+      "them with PNG plots and the raw numbers as JSON.");
   b->require_subcommand(1);
-  auto common = add_common;
   CLI::App* acc = b->add_subcommand(
       "accuracy",
       "dt 0.25-4 us and skin 0.025-0.4 D against dt = 0.25 us, over seeds (about 6 min)");
-  common(acc);
+  add_common(acc);
   acc->add_option("--seeds", o.seeds, "Seeds per setting (default 6)")->check(CLI::Range(2, 50));
   acc->add_option("--repeat", o.repeat, "Runs per skin for the cost (default 3)")
       ->check(CLI::Range(1, 20));
@@ -82,23 +81,23 @@ void add_bench_command(CLI::App& app, Action& action) {
   CLI::App* imp = b->add_subcommand("impact",
                                     "A single pair and wall impact at dt 0.01-4 us against the "
                                     "analytic spring-dashpot (seconds)");
-  common(imp);
+  add_common(imp);
   imp->callback([&action] { action = [] { return bench::run_impact(o); }; });
   CLI::App* sav =
       b->add_subcommand("savings", "Each shortcut off and on, side by side (about 10 min)");
-  common(sav);
+  add_common(sav);
   sav->add_option("--repeat", o.repeat, "Pairs per shortcut (default 3)")->check(CLI::Range(1, 20));
   sav->add_flag("--quick", o.quick, "Fewer steps for the kernel comparison");
   sav->callback([&action] { action = [] { return bench::run_savings(o); }; });
   add_scaling_command(*b, action);
   CLI::App* fl = b->add_subcommand(
       "float", "What single-precision positions would lose in this scene (seconds)");
-  common(fl);
+  add_common(fl);
   fl->callback([&action] { action = [] { return bench::run_float_check(o); }; });
   CLI::App* st = b->add_subcommand("stress",
                                    "Hard scenes (dt past the limit, stiff cohesion, fast "
                                    "vibration, dense fills, fast drops, 3D N = 5000)");
-  common(st);
+  add_common(st);
   st->callback([&action] { action = [] { return bench::run_stress(o); }; });
   add_profile_command(*b, action);
   add_bench_fcrit_command(*b, action);
