@@ -68,7 +68,7 @@ endif()
 add_test(NAME style.clang_format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/style/clang_format.sh)
 set_tests_properties(style.clang_format PROPERTIES SKIP_RETURN_CODE 77)
 # The whole tree passes .clang-tidy (tests/style/clang_tidy.sh; skipped, exit 77, when clang-tidy
-# is missing). Two clang-tidy processes for about six minutes: started first, beside the rest.
+# is missing). Two clang-tidy processes for 8-12 minutes: started first, beside the rest.
 add_test(NAME style.clang_tidy COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/style/clang_tidy.sh
                                        ${CMAKE_BINARY_DIR})
 set_tests_properties(style.clang_tidy PROPERTIES SKIP_RETURN_CODE 77 COST 20000)
