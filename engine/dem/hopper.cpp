@@ -157,7 +157,7 @@ SystemSettings system_settings(const Scene& s, const Economies& economies) {
   set.particle_law = {s.k_n, s.k_na, s.c_n, s.tangential_stiffness(), s.mu};
   set.wall_law = {s.k_n, 0.0, s.c_n, s.tangential_stiffness(), s.wall_friction()};
   set.cohesion_range = s.cohesion_range;
-  set.skin = s.skin;
+  set.skin = s.neighbour_skin();
   set.g = s.g;
   set.overlap_limit = s.overlap_limit;
   set.economies = economies;

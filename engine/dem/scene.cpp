@@ -56,6 +56,10 @@ double auto_wall_height(const Scene& s) {
   return estimated_fill_height(s) + 3.0 * s.d_max;
 }
 
+double Scene::neighbour_skin() const {
+  return skin.value_or((dim == 3 && N >= kSmallSkinFromN ? 0.05 : 0.2) * d_max);
+}
+
 double lightest_mass(const Scene& s) {
   return s.rho * std::numbers::pi / 6.0 * s.d_min * s.d_min * s.d_min;
 }
@@ -152,7 +156,7 @@ void validate(const Scene& s) {
   require(s.t_end / s.dt <= 1e10, "t_end", "more than 1e10 steps");
   positive(s.g, "g", "m/s^2");
   non_negative(s.fill_speed, "fill_speed", "m/s");
-  positive(s.skin, "skin", "D");
+  if (s.skin) positive(*s.skin / s.d_max, "skin", "D");
   require(s.overlap_limit > 0.0 && s.overlap_limit <= 1.0, "overlap_limit", "must be in (0, 1]");
   require(s.stop_fraction > 0.0 && s.stop_fraction <= 1.0, "stop_fraction", "must be in (0, 1]");
   positive(s.remove_below, "remove_below", "D");

@@ -51,6 +51,10 @@ struct Scene {
   // of equal Poisson ratio 0 and of the paper's choice), mu_wall = mu (Table 2).
   double tangential_stiffness() const { return k_t.value_or(2.0 / 7.0 * k_n); }
   double wall_friction() const { return mu_wall.value_or(mu); }
+  // The Verlet skin, m: 0.2 D, or 0.05 D in 3D beds of kSmallSkinFromN particles or more, where
+  // a pair-list entry beyond reach costs a branch the predictor cannot learn (docs/performance.md).
+  // Any skin gives the same run to the bit.
+  double neighbour_skin() const;
 
   // Vibrators (section 3.2): two circles (cylinders along y in 3D), one outside each wall,
   // centred R_vib - A from it at height h above the orifice; r(t) = R_vib + A sin(2 pi f (t -
@@ -78,7 +82,7 @@ struct Scene {
   FillPlacement fill_placement = FillPlacement::top;
 
   // Numerics and bookkeeping.
-  double skin = 0.2e-4;          // Verlet skin, m (0.2 D: the cheapest, docs/performance.md)
+  std::optional<double> skin;    // Verlet skin, m; unset: neighbour_skin()
   double overlap_limit = 0.1;    // largest overlap / radius before a run is called unstable
   double remove_below = 5e-4;    // particles this far below the orifice are discharged, m
   double count_interval = 1e-4;  // discharge counted (and t10, t50, t90 resolved) every, s
@@ -93,6 +97,9 @@ struct Scene {
 // earlier engine is recognised as another sweep. 2: the dashpot at the velocity of the force
 // time, vibrators touching only inside the hopper, the protocol in seconds, escapes counted.
 inline constexpr int kPhysicsVersion = 2;
+
+// From this many particles a 3D scene that leaves the skin unset gets the small one (0.05 D).
+inline constexpr int kSmallSkinFromN = 10000;
 
 // Throws InputError (field and rule) unless the scene is physically meaningful.
 void validate(const Scene& scene);

@@ -12,9 +12,9 @@ namespace {
 using nlohmann::json;
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-// Fields whose JSON value is in D.
-const char* const kLengthsInD[] = {"B", "W", "wall_height", "R_vib",
-                                   "A", "h", "skin",        "remove_below"};
+// Fields whose JSON value is in D; all but the last (skin, optional) default to a length.
+const char* const kLengthsInD[] = {"B", "W", "wall_height",  "R_vib",
+                                   "A", "h", "remove_below", "skin"};
 
 }  // namespace
 
@@ -85,13 +85,16 @@ dem::Scene scene_from_json(const json& doc, const std::string& source) {
   if (doc.contains("force_dt")) s.force_dt = doc["force_dt"].get<bool>();
   // Lengths in D: default values are the struct's (in m) divided by the default D.
   const double D = s.d_max;
-  double* targets[] = {&s.B, &s.W, &s.wall_height, &s.R_vib, &s.A, &s.h, &s.skin, &s.remove_below};
+  double* targets[] = {&s.B, &s.W, &s.wall_height, &s.R_vib, &s.A, &s.h, &s.remove_below};
+  static_assert(std::size(targets) + 1 == std::size(kLengthsInD));
   const dem::Scene defaults;
-  for (std::size_t k = 0; k < std::size(kLengthsInD); ++k) {
+  for (std::size_t k = 0; k < std::size(targets); ++k) {
     double in_D = *targets[k] / defaults.d_max;
     num(kLengthsInD[k], in_D);
     *targets[k] = in_D * D;
   }
+  num("skin", s.skin);  // unset: neighbour_skin()
+  if (s.skin) *s.skin *= D;
   dem::validate(s);
   return s;
 }
@@ -127,7 +130,7 @@ json scene_to_json(const dem::Scene& s) {
            {"t_end", s.t_end},
            {"dt", s.dt},
            {"g", s.g},
-           {"skin", s.skin / D},
+           {"skin", s.neighbour_skin() / D},
            {"overlap_limit", s.overlap_limit},
            {"remove_below", s.remove_below / D},
            {"curve_interval", s.curve_interval},

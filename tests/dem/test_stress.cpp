@@ -63,6 +63,26 @@ TEST_CASE("skipping unneeded work changes nothing: each shortcut off gives bitwi
   CHECK(same_run(run_scene(dry, cohesive_kernel), run_scene(dry)));
 }
 
+TEST_CASE("any neighbour skin gives bitwise the same run, in 2D and in 3D", "[dem][shortcuts]") {
+  // The skin is a speed knob only (its default follows dim and N): the pair list is ordered by
+  // (i, j) whatever the skin, and an entry beyond reach adds nothing.
+  for (int dim : {2, 3}) {
+    INFO(dim << "D");
+    Scene s = small_scene();
+    s.dim = dim;
+    s.t_end = 0.07;
+    const RunResult reference = run_scene(s);
+    REQUIRE(reference.discharged > 0);
+    for (double skin_D : {0.05, 0.4}) {
+      INFO("skin " << skin_D << " D");
+      s.skin = skin_D * s.d_max;
+      const RunResult other = run_scene(s);
+      CHECK(other.rebuilds != reference.rebuilds);  // the skin did change the lists
+      CHECK(same_run(other, reference));
+    }
+  }
+}
+
 TEST_CASE("a run stops once the stop fraction has discharged, with the same t10, t50 and t90",
           "[dem][shortcuts]") {
   Scene s = small_scene();

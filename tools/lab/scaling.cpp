@@ -133,14 +133,15 @@ std::string table_header(const BenchOptions& o, int reference_n) {
   std::ostringstream md;
   md << "## Cost against N (3D, " << o.steps << " steps after the gate opens, median of "
      << o.repeat << " windows, sizes and thread counts taking turns)\n\n";
-  md << "| N | W (D) | fill rows | fill, s (threads) | settled at t_open | memory, B / particle |";
+  md << "| N | W (D) | skin (D) | fill rows | fill, s (threads) | settled at t_open | memory, B / "
+        "particle |";
   for (int t : o.threads)
     md << " ns / particle-step, " << t << (t == 1 ? " thread" : " threads") << " |";
   md << " against N = " << reference_n << " |";
   for (std::size_t c = 1; c < o.threads.size(); ++c)
     md << " " << o.threads[c] << " threads: speed-up |";
   if (o.threads.size() > 1) md << " same state at every count |";
-  md << "\n|---|---|---|---|---|---|";
+  md << "\n|---|---|---|---|---|---|---|";
   const std::size_t more = 2 * o.threads.size() + (o.threads.size() > 1 ? 1 : 0);
   for (std::size_t c = 0; c < more; ++c) md << "---|";
   md << "\n";
@@ -202,8 +203,10 @@ int scaling(const BenchOptions& o) {
   for (const Size& size : sizes) {
     const int n = size.filled.result().N;
     const double ns = median(size.ns[0]);
-    md << "| " << n << " | " << num(size.scene.W / size.scene.d_max, 1) << " | " << size.rows
-       << " | " << num(size.fill_seconds, 1) << " (" << size.fill_threads << ") | "
+    const double D = size.scene.d_max;
+    md << "| " << n << " | " << num(size.scene.W / D, 1) << " | "
+       << num(size.scene.neighbour_skin() / D, 2) << " | " << size.rows << " | "
+       << num(size.fill_seconds, 1) << " (" << size.fill_threads << ") | "
        << (size.settled ? "yes" : "no") << " | " << std::lround(size.memory_bytes) << " |";
     for (const auto& v : size.ns) md << " " << num(median(v), 1) << " (" << range(v) << ") |";
     md << " " << num(ns / ref_ns, 2) << " |";
@@ -216,7 +219,8 @@ int scaling(const BenchOptions& o) {
     logt.push_back(std::log(ns * n));
     raw.push_back({{"N", n},
                    {"N_requested", size.scene.N},
-                   {"W_D", size.scene.W / size.scene.d_max},
+                   {"W_D", size.scene.W / D},
+                   {"skin_D", size.scene.neighbour_skin() / D},
                    {"fill_settled", size.settled},
                    {"t_open", size.scene.t_open},
                    {"fill_seconds", size.fill_seconds},
