@@ -33,6 +33,7 @@ add_executable(hopperflow_tests
   dem/test_early_stop.cpp)
 target_link_libraries(hopperflow_tests PRIVATE hopperflow_options hopperflow_catch_main
                       hopperflow_arc hopperflow_dem hopperflow_io hopperflow_sweeps SQLite::SQLite3 nlohmann_json::nlohmann_json)
+target_include_directories(hopperflow_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(hopperflow_tests PRIVATE
   HOPPERFLOW_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   HOPPERFLOW_BINARY="$<TARGET_FILE:hopperflow>"

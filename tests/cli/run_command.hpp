@@ -2,7 +2,6 @@
 #pragma once
 
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -10,6 +9,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+
+#include "scratch.hpp"
 
 struct CommandResult {
   int status = -1;
@@ -19,9 +20,7 @@ struct CommandResult {
 };
 
 inline CommandResult run_hopperflow(const std::string& args) {
-  const std::string err_path =
-      (std::filesystem::temp_directory_path() / ("hopperflow_test_err_" + std::to_string(getpid())))
-          .string();
+  const std::string err_path = (scratch_dir() / "stderr").string();
   const std::string cmd = std::string(HOPPERFLOW_BINARY) + " " + args + " 2>" + err_path;
   CommandResult r;
   FILE* pipe = popen(cmd.c_str(), "r");
@@ -38,12 +37,10 @@ inline CommandResult run_hopperflow(const std::string& args) {
   return r;
 }
 
-// A path in the temporary folder of this process (the name and the process id: two suites running
-// at once do not meet), with any leftover of an earlier run (and its WAL files) removed.
+// A database path in the scratch folder, with any leftover of an earlier test of this process (and
+// its WAL files) removed.
 inline std::string fresh_temp_db(const std::string& name) {
-  std::string path = (std::filesystem::temp_directory_path() /
-                      ("hopperflow_" + name + "_" + std::to_string(getpid()) + ".sqlite"))
-                         .string();
+  std::string path = (scratch_dir() / (name + ".sqlite")).string();
   for (const char* ext : {"", "-wal", "-shm"}) std::filesystem::remove(path + ext);
   return path;
 }

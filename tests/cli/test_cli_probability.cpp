@@ -73,9 +73,7 @@ TEST_CASE("a probability sweep runs every replicate of every cell and tables k/n
     ++seen;
   }
   CHECK(seen == 4);
-  const std::string pictures = (fs::temp_directory_path() / (std::string("hopperflow_prob_curves") +
-                                                             "_" + std::to_string(getpid())))
-                                   .string();
+  const std::string pictures = (scratch_dir() / "prob_curves").string();
   fs::remove_all(pictures);
   const CommandResult curves = run_hopperflow("table --db " + db + " --curves " + pictures);
   CHECK(curves.status == 0);

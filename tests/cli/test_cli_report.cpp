@@ -19,10 +19,9 @@ namespace {
 
 const std::string kResults = std::string(HOPPERFLOW_SOURCE_DIR) + "/results/";
 
-// A fresh, empty folder in the temporary folder for one test.
+// A fresh, empty folder in the scratch folder for one test.
 std::string fresh_dir(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("hopperflow_report_" + name + "_" + std::to_string(getpid()));
+  const fs::path dir = scratch_dir() / ("report_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();

@@ -25,8 +25,7 @@ TEST_CASE("run prints one JSON object with the result fields", "[cli][run]") {
 
 TEST_CASE("run --out writes the discharge curve, snapshots as PNG and VTK, and the result",
           "[cli][run]") {
-  const std::string dir = std::filesystem::temp_directory_path() /
-                          (std::string("hopperflow_cli_run_out") + "_" + std::to_string(getpid()));
+  const std::string dir = scratch_dir() / "run_out";
   std::filesystem::remove_all(dir);
   const CommandResult r =
       run_hopperflow("run " + scene2d + quick + " --out " + dir + " --snapshots 0.01,0.03");

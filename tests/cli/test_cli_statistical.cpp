@@ -92,9 +92,7 @@ TEST_CASE(
              Catch::StartsWith(
                  "group,B,h,kind,f_crit,ci_lo,ci_hi,p_edge,p_edge_lo,p_edge_hi,mean_p,runs"));
   CHECK(std::count(table.begin(), table.end(), '\n') == 7);
-  const std::string pictures = (fs::temp_directory_path() / (std::string("hopperflow_stat_curves") +
-                                                             "_" + std::to_string(getpid())))
-                                   .string();
+  const std::string pictures = (scratch_dir() / "stat_curves").string();
   fs::remove_all(pictures);
   const CommandResult curves = run_hopperflow("table --db " + db + " --curves " + pictures +
                                               " --heatmap " + pictures + "/heat.png");

@@ -1,18 +1,15 @@
 // The SQLite record: what goes in comes out, once.
-#include <unistd.h>
-
 #include <catch2/catch.hpp>
 #include <filesystem>
 
+#include "scratch.hpp"
 #include "sweeps/store.hpp"
 
 using namespace hopperflow::sweeps;
 using nlohmann::json;
 
 TEST_CASE("store round-trip: definition, cells, runs, curves and f_crit", "[sweeps][store]") {
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("hopperflow_store_test_" + std::to_string(getpid()) + ".sqlite"))
-                               .string();
+  const std::string path = (scratch_dir() / "store_test.sqlite").string();
   for (const char* ext : {"", "-wal", "-shm"}) std::filesystem::remove(path + ext);
   const SweepSpec spec = sweep_from_json(json::parse(R"({
       "scene": {"N": 50, "t_open": 0.02, "t_vib": 0.03, "t_end": 0.05, "wall_height": 12},
