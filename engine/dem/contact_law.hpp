@@ -93,23 +93,22 @@ template <class V>
   using S = typename V::Scalar;
   const S k_t = static_cast<S>(law.k_t);
   const S old2 = delta_t.squaredNorm();
-  if (old2 > S(0)) {
-    const S along = delta_t.dot(n);
-    delta_t -= along * n;
-    // Below a relative normal part of 1e-5 the length changes by under 5e-11: skip the rescale.
-    if (along * along > S(1e-10) * old2) {
-      const S new2 = delta_t.squaredNorm();
-      if (new2 > S(0)) delta_t *= std::sqrt(old2 / new2);
-    }
-  }
+  const S along = delta_t.dot(n);
+  delta_t -= along * n;
+  // The rescale and the cap are selected, not branched: in a large bed the predictor cannot learn
+  // which contacts take them (docs/performance.md), and a factor of 1 changes no bit. Below a
+  // relative normal part of 1e-5 the length changes by under 5e-11: no rescale.
+  const S new2 = delta_t.squaredNorm();
+  const bool rescale = along * along > S(1e-10) * old2 && new2 > S(0);
+  delta_t *= rescale ? std::sqrt(old2 / (rescale ? new2 : S(1))) : S(1);
   delta_t += v_t * dt;
   V f = -k_t * delta_t;
   const S cap = static_cast<S>(law.mu) * elastic;
   const S f2 = f.squaredNorm();
-  if (f2 > cap * cap) {
-    f *= cap / std::sqrt(f2);
-    delta_t = f / -k_t;
-  }
+  const bool capped = f2 > cap * cap;
+  f *= capped ? cap / std::sqrt(capped ? f2 : S(1)) : S(1);
+  const V rewritten = f / -k_t;
+  for (int k = 0; k < V::RowsAtCompileTime; ++k) delta_t[k] = capped ? rewritten[k] : delta_t[k];
   return f;
 }
 
