@@ -29,3 +29,11 @@ inline const std::filesystem::path& scratch_dir() {
   static const Scratch scratch;
   return scratch.path;
 }
+
+// A database path in the scratch folder, with any leftover of an earlier test of this process (and
+// its WAL files) removed.
+inline std::string fresh_temp_db(const std::string& name) {
+  std::string path = (scratch_dir() / (name + ".sqlite")).string();
+  for (const char* ext : {"", "-wal", "-shm"}) std::filesystem::remove(path + ext);
+  return path;
+}

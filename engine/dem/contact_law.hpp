@@ -97,7 +97,8 @@ template <class V>
   delta_t -= along * n;
   // The rescale and the cap are selected, not branched: in a large bed the predictor cannot learn
   // which contacts take them (docs/performance.md), and a factor of 1 changes no bit. Below a
-  // relative normal part of 1e-5 the length changes by under 5e-11: no rescale.
+  // relative normal part of 1e-5 the length changes by under 5e-11: no rescale. (Where a factor is
+  // not taken its divisor is 1, so nothing divides by zero.)
   const S new2 = delta_t.squaredNorm();
   const bool rescale = along * along > S(1e-10) * old2 && new2 > S(0);
   delta_t *= rescale ? std::sqrt(old2 / (rescale ? new2 : S(1))) : S(1);

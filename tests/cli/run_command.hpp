@@ -36,11 +36,3 @@ inline CommandResult run_hopperflow(const std::string& args) {
   std::filesystem::remove(err_path);
   return r;
 }
-
-// A database path in the scratch folder, with any leftover of an earlier test of this process (and
-// its WAL files) removed.
-inline std::string fresh_temp_db(const std::string& name) {
-  std::string path = (scratch_dir() / (name + ".sqlite")).string();
-  for (const char* ext : {"", "-wal", "-shm"}) std::filesystem::remove(path + ext);
-  return path;
-}

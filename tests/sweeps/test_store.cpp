@@ -9,8 +9,7 @@ using namespace hopperflow::sweeps;
 using nlohmann::json;
 
 TEST_CASE("store round-trip: definition, cells, runs, curves and f_crit", "[sweeps][store]") {
-  const std::string path = (scratch_dir() / "store_test.sqlite").string();
-  for (const char* ext : {"", "-wal", "-shm"}) std::filesystem::remove(path + ext);
+  const std::string path = fresh_temp_db("store_test");
   const SweepSpec spec = sweep_from_json(json::parse(R"({
       "scene": {"N": 50, "t_open": 0.02, "t_vib": 0.03, "t_end": 0.05, "wall_height": 12},
       "axes": {"B": [10, 12], "h": [3]}, "mode": "fcrit"})"),

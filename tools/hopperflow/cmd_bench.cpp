@@ -31,7 +31,7 @@ void add_scaling_command(CLI::App& bench, Action& action) {
       "scaling",
       "3D cost per particle-step against N (slab depth W = 5 D (N/2500)^(1/3), at least 2 D), on "
       "each thread count; every size filled once, then all sizes and counts timed taking turns "
-      "(about 6 min; N = 100000 adds about 40 min of fill)");
+      "(3-6 min; N = 100000 adds 30-40 min of fill)");
   add_common(sc);
   sc->add_option("--sizes", o.sizes, "Particle counts (default 1000 2500 5000 10000)")
       ->check(CLI::Range(10, 200000));
@@ -62,11 +62,10 @@ void add_bench_command(CLI::App& app, Action& action) {
       "Measure the numerics on this machine, on one thread unless --threads says otherwise\n"
       "(docs/performance.md): accuracy (time step and neighbour skin against a fine reference),\n"
       "impact (one collision against the analytic spring-dashpot), savings (each shortcut off and\n"
-      "on), scaling (3D run cost against N), stress (hard scenes must end ok or unstable), "
-      "profile\n"
-      "(a step's time by phase), fcrit (the statistical f_crit on synthetic cells), early-stop\n"
-      "(the early stop replayed on finished sweeps). Tables go to stdout; --out DIR also writes\n"
-      "them with PNG plots and the raw numbers as JSON.");
+      "on), scaling (3D run cost against N), stress (hard scenes must end ok or unstable),\n"
+      "profile (a step's time by phase), fcrit (the statistical f_crit on synthetic cells),\n"
+      "early-stop (the early stop replayed on finished sweeps). Tables go to stdout; --out DIR\n"
+      "also writes them with PNG plots and the raw numbers as JSON.");
   b->require_subcommand(1);
   CLI::App* acc = b->add_subcommand(
       "accuracy",
