@@ -96,6 +96,13 @@ std::vector<Pair<Dim>> cell_list_pairs(const Particles<Dim>& p, double cohesion_
     std::vector<int> fill(start.begin(), start.end() - 1);
     for (std::size_t i = 0; i < n; ++i) sorted[fill[cell_of[i]]++] = static_cast<int>(i);
   }
+  // The positions and radii in cell order: a cell's candidates are read in one stream.
+  std::vector<Vec<Dim>> x_sorted(n);
+  std::vector<double> r_sorted(n);
+  for (std::size_t s = 0; s < n; ++s) {
+    x_sorted[s] = p.x[static_cast<std::size_t>(sorted[s])];
+    r_sorted[s] = p.radius[static_cast<std::size_t>(sorted[s])];
+  }
   // Each thread searches a consecutive range of particles and keeps its pairs in order; the
   // ranges are joined in order, so the list is the same on any number of threads and any ranges
   // (with `balance`: shared by the threads' measured speed, particles per second).
@@ -114,31 +121,42 @@ std::vector<Pair<Dim>> cell_list_pairs(const Particles<Dim>& p, double cohesion_
     }
   }
   std::vector<std::vector<Pair<Dim>>> part(static_cast<std::size_t>(T));
+  // The neighbour cells of a row along x are consecutive in cell order, so each of the 3 (2D) or
+  // 9 (3D) rows around a cell is one range of candidates. Each candidate is kept or not with no
+  // branch (which half of them come later by index no predictor can learn), by within()'s test
+  // to the bit.
   auto search = [&](std::size_t first, std::size_t last, std::vector<Pair<Dim>>& found) {
     std::vector<int> near;
     for (std::size_t i = first; i < last; ++i) {
       if (!finite[i]) continue;
       std::int64_t c[3] = {0, 0, 0};
       for (int d = 0; d < Dim; ++d) c[d] = coord(i, d);
-      std::int64_t o[3];
       const std::int64_t zr = Dim == 3 ? 1 : 0;
-      near.clear();
-      for (o[2] = -zr; o[2] <= zr; ++o[2])
-        for (o[1] = -1; o[1] <= 1; ++o[1])
-          for (o[0] = -1; o[0] <= 1; ++o[0]) {
-            std::int64_t nc[3] = {c[0] + o[0], c[1] + o[1], c[2] + o[2]};
-            bool ok = true;
-            for (int d = 0; d < Dim; ++d) ok = ok && nc[d] >= 0 && nc[d] < dims[d];
-            if (!ok) continue;
-            const std::int64_t k = index(nc);
-            for (int s = start[k]; s < start[k + 1]; ++s) {
-              const int j = sorted[s];
-              if (j > static_cast<int>(i) && within(p, i, j, cohesion_range, skin))
-                near.push_back(j);
-            }
+      const std::int64_t x0 = std::max<std::int64_t>(c[0] - 1, 0);
+      const std::int64_t x1 = std::min<std::int64_t>(c[0] + 1, dims[0] - 1);
+      const Vec<Dim> xi = p.x[i];
+      const double ri = p.radius[i];
+      const int self = static_cast<int>(i);
+      std::size_t kept = 0;
+      for (std::int64_t z = std::max<std::int64_t>(c[2] - zr, 0);
+           z <= std::min<std::int64_t>(c[2] + zr, dims[2] - 1); ++z)
+        for (std::int64_t y = std::max<std::int64_t>(c[1] - 1, 0);
+             y <= std::min<std::int64_t>(c[1] + 1, dims[1] - 1); ++y) {
+          const std::int64_t lo_cell[3] = {x0, y, z}, hi_cell[3] = {x1, y, z};
+          const int s0 = start[static_cast<std::size_t>(index(lo_cell))];
+          const int s1 = start[static_cast<std::size_t>(index(hi_cell)) + 1];
+          near.resize(kept + static_cast<std::size_t>(s1 - s0));
+          for (auto s = static_cast<std::size_t>(s0); s < static_cast<std::size_t>(s1); ++s) {
+            const double cut = pair_reach(ri, r_sorted[s], cohesion_range) + skin;
+            const bool later = sorted[s] > self;
+            const bool close = (xi - x_sorted[s]).squaredNorm() < cut * cut;
+            near[kept] = sorted[s];
+            kept += static_cast<std::size_t>(later & close);
           }
+        }
+      near.resize(kept);
       std::sort(near.begin(), near.end());
-      for (int j : near) found.push_back({static_cast<int>(i), j, Vec<Dim>::Zero()});
+      for (int j : near) found.push_back({self, j, Vec<Dim>::Zero()});
     }
   };
 #pragma omp parallel for num_threads(T) if (T > 1) schedule(static, 1)
