@@ -95,10 +95,11 @@ template <class V>
   const S old2 = delta_t.squaredNorm();
   const S along = delta_t.dot(n);
   delta_t -= along * n;
-  // The rescale and the cap are selected, not branched: in a large bed the predictor cannot learn
-  // which contacts take them (docs/performance.md), and a factor of 1 changes no bit. Below a
-  // relative normal part of 1e-5 the length changes by under 5e-11: no rescale. (Where a factor is
-  // not taken its divisor is 1, so nothing divides by zero.)
+  // The rescale and the cap are factors, 1 where they do not apply (a factor of 1 changes no bit).
+  // GCC still jumps around their square root and division: taking both arms with no branch costs
+  // more than the jumps a large bed mispredicts (docs/performance.md). Below a relative normal part
+  // of 1e-5 the length changes by under 5e-11: no rescale. (Where a factor is not taken its
+  // divisor is 1, so nothing divides by zero.)
   const S new2 = delta_t.squaredNorm();
   const bool rescale = along * along > S(1e-10) * old2 && new2 > S(0);
   delta_t *= rescale ? std::sqrt(old2 / (rescale ? new2 : S(1))) : S(1);
