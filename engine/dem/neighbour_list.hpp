@@ -37,20 +37,35 @@ bool within(const Particles<Dim>& p, std::size_t i, std::size_t j, double cohesi
   return (p.x[i] - p.x[j]).squaredNorm() < cut * cut;
 }
 
+// The arrays of one search, kept from one rebuild to the next: a large bed's arrays (tens of MB
+// at 10^5 particles) are then not allocated and faulted in, page by page, at every rebuild.
+template <int Dim>
+struct CellListScratch {
+  std::vector<char> finite;
+  std::vector<std::int64_t> cell_of;
+  std::vector<int> start, fill, sorted;
+  std::vector<Vec<Dim>> x_sorted;
+  std::vector<double> r_sorted;
+  std::vector<std::vector<int>> near;        // by thread: one particle's candidates
+  std::vector<std::vector<Pair<Dim>>> part;  // by thread, from the second on: its pairs
+};
+
 // Cell list: bins particles into cubes of side >= the largest pair cutoff, then visits each
-// cell and its neighbours once. Output pairs are ordered by (i, j) index, whatever the number of
-// threads that search.
+// cell and its neighbours once. Writes the pairs to `out` (its capacity kept), ordered by (i, j)
+// index, whatever the number of threads that search.
 // Over 80 lines: one algorithm in its order (bounding box, grid, counting sort, search, join);
 // its pieces share the grid's lambdas, and split they would pass the whole grid around.
 template <int Dim>
 // NOLINTNEXTLINE(readability-function-size): see above
-std::vector<Pair<Dim>> cell_list_pairs(const Particles<Dim>& p, double cohesion_range, double skin,
-                                       int threads = 1, ThreadBalance* balance = nullptr) {
-  std::vector<Pair<Dim>> out;
+void cell_list_pairs(const Particles<Dim>& p, double cohesion_range, double skin,
+                     std::vector<Pair<Dim>>& out, CellListScratch<Dim>& scratch, int threads = 1,
+                     ThreadBalance* balance = nullptr) {
+  out.clear();
   const std::size_t n = p.size();
-  if (n < 2) return out;
+  if (n < 2) return;
   // Particles with a non-finite position (an unstable run about to stop) take part in no pair.
-  std::vector<char> finite(n);
+  std::vector<char>& finite = scratch.finite;
+  finite.resize(n);
   double r_max = 0.0;
   Vec<Dim> lo = Vec<Dim>::Constant(std::numeric_limits<double>::max());
   Vec<Dim> hi = Vec<Dim>::Constant(std::numeric_limits<double>::lowest());
@@ -61,7 +76,7 @@ std::vector<Pair<Dim>> cell_list_pairs(const Particles<Dim>& p, double cohesion_
     lo = lo.cwiseMin(p.x[i]);
     hi = hi.cwiseMax(p.x[i]);
   }
-  if (!(r_max > 0.0)) return out;
+  if (!(r_max > 0.0)) return;
   double cell = pair_reach(r_max, r_max, cohesion_range) + skin;
   // Keep the grid bounded even if a particle strays far away (cells just grow).
   std::int64_t dims[3] = {1, 1, 1};
@@ -81,8 +96,10 @@ std::vector<Pair<Dim>> cell_list_pairs(const Particles<Dim>& p, double cohesion_
   auto index = [&](const std::int64_t c[3]) { return (c[2] * dims[1] + c[1]) * dims[0] + c[0]; };
   const std::int64_t total = dims[0] * dims[1] * dims[2];
   // Counting sort of particles by cell.
-  std::vector<std::int64_t> cell_of(n);
-  std::vector<int> start(static_cast<std::size_t>(total) + 1, 0);
+  std::vector<std::int64_t>& cell_of = scratch.cell_of;
+  std::vector<int>& start = scratch.start;
+  cell_of.resize(n);
+  start.assign(static_cast<std::size_t>(total) + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     std::int64_t c[3] = {0, 0, 0};
     if (finite[i])
@@ -91,14 +108,15 @@ std::vector<Pair<Dim>> cell_list_pairs(const Particles<Dim>& p, double cohesion_
     ++start[static_cast<std::size_t>(cell_of[i]) + 1];
   }
   for (std::int64_t c = 0; c < total; ++c) start[c + 1] += start[c];
-  std::vector<int> sorted(n);
-  {
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) sorted[fill[cell_of[i]]++] = static_cast<int>(i);
-  }
+  std::vector<int>& sorted = scratch.sorted;
+  sorted.resize(n);
+  scratch.fill.assign(start.begin(), start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) sorted[scratch.fill[cell_of[i]]++] = static_cast<int>(i);
   // The positions and radii in cell order: a cell's candidates are read in one stream.
-  std::vector<Vec<Dim>> x_sorted(n);
-  std::vector<double> r_sorted(n);
+  std::vector<Vec<Dim>>& x_sorted = scratch.x_sorted;
+  std::vector<double>& r_sorted = scratch.r_sorted;
+  x_sorted.resize(n);
+  r_sorted.resize(n);
   for (std::size_t s = 0; s < n; ++s) {
     x_sorted[s] = p.x[static_cast<std::size_t>(sorted[s])];
     r_sorted[s] = p.radius[static_cast<std::size_t>(sorted[s])];
@@ -120,13 +138,19 @@ std::vector<Pair<Dim>> cell_list_pairs(const Particles<Dim>& p, double cohesion_
           std::min(n, static_cast<std::size_t>(std::llround(before * static_cast<double>(n)))));
     }
   }
-  std::vector<std::vector<Pair<Dim>>> part(static_cast<std::size_t>(T));
+  // Thread 0 writes to `out` itself; the others to their parts, joined after it.
+  scratch.near.resize(static_cast<std::size_t>(T));
+  scratch.part.resize(static_cast<std::size_t>(T));
+  auto found_by = [&](std::size_t t) -> std::vector<Pair<Dim>>& {
+    return t == 0 ? out : scratch.part[t];
+  };
   // The neighbour cells of a row along x are consecutive in cell order, so each of the 3 (2D) or
   // 9 (3D) rows around a cell is one range of candidates. Each candidate is kept or not with no
   // branch (which half of them come later by index no predictor can learn), by within()'s test
   // to the bit.
-  auto search = [&](std::size_t first, std::size_t last, std::vector<Pair<Dim>>& found) {
-    std::vector<int> near;
+  auto search = [&](std::size_t first, std::size_t last, std::vector<int>& near,
+                    std::vector<Pair<Dim>>& found) {
+    found.clear();
     for (std::size_t i = first; i < last; ++i) {
       if (!finite[i]) continue;
       std::int64_t c[3] = {0, 0, 0};
@@ -163,16 +187,26 @@ std::vector<Pair<Dim>> cell_list_pairs(const Particles<Dim>& p, double cohesion_
   for (int t = 0; t < T; ++t) {
     const std::size_t u = static_cast<std::size_t>(t);
     const auto start = std::chrono::steady_clock::now();
-    search(first[u], first[u + 1], part[u]);
+    search(first[u], first[u + 1], scratch.near[u], found_by(u));
     if (measured)
       balance->record(
           u, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
           static_cast<double>(first[u + 1] - first[u]));
   }
   std::size_t total_pairs = 0;
-  for (const auto& found : part) total_pairs += found.size();
+  for (std::size_t t = 0; t < static_cast<std::size_t>(T); ++t) total_pairs += found_by(t).size();
   out.reserve(total_pairs);
-  for (const auto& found : part) out.insert(out.end(), found.begin(), found.end());
+  for (std::size_t t = 1; t < static_cast<std::size_t>(T); ++t)
+    out.insert(out.end(), scratch.part[t].begin(), scratch.part[t].end());
+}
+
+// The same into a new list, with arrays of its own.
+template <int Dim>
+std::vector<Pair<Dim>> cell_list_pairs(const Particles<Dim>& p, double cohesion_range, double skin,
+                                       int threads = 1, ThreadBalance* balance = nullptr) {
+  std::vector<Pair<Dim>> out;
+  CellListScratch<Dim> scratch;
+  cell_list_pairs(p, cohesion_range, skin, out, scratch, threads, balance);
   return out;
 }
 

@@ -450,6 +450,8 @@ class System {
   std::vector<std::size_t> segment_index_, vibrator_index_, plane_index_;
   std::size_t wall_count_ = 0;
   std::vector<Pair<Dim>> pairs_;
+  std::vector<Pair<Dim>> old_pairs_;     // the list the last rebuild replaced
+  CellListScratch<Dim> search_scratch_;  // the cell search's arrays, kept between rebuilds
   std::vector<std::vector<WallContact<Dim>>> wall_lists_;
   std::vector<std::vector<WallContact<Dim>>> old_walls_;  // the lists a rebuild replaces
   std::vector<V> x_at_rebuild_;

@@ -35,10 +35,13 @@ typename System<Dim>::History System<Dim>::save_history() const {
 template <int Dim>
 void System<Dim>::rebuild(const History* history) {
   const Particles<Dim>& p = particles_;
-  // Without cohesion nothing acts beyond touching: the pair list stops there.
-  std::vector<Pair<Dim>> old = std::move(pairs_);
-  pairs_ = cell_list_pairs(p, cohesive_ ? set_.cohesion_range : 0.0, set_.skin, threads_,
-                           &search_balance_);
+  // Without cohesion nothing acts beyond touching: the pair list stops there. The replaced list
+  // is kept, and the new one written over the list replaced the time before (its capacity and
+  // the search's arrays kept: no allocation once the bed has grown).
+  std::swap(old_pairs_, pairs_);
+  const std::vector<Pair<Dim>>& old = old_pairs_;
+  cell_list_pairs(p, cohesive_ ? set_.cohesion_range : 0.0, set_.skin, pairs_, search_scratch_,
+                  threads_, &search_balance_);
   const std::size_t T = static_cast<std::size_t>(threads_);
   old_walls_ = std::move(wall_lists_);
   std::vector<std::vector<std::vector<WallContact<Dim>>>> parts(T);
@@ -215,9 +218,28 @@ void System<Dim>::wall_pass(Self& self, const std::vector<V>& v_force, Law&& law
   const std::size_t T = static_cast<std::size_t>(self.threads_);
   const std::vector<std::size_t>& owned = self.schedule_.first_particle;
   const bool split = Apply && T > 1 && self.schedule_current();
+  // A wall's contacts are a few particles scattered over the arrays: their data is asked for
+  // `ahead` contacts before it is needed (in a large bed each would otherwise be a cache miss).
+  constexpr std::size_t ahead = 8;
+  auto fetch = [&](std::size_t i) {
+    __builtin_prefetch(&p.x[i]);
+    __builtin_prefetch(&p.v[i]);
+    __builtin_prefetch(&p.omega[i]);
+    __builtin_prefetch(&v_force[i]);
+    __builtin_prefetch(&p.radius[i]);
+    __builtin_prefetch(&p.force[i], 1);
+    __builtin_prefetch(&p.torque[i], 1);
+  };
+  // Contacts [lo, hi) of a list, into mark m.
+  auto walk = [&](auto& list, std::size_t lo, std::size_t hi, auto& body, Mark& m) {
+    for (std::size_t k = lo; k < hi; ++k) {
+      if (k + ahead < hi) fetch(static_cast<std::size_t>(list[k + ahead].i));
+      body(list[k], m);
+    }
+  };
   auto over = [&](auto& list, auto&& body) {
     if (!split) {
-      for (auto& c : list) body(c, pass);
+      walk(list, 0, list.size(), body, pass);
       return;
     }
     std::vector<Mark> marks(T);
@@ -226,12 +248,13 @@ void System<Dim>::wall_pass(Self& self, const std::vector<V>& v_force, Law&& law
     for (std::ptrdiff_t k = 0; k < parts; ++k) {
       const std::size_t t = static_cast<std::size_t>(k);
       auto first_of = [&](std::size_t particle) {
-        return std::lower_bound(
-            list.begin(), list.end(), particle,
-            [](const auto& c, std::size_t q) { return static_cast<std::size_t>(c.i) < q; });
+        return static_cast<std::size_t>(std::lower_bound(list.begin(), list.end(), particle,
+                                                         [](const auto& c, std::size_t q) {
+                                                           return static_cast<std::size_t>(c.i) < q;
+                                                         }) -
+                                        list.begin());
       };
-      for (auto it = first_of(owned[t]), end = first_of(owned[t + 1]); it != end; ++it)
-        body(*it, marks[t]);
+      walk(list, first_of(owned[t]), first_of(owned[t + 1]), body, marks[t]);
     }
     for (const Mark& m : marks)
       if (m.i >= 0 && m.delta > pass.worst * m.radius)

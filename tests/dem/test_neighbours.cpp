@@ -44,6 +44,32 @@ TEMPLATE_TEST_CASE_SIG("cell list equals brute force", "[dem][neighbours]", ((in
   }
 }
 
+TEST_CASE("cell list: a list and arrays kept from search to search hold nothing of the last one",
+          "[dem][neighbours]") {
+  // A rebuild writes over the list and the arrays of the one before: a large cloud, then a
+  // smaller and a sparser one, on one and two threads, each must come out as if searched afresh.
+  CellListScratch<3> scratch;
+  std::vector<Pair<3>> out(5000, Pair<3>{7, 3, Vec<3>::Constant(1.0)});  // stale entries
+  const struct {
+    int n;
+    double box;
+    int threads;
+  } clouds[] = {{3000, 30e-4, 1}, {2500, 60e-4, 2}, {1500, 30e-4, 2},
+                {800, 30e-4, 2},  {1, 30e-4, 1},    {400, 5e-4, 1}};
+  std::uint64_t seed = 11;
+  for (const auto& c : clouds) {
+    const Particles<3> p = random_cloud<3>(c.n, c.box, ++seed);
+    cell_list_pairs(p, 0.01, 1e-5, out, scratch, c.threads);
+    const auto fresh = brute_force_pairs(p, 0.01, 1e-5);
+    REQUIRE(out.size() == fresh.size());
+    for (std::size_t k = 0; k < out.size(); ++k) {
+      CHECK(out[k].i == fresh[k].i);
+      CHECK(out[k].j == fresh[k].j);
+      CHECK(out[k].delta_t.squaredNorm() == 0.0);
+    }
+  }
+}
+
 TEST_CASE("cell list copes with a particle far away from the rest", "[dem][neighbours]") {
   Particles<2> p = random_cloud<2>(200, 10e-4, 7);
   p.add(999, Vec<2>(5.0, -3.0), 0.5e-4, 900.0, 0);  // metres away
