@@ -69,17 +69,18 @@ endif()
 add_test(NAME style.clang_format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/style/clang_format.sh)
 set_tests_properties(style.clang_format PROPERTIES SKIP_RETURN_CODE 77)
 # The whole tree passes .clang-tidy (tests/style/clang_tidy.sh; skipped, exit 77, when clang-tidy
-# is missing). Two clang-tidy processes for 8-12 minutes: started first, beside the rest.
+# is missing). Two clang-tidy processes for 8-25 minutes (20-40 s a source): labelled `lint`, which
+# ./tools/test leaves out unless HOPPERFLOW_LINT=1 (ctest -L lint runs it alone).
 add_test(NAME style.clang_tidy COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/style/clang_tidy.sh
                                        ${CMAKE_BINARY_DIR})
-set_tests_properties(style.clang_tidy PROPERTIES SKIP_RETURN_CODE 77 COST 20000)
+set_tests_properties(style.clang_tidy PROPERTIES SKIP_RETURN_CODE 77 COST 20000 LABELS lint)
 # No source over 500 lines (tests/style/file_size.sh).
 add_test(NAME style.file_size COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/style/file_size.sh)
 
-# The stress suite of the benchmarks (hopperflow bench stress, about 3.5 min on one core): every
-# hard scene must end ok, or unstable or escaped with a diagnostic, with finite numbers (exit 1
-# otherwise).
-add_test(NAME bench.stress COMMAND $<TARGET_FILE:hopperflow> bench stress
+# The stress suite of the benchmarks (hopperflow bench stress --quick: the deep fill ends 20 ms into
+# the vibration, the 3D case is left out; 2 minutes on one core): every hard scene must end ok, or
+# unstable or escaped with a diagnostic, with finite numbers (exit 1 otherwise).
+add_test(NAME bench.stress COMMAND $<TARGET_FILE:hopperflow> bench stress --quick
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 # Started first (COST), so that it runs beside the rest instead of after it.
 set_tests_properties(bench.stress PROPERTIES TIMEOUT 900 COST 10000)

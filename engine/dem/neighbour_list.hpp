@@ -29,12 +29,21 @@ inline double pair_reach(double r_i, double r_j, double cohesion_range) {
   return r_i + r_j + cohesion_range * 0.5 * (r_i + r_j);
 }
 
-// True if i and j belong in the pair list: centres closer than reach + skin.
+// True if two bodies at x_i and x_j, of radii r_i and r_j, belong in the pair list: centres
+// closer than reach + skin. The one test of the search and of its oracle (the same bits either
+// way round: both sums and the squared distance are symmetric in i and j).
+template <int Dim>
+inline bool within(const Vec<Dim>& x_i, double r_i, const Vec<Dim>& x_j, double r_j,
+                   double cohesion_range, double skin) {
+  const double cut = pair_reach(r_i, r_j, cohesion_range) + skin;
+  return (x_i - x_j).squaredNorm() < cut * cut;
+}
+
+// The same for particles i and j of p.
 template <int Dim>
 bool within(const Particles<Dim>& p, std::size_t i, std::size_t j, double cohesion_range,
             double skin) {
-  const double cut = pair_reach(p.radius[i], p.radius[j], cohesion_range) + skin;
-  return (p.x[i] - p.x[j]).squaredNorm() < cut * cut;
+  return within<Dim>(p.x[i], p.radius[i], p.x[j], p.radius[j], cohesion_range, skin);
 }
 
 // The arrays of one search, kept from one rebuild to the next: a large bed's arrays (tens of MB
@@ -146,8 +155,7 @@ void cell_list_pairs(const Particles<Dim>& p, double cohesion_range, double skin
   };
   // The neighbour cells of a row along x are consecutive in cell order, so each of the 3 (2D) or
   // 9 (3D) rows around a cell is one range of candidates. Each candidate is kept or not with no
-  // branch (which half of them come later by index no predictor can learn), by within()'s test
-  // to the bit.
+  // branch (which half of them come later by index no predictor can learn), by within().
   auto search = [&](std::size_t first, std::size_t last, std::vector<int>& near,
                     std::vector<Pair<Dim>>& found) {
     found.clear();
@@ -171,9 +179,8 @@ void cell_list_pairs(const Particles<Dim>& p, double cohesion_range, double skin
           const int s1 = start[static_cast<std::size_t>(index(hi_cell)) + 1];
           near.resize(kept + static_cast<std::size_t>(s1 - s0));
           for (auto s = static_cast<std::size_t>(s0); s < static_cast<std::size_t>(s1); ++s) {
-            const double cut = pair_reach(ri, r_sorted[s], cohesion_range) + skin;
             const bool later = sorted[s] > self;
-            const bool close = (xi - x_sorted[s]).squaredNorm() < cut * cut;
+            const bool close = within<Dim>(xi, ri, x_sorted[s], r_sorted[s], cohesion_range, skin);
             near[kept] = sorted[s];
             kept += static_cast<std::size_t>(later & close);
           }

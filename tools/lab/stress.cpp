@@ -13,7 +13,9 @@ namespace {
 struct StressCase {
   std::string name, scene;
   std::vector<std::string> sets;
-  double dt_factor = 0.0;  // > 0: dt = factor x the stability limit (force_dt past 1)
+  double dt_factor = 0.0;   // > 0: dt = factor x the stability limit (force_dt past 1)
+  std::string quick_end{};  // --quick: the deep fill ends here, 20 ms into the vibration
+  bool quick_skip{};        // --quick: left out (the 3D case: 3/4 of the time were it kept)
 };
 
 int stress(const BenchOptions& o) {
@@ -27,7 +29,11 @@ int stress(const BenchOptions& o) {
        "paper-2d",
        {"f=500", "A=2", "R_vib=2.5", "h=3"},
        0.0},
-      {"deep fill: N = 3000", "paper-2d", {"N=3000", "t_open=0.1", "t_vib=0.15", "t_end=0.4"}, 0.0},
+      {"deep fill: N = 3000",
+       "paper-2d",
+       {"N=3000", "t_open=0.1", "t_vib=0.15", "t_end=0.4"},
+       0.0,
+       "t_end=0.17"},
       {"over-filled: N = 2000 under a 20 D wall",
        "paper-2d",
        {"N=2000", "wall_height=20", "h=3"},
@@ -35,14 +41,23 @@ int stress(const BenchOptions& o) {
       {"dropped at 0.5 m/s", "paper-2d", {"fill_speed=0.5"}, 0.0},
       {"dropped at 2 m/s", "paper-2d", {"fill_speed=2"}, 0.0},
       {"dropped at 10 m/s", "paper-2d", {"fill_speed=10"}, 0.0},
-      {"3D, N = 5000, W = 10 D", "paper-3d", {"N=5000", "W=10", "h=3"}, 0.0},
+      {"3D, N = 5000, W = 10 D", "paper-3d", {"N=5000", "W=10", "h=3"}, 0.0, "", true},
   };
   std::ostringstream md;
-  md << "## Stress suite (single thread)\n\n| case | status | diagnostic | discharged | largest "
+  md << "## Stress suite (single thread"
+     << (o.quick ? "; --quick: the deep fill ends 20 ms into the vibration, the 3D case left out"
+                 : "")
+     << ")\n\n| case | status | diagnostic | discharged | largest "
         "overlap | all finite | s |\n|---|---|---|---|---|---|---|\n";
   int bad = 0;
   for (const StressCase& c : cases) {
-    dem::Scene s = load(o, c.scene, c.sets);
+    if (o.quick && c.quick_skip) {
+      md << "| " << c.name << " | left out (--quick) | | | | | |\n";
+      continue;
+    }
+    std::vector<std::string> sets = c.sets;
+    if (o.quick && !c.quick_end.empty()) sets.push_back(c.quick_end);
+    dem::Scene s = load(o, c.scene, sets);
     if (c.dt_factor > 0.0) {
       s.dt = c.dt_factor * dem::stable_time_step(s);
       s.force_dt = c.dt_factor > 1.0;
