@@ -4,7 +4,11 @@ include(Catch)
 add_library(hopperflow_catch_main OBJECT catch_main.cpp)
 target_link_libraries(hopperflow_catch_main PUBLIC Catch2::Catch2)
 
+# The longest cases first (ctest starts them in this order on a clean build, so they do not end
+# the run alone): the thread tests, then the statistical ones.
 add_executable(hopperflow_tests
+  dem/test_threads.cpp
+  sweeps/test_statistical.cpp
   arc/test_stress_arc.cpp
   arc/test_table1.cpp
   arc/test_dem_mapping.cpp
@@ -17,7 +21,6 @@ add_executable(hopperflow_tests
   cli/test_cli_golden.cpp
   cli/test_cli_report.cpp
   sweeps/test_bisection.cpp
-  sweeps/test_statistical.cpp
   sweeps/test_sweep_spec.cpp
   sweeps/test_store.cpp
   sweeps/test_shard.cpp
@@ -29,7 +32,6 @@ add_executable(hopperflow_tests
   dem/test_hopper.cpp
   dem/test_stress_state.cpp
   dem/test_stress.cpp
-  dem/test_threads.cpp
   dem/test_early_stop.cpp)
 target_link_libraries(hopperflow_tests PRIVATE hopperflow_options hopperflow_catch_main
                       hopperflow_arc hopperflow_dem hopperflow_io hopperflow_sweeps SQLite::SQLite3 nlohmann_json::nlohmann_json)
@@ -85,7 +87,7 @@ add_test(NAME bench.stress COMMAND $<TARGET_FILE:hopperflow> bench stress --quic
 # Started first (COST), so that it runs beside the rest instead of after it.
 set_tests_properties(bench.stress PROPERTIES TIMEOUT 900 COST 10000)
 # bench scaling on two small sizes and two thread counts: exit 1 if a window's final state
-# depends on the thread count (about 20 s).
+# depends on the thread count (20-55 s).
 add_test(NAME bench.scaling COMMAND $<TARGET_FILE:hopperflow> bench scaling --sizes 300 600
          --threads 1 2 --steps 200 --repeat 1 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-set_tests_properties(bench.scaling PROPERTIES TIMEOUT 300)
+set_tests_properties(bench.scaling PROPERTIES TIMEOUT 300 COST 5000)
