@@ -4,10 +4,10 @@ include(Catch)
 add_library(hopperflow_catch_main OBJECT catch_main.cpp)
 target_link_libraries(hopperflow_catch_main PUBLIC Catch2::Catch2)
 
-# The longest cases first (ctest starts them in this order on a clean build, so they do not end
-# the run alone): the thread tests, then the statistical ones.
+# The statistical coverage studies, some of the longest cases, first: ctest starts the cases in
+# this order on a clean build, so they do not end the run alone. The thread tests stay last: their
+# runs on 2 and 3 threads beside two other tests took 265 s instead of 97.
 add_executable(hopperflow_tests
-  dem/test_threads.cpp
   sweeps/test_statistical.cpp
   arc/test_stress_arc.cpp
   arc/test_table1.cpp
@@ -32,6 +32,7 @@ add_executable(hopperflow_tests
   dem/test_hopper.cpp
   dem/test_stress_state.cpp
   dem/test_stress.cpp
+  dem/test_threads.cpp
   dem/test_early_stop.cpp)
 target_link_libraries(hopperflow_tests PRIVATE hopperflow_options hopperflow_catch_main
                       hopperflow_arc hopperflow_dem hopperflow_io hopperflow_sweeps SQLite::SQLite3 nlohmann_json::nlohmann_json)

@@ -17,6 +17,7 @@ import fcntl
 import json
 import os
 import shutil
+import signal
 import sqlite3
 import subprocess
 import sys
@@ -56,7 +57,7 @@ class Browser:
             [executable, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
              "--remote-debugging-port=0", "--remote-allow-origins=*", "--user-data-dir=" + profile,
              "--window-size=1500,1100", "about:blank"],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
         port_file = os.path.join(profile, "DevToolsActivePort")
         deadline = time.time() + 30
         while not os.path.exists(port_file) or not open(port_file).read().strip():
@@ -144,11 +145,26 @@ class Browser:
             self.ws.close()
         except Exception:
             pass
-        self.process.terminate()
+        # Chromium's renderer, GPU and utility processes are its children: the whole process group
+        # goes, or they outlive the test.
+        self.signal_group(signal.SIGTERM)
         try:
             self.process.wait(timeout=10)
         except subprocess.TimeoutExpired:
-            self.process.kill()
+            self.signal_group(signal.SIGKILL)
+            self.process.wait(timeout=10)
+        deadline = time.time() + 10
+        while time.time() < deadline and self.signal_group(0):
+            time.sleep(0.1)
+        self.signal_group(signal.SIGKILL)
+
+    def signal_group(self, sig):
+        """Sends sig to Chromium's process group; False once no process of it is left."""
+        try:
+            os.killpg(self.process.pid, sig)
+            return True
+        except ProcessLookupError:
+            return False
 
 
 def report(hopperflow, out, *args):
