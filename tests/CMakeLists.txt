@@ -80,9 +80,9 @@ set_tests_properties(style.clang_tidy PROPERTIES SKIP_RETURN_CODE 77 COST 20000 
 # No source over 500 lines (tests/style/file_size.sh).
 add_test(NAME style.file_size COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/style/file_size.sh)
 
-# The stress suite of the benchmarks (hopperflow bench stress --quick: the deep fill ends 20 ms into
-# the vibration, the 3D case is left out; 2 minutes on one core): every hard scene must end ok, or
-# unstable or escaped with a diagnostic, with finite numbers (exit 1 otherwise).
+# The stress suite of the benchmarks (hopperflow bench stress --quick: its two large cases left out;
+# under a minute on one core): every hard scene must end ok, or unstable or escaped with a
+# diagnostic, with finite numbers (exit 1 otherwise).
 add_test(NAME bench.stress COMMAND $<TARGET_FILE:hopperflow> bench stress --quick
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 # Started first (COST), so that it runs beside the rest instead of after it.

@@ -98,8 +98,8 @@ void add_bench_command(CLI::App& app, Action& action) {
                                    "vibration, dense fills, fast drops, 3D N = 5000)");
   add_common(st);
   st->add_flag("--quick", o.quick,
-               "For ctest: the deep 2D fill ends 20 ms into the vibration and the 3D case "
-               "(5000 particles, most of the time) is left out");
+               "For ctest: the two large cases (the deep 2D fill and the 3D slab, 90 % of the "
+               "time) are left out");
   st->callback([&action] { action = [] { return bench::run_stress(o); }; });
   add_profile_command(*b, action);
   add_bench_fcrit_command(*b, action);

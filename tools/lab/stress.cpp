@@ -13,9 +13,8 @@ namespace {
 struct StressCase {
   std::string name, scene;
   std::vector<std::string> sets;
-  double dt_factor = 0.0;   // > 0: dt = factor x the stability limit (force_dt past 1)
-  std::string quick_end{};  // --quick: the deep fill ends here, 20 ms into the vibration
-  bool quick_skip{};        // --quick: left out (the 3D case: 3/4 of the time were it kept)
+  double dt_factor = 0.0;  // > 0: dt = factor x the stability limit (force_dt past 1)
+  bool large{};            // --quick leaves it out (the two large cases: 90 % of the time)
 };
 
 int stress(const BenchOptions& o) {
@@ -33,7 +32,7 @@ int stress(const BenchOptions& o) {
        "paper-2d",
        {"N=3000", "t_open=0.1", "t_vib=0.15", "t_end=0.4"},
        0.0,
-       "t_end=0.17"},
+       true},
       {"over-filled: N = 2000 under a 20 D wall",
        "paper-2d",
        {"N=2000", "wall_height=20", "h=3"},
@@ -41,23 +40,20 @@ int stress(const BenchOptions& o) {
       {"dropped at 0.5 m/s", "paper-2d", {"fill_speed=0.5"}, 0.0},
       {"dropped at 2 m/s", "paper-2d", {"fill_speed=2"}, 0.0},
       {"dropped at 10 m/s", "paper-2d", {"fill_speed=10"}, 0.0},
-      {"3D, N = 5000, W = 10 D", "paper-3d", {"N=5000", "W=10", "h=3"}, 0.0, "", true},
+      {"3D, N = 5000, W = 10 D", "paper-3d", {"N=5000", "W=10", "h=3"}, 0.0, true},
   };
   std::ostringstream md;
   md << "## Stress suite (single thread"
-     << (o.quick ? "; --quick: the deep fill ends 20 ms into the vibration, the 3D case left out"
-                 : "")
+     << (o.quick ? "; --quick: the two large cases left out" : "")
      << ")\n\n| case | status | diagnostic | discharged | largest "
         "overlap | all finite | s |\n|---|---|---|---|---|---|---|\n";
   int bad = 0;
   for (const StressCase& c : cases) {
-    if (o.quick && c.quick_skip) {
+    if (o.quick && c.large) {
       md << "| " << c.name << " | left out (--quick) | | | | | |\n";
       continue;
     }
-    std::vector<std::string> sets = c.sets;
-    if (o.quick && !c.quick_end.empty()) sets.push_back(c.quick_end);
-    dem::Scene s = load(o, c.scene, sets);
+    dem::Scene s = load(o, c.scene, c.sets);
     if (c.dt_factor > 0.0) {
       s.dt = c.dt_factor * dem::stable_time_step(s);
       s.force_dt = c.dt_factor > 1.0;
