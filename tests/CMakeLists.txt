@@ -3,6 +3,13 @@ include(Catch)
 
 add_library(hopperflow_catch_main OBJECT catch_main.cpp)
 target_link_libraries(hopperflow_catch_main PUBLIC Catch2::Catch2)
+# In a Release build the test sources outside tests/dem are compiled at -O1, not -O3, which
+# compiles them in a third less time (a clean build is most of CI's time): they drive the
+# libraries and the command line, whose code runs at the build type's level. tests/dem keeps it:
+# its sources instantiate the engine's templates, and the linker may take their copies for the
+# libraries' runs as well (at -O1 those runs took up to 50 % longer).
+set(HOPPERFLOW_TEST_OPT $<$<CONFIG:Release>:-O1>)
+target_compile_options(hopperflow_catch_main PRIVATE ${HOPPERFLOW_TEST_OPT})
 
 # The statistical coverage studies, some of the longest cases, first: ctest starts the cases in
 # this order on a clean build, so they do not end the run alone. The thread tests stay last: their
@@ -37,6 +44,10 @@ add_executable(hopperflow_tests
 target_link_libraries(hopperflow_tests PRIVATE hopperflow_options hopperflow_catch_main
                       hopperflow_arc hopperflow_dem hopperflow_io hopperflow_sweeps SQLite::SQLite3 nlohmann_json::nlohmann_json)
 target_include_directories(hopperflow_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+get_target_property(hopperflow_light_tests hopperflow_tests SOURCES)
+list(FILTER hopperflow_light_tests EXCLUDE REGEX "^dem/")
+set_source_files_properties(${hopperflow_light_tests} PROPERTIES
+                            COMPILE_OPTIONS "${HOPPERFLOW_TEST_OPT}")
 target_compile_definitions(hopperflow_tests PRIVATE
   HOPPERFLOW_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   HOPPERFLOW_BINARY="$<TARGET_FILE:hopperflow>"
