@@ -32,6 +32,10 @@ endif()
 if(HOPPERFLOW_SANITIZE)
   target_compile_options(hopperflow_options INTERFACE -fsanitize=address,undefined
                                                       -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # With the sanitizers at -O2/-O3, GCC 12 warns that std::regex's std::function members (in
+  # valijson, through io/schemas.cpp) may be used uninitialized, in its own headers: a false
+  # positive that stopped the Release sanitizer build.
+  target_compile_options(hopperflow_options INTERFACE -Wno-maybe-uninitialized)
   target_link_options(hopperflow_options INTERFACE -fsanitize=address,undefined)
 endif()
 
