@@ -7,7 +7,7 @@ target_link_libraries(hopperflow_catch_main PUBLIC Catch2::Catch2)
 # compiles them in a third less time (a clean build is most of CI's time): they drive the
 # libraries and the command line, whose code runs at the build type's level. tests/dem keeps it:
 # its sources instantiate the engine's templates, and the linker may take their copies for the
-# libraries' runs as well (at -O1 those runs took up to 50 % longer).
+# libraries' runs as well (at -O1 those runs took up to 80 % longer).
 set(HOPPERFLOW_TEST_OPT $<$<CONFIG:Release>:-O1>)
 target_compile_options(hopperflow_catch_main PRIVATE ${HOPPERFLOW_TEST_OPT})
 
