@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "dem/hopper.hpp"
+#include "dem/run_result.hpp"
 #include "sweeps/bisection.hpp"
 #include "sweeps/shard.hpp"
 #include "sweeps/statistical.hpp"

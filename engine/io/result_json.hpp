@@ -3,7 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "dem/hopper.hpp"
+#include "dem/run_result.hpp"
 
 namespace hopperflow::io {
 
