@@ -300,10 +300,14 @@ class System {
   // v at the force time from the half-step velocity and the last step's force (still in force),
   // for particles [lo, hi).
   void predict_velocities(double dt, std::vector<V>& out, std::size_t lo, std::size_t hi) const {
-    const Particles<Dim>& p = particles_;
     const V gravity = -set_.g * up_vector<Dim>();
+    // The arrays as locals, which the stores cannot alias (as in integrate).
+    const V* const v = particles_.v.data();
+    const V* const force = particles_.force.data();
+    const double* const inv_mass = particles_.inv_mass.data();
+    V* const v_force = out.data();
     for (std::size_t i = lo; i < hi; ++i)
-      out[i] = p.v[i] + (0.5 * dt) * (p.force[i] * p.inv_mass[i] + gravity);
+      v_force[i] = v[i] + (0.5 * dt) * (force[i] * inv_mass[i] + gravity);
   }
   void predict_velocities(double dt, std::vector<V>& out) {
     out.resize(particles_.size());

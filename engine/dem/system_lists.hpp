@@ -392,19 +392,28 @@ void System<Dim>::integrate(double dt) {
   V gravity = V::Zero();
   gravity[S::up] = -set_.g;
   const double limit2 = 0.25 * set_.skin * set_.skin;
-  // Moves particle i; true if it is not within half the skin of where the lists were built
-  // (beyond it, or its position is not finite).
-  auto advance = [&](std::size_t i) {
-    p.v[i] += (p.force[i] * p.inv_mass[i] + gravity) * dt;
-    p.omega[i] += p.torque[i] * (p.inv_inertia[i] * dt);
-    p.x[i] += p.v[i] * dt;
-    return !((p.x[i] - x_at_rebuild_[i]).squaredNorm() <= limit2);  // NaN is not within
-  };
   std::vector<int>& beyond = moved_by_range_;
   beyond.assign(static_cast<std::size_t>(threads_), 0);
   for_particle_ranges([&](std::size_t lo, std::size_t hi, std::size_t t) {
+    // The arrays as locals: the stores cannot alias them, so the loop does not reload them.
+    V* const x = p.x.data();
+    V* const v = p.v.data();
+    auto* const omega = p.omega.data();
+    const V* const force = p.force.data();
+    const auto* const torque = p.torque.data();
+    const double* const inv_mass = p.inv_mass.data();
+    const double* const inv_inertia = p.inv_inertia.data();
+    const V* const x_built = x_at_rebuild_.data();
+    const V g = gravity;
+    const double step = dt, within2 = limit2;
     int any = 0;
-    for (std::size_t i = lo; i < hi; ++i) any |= advance(i) ? 1 : 0;
+    for (std::size_t i = lo; i < hi; ++i) {
+      v[i] += (force[i] * inv_mass[i] + g) * step;
+      omega[i] += torque[i] * (inv_inertia[i] * step);
+      x[i] += v[i] * step;
+      // Not within half the skin of where the lists were built (beyond it, or not finite).
+      any |= !((x[i] - x_built[i]).squaredNorm() <= within2) ? 1 : 0;
+    }
     beyond[t] = any;
   });
   const bool moved = std::any_of(beyond.begin(), beyond.end(), [](int b) { return b != 0; });
