@@ -404,7 +404,8 @@ void System<Dim>::integrate(double dt) {
     const double* const inv_mass = p.inv_mass.data();
     const double* const inv_inertia = p.inv_inertia.data();
     const V* const x_built = x_at_rebuild_.data();
-    const V g = gravity;
+    // Copies, not references: a store to a double could alias them.
+    const V g = gravity;  // NOLINT(performance-unnecessary-copy-initialization)
     const double step = dt, within2 = limit2;
     int any = 0;
     for (std::size_t i = lo; i < hi; ++i) {
