@@ -389,9 +389,6 @@ void System<Dim>::pair_forces(double dt) {
 template <int Dim>
 void System<Dim>::integrate(double dt) {
   Particles<Dim>& p = particles_;
-  V gravity = V::Zero();
-  gravity[S::up] = -set_.g;
-  const double limit2 = 0.25 * set_.skin * set_.skin;
   std::vector<int>& beyond = moved_by_range_;
   beyond.assign(static_cast<std::size_t>(threads_), 0);
   for_particle_ranges([&](std::size_t lo, std::size_t hi, std::size_t t) {
@@ -404,9 +401,10 @@ void System<Dim>::integrate(double dt) {
     const double* const inv_mass = p.inv_mass.data();
     const double* const inv_inertia = p.inv_inertia.data();
     const V* const x_built = x_at_rebuild_.data();
-    // Copies, not references: a store to a double could alias them.
-    const V g = gravity;  // NOLINT(performance-unnecessary-copy-initialization)
-    const double step = dt, within2 = limit2;
+    // Locals, not captured references, which a store to a double could alias.
+    V g = V::Zero();
+    g[S::up] = -set_.g;
+    const double step = dt, within2 = 0.25 * set_.skin * set_.skin;
     int any = 0;
     for (std::size_t i = lo; i < hi; ++i) {
       v[i] += (force[i] * inv_mass[i] + g) * step;
