@@ -27,7 +27,12 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 add_library(hopperflow_options INTERFACE)
 target_compile_options(hopperflow_options INTERFACE -Wall -Wextra -Wpedantic -Werror)
 if(HOPPERFLOW_NATIVE)
-  target_compile_options(hopperflow_options INTERFACE -march=native)
+  # No fused multiply-adds (GCC 12 contracts a * b + c in C++ by default): the native build gives
+  # the same results to the bit as the portable one. On a CPU with AVX-512, GCC 12 warns that
+  # _mm256_undefined_pd's deliberately undefined value (its own avx512fintrin.h, through Eigen's
+  # 3x3 eigensolver) may be used uninitialized: a false positive that stopped the native build.
+  target_compile_options(hopperflow_options INTERFACE -march=native -ffp-contract=off
+                                                      -Wno-maybe-uninitialized)
 endif()
 if(HOPPERFLOW_SANITIZE)
   target_compile_options(hopperflow_options INTERFACE -fsanitize=address,undefined
