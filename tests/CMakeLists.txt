@@ -56,14 +56,7 @@ add_dependencies(hopperflow_tests hopperflow)
 # The sanitizer build ignores fontconfig's caches, which it keeps until exit by design.
 # -w NoTests: an entry whose name matches no test (e.g. a name with ';', which ctest splits)
 # fails instead of passing without running anything.
-# The tests tagged [long] (one of them took 74-160 s under ctest -j2, with its three threads on two
-# cores) are started first (COST), so that the short tests fill the other slot beside them instead
-# of one of them running alone at the end.
-catch_discover_tests(hopperflow_tests TEST_SPEC "~[long]" EXTRA_ARGS -w NoTests
-                     TEST_LIST hopperflow_short_tests PROPERTIES ENVIRONMENT
-                     "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tools/lsan.supp")
-catch_discover_tests(hopperflow_tests TEST_SPEC "[long]" EXTRA_ARGS -w NoTests
-                     TEST_LIST hopperflow_long_tests PROPERTIES COST 8000 ENVIRONMENT
+catch_discover_tests(hopperflow_tests EXTRA_ARGS -w NoTests PROPERTIES ENVIRONMENT
                      "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tools/lsan.supp")
 
 # tools/slurm/submit without a cluster, then against a real one-node Slurm on this machine

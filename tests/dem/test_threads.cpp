@@ -54,7 +54,7 @@ std::vector<Pair<3>> random_pairs(std::size_t n, std::size_t count, unsigned see
 }  // namespace
 
 TEST_CASE("threads inside a step give bitwise the same run: 2D and 3D, 1, 2 and 3 threads",
-          "[dem][threads][long]") {
+          "[dem][threads]") {
   Scene s;
   s.N = 150;
   s.B = 12e-4;
