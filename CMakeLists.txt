@@ -26,6 +26,11 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 # Warnings are errors in our own code; sanitizers on request.
 add_library(hopperflow_options INTERFACE)
 target_compile_options(hopperflow_options INTERFACE -Wall -Wextra -Wpedantic -Werror)
+# No code here reads errno after a math function. Without -fno-math-errno, GCC follows each
+# sqrtsd with a compare and a jump to a call of libm's sqrt (which sets errno for a negative
+# argument): the 3D pair pass held three such calls, and without them it is smaller and faster
+# (docs/performance.md). The results are the same to the bit.
+target_compile_options(hopperflow_options INTERFACE -fno-math-errno)
 if(HOPPERFLOW_NATIVE)
   # No fused multiply-adds (GCC 12 contracts a * b + c in C++ by default): the native build gives
   # the same results to the bit as the portable one. On a CPU with AVX-512, GCC 12 warns that
