@@ -38,7 +38,9 @@ void add_scaling_command(CLI::App& bench, Action& action) {
   add_window_options(sc, "Timed windows per size and thread count (default 3)",
                      "Threads inside a step, each count timed side by side and its final state "
                      "compared with the first count's (default 1), e.g. 1 2",
-                     "Override a scene field of every size, NAME=VALUE, e.g. W=5");
+                     "Override a scene field of every size, NAME=VALUE, e.g. W=5; an explicit "
+                     "t_open replaces the one sized for the poured rows, e.g. with "
+                     "fill_placement=heap t_open=0.15");
   sc->callback([&action] { action = [] { return bench::run_scaling(o); }; });
 }
 

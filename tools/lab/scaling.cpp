@@ -52,16 +52,25 @@ struct Size {
   bool settled = false;  // complete and at rest when the gate opened (RunResult::fill_settled)
 };
 
+// Whether --set gives the field `key` (NAME=VALUE).
+bool sets_field(const BenchOptions& o, const std::string& key) {
+  return std::any_of(o.sets.begin(), o.sets.end(),
+                     [&](const std::string& s) { return s.rfind(key + "=", 0) == 0; });
+}
+
 // The scene of one size: the paper's slab with N particles, unvibrated (the window lies after the
-// gate opens and before vibration), t_open long enough for the fill to enter and fall.
+// gate opens and before vibration), t_open long enough for rows poured from the top to enter and
+// fall. An explicit --set t_open=... wins (a heap fill, `fill_placement=heap`, is in sooner); the
+// table says whether each bed was at rest when its gate opened.
 dem::Scene size_scene(const BenchOptions& o, int n, long steps, int& rows) {
   std::vector<std::string> sets{"N=" + std::to_string(n), "f=0", slab_depth(n)};
   sets.insert(sets.end(), o.sets.begin(), o.sets.end());
   dem::Scene s = load(o, "paper-3d", sets);
   const dem::Fill fill = dem::plan_fill(s);
   rows = static_cast<int>(fill.rows.size());
-  s.t_open = std::max(s.t_open, 0.05 + 4e-3 * static_cast<double>(fill.rows.size()) +
-                                    std::sqrt(2.0 * fill.wall_height / s.g));
+  if (!sets_field(o, "t_open"))
+    s.t_open = std::max(s.t_open, 0.05 + 4e-3 * static_cast<double>(fill.rows.size()) +
+                                      std::sqrt(2.0 * fill.wall_height / s.g));
   s.t_vib = s.t_end = s.t_open + static_cast<double>(steps) * s.dt;
   return s;
 }

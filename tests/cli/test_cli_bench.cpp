@@ -1,0 +1,43 @@
+// `hopperflow bench` as a user meets it: the options that decide what a benchmark measures.
+#include <array>
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "run_command.hpp"
+
+namespace {
+const std::string scenes = " --scenes " HOPPERFLOW_SOURCE_DIR "/sweeps/scenes";
+
+nlohmann::json read_json(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+}  // namespace
+
+// A heap fill is in long before the poured rows' t_open, so bench scaling keeps a t_open the
+// command line gives; without one it sizes t_open for the rows (at least the scene's 0.15 s).
+TEST_CASE("bench scaling keeps an explicit t_open, and sizes one for the rows otherwise",
+          "[cli][bench]") {
+  const std::filesystem::path dir = scratch_dir() / "scaling_t_open";
+  const std::string args = "bench scaling --sizes 300 --threads 1 --steps 20 --repeat 1" + scenes +
+                           " --set fill_placement=heap --out " + dir.string();
+  const CommandResult given = run_hopperflow(args + " --set t_open=0.02");
+  REQUIRE(given.status == 0);
+  CHECK(given.err.find("filling to t_open = 0.020 s") != std::string::npos);
+  const nlohmann::json sizes = read_json(dir / "scaling.json")["sizes"];
+  REQUIRE(sizes.size() == 1);
+  CHECK(sizes[0]["t_open"].get<double>() == 0.02);
+  CHECK(sizes[0]["N"].get<int>() == 300);  // a heap fill of 300 is in within 20 ms
+
+  const CommandResult sized = run_hopperflow(args);
+  REQUIRE(sized.status == 0);
+  const double floor = read_json(dir / "scaling.json")["sizes"][0]["t_open"].get<double>();
+  CHECK(floor >= 0.15);
+  std::array<char, 32> shown{};
+  std::snprintf(shown.data(), shown.size(), "t_open = %.3f s", floor);
+  CHECK(sized.err.find(shown.data()) != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
