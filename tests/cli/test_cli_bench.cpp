@@ -18,9 +18,11 @@ nlohmann::json read_json(const std::filesystem::path& path) {
 }  // namespace
 
 // A heap fill is in long before the poured rows' t_open, so bench scaling keeps a t_open the
-// command line gives; without one it sizes t_open for the rows (at least the scene's 0.15 s).
-TEST_CASE("bench scaling keeps an explicit t_open, and sizes one for the rows otherwise",
-          "[cli][bench]") {
+// command line gives; without one it sizes t_open for the rows (at least the scene's 0.15 s), and
+// the table counts the settled bed's contacts.
+TEST_CASE(
+    "bench scaling keeps an explicit t_open, sizes one for the rows otherwise, counts contacts",
+    "[cli][bench]") {
   const std::filesystem::path dir = scratch_dir() / "scaling_t_open";
   const std::string args = "bench scaling --sizes 300 --threads 1 --steps 20 --repeat 1" + scenes +
                            " --set fill_placement=heap --out " + dir.string();
@@ -34,8 +36,15 @@ TEST_CASE("bench scaling keeps an explicit t_open, and sizes one for the rows ot
 
   const CommandResult sized = run_hopperflow(args);
   REQUIRE(sized.status == 0);
-  const double floor = read_json(dir / "scaling.json")["sizes"][0]["t_open"].get<double>();
+  const nlohmann::json settled = read_json(dir / "scaling.json")["sizes"][0];
+  const double floor = settled["t_open"].get<double>();
   CHECK(floor >= 0.15);
+  // The settled bed's contacts: a coordination number of 2-8 (each pair counted once); the pairs
+  // within reach include them (a settled cohesive bed of 300 has none apart within the range).
+  const double touching = settled["pairs_touching_per_particle"].get<double>();
+  CHECK(touching > 1.0);
+  CHECK(touching < 4.0);
+  CHECK(settled["pairs_within_reach_per_particle"].get<double>() >= touching);
   std::array<char, 32> shown{};
   std::snprintf(shown.data(), shown.size(), "t_open = %.3f s", floor);
   CHECK(sized.err.find(shown.data()) != std::string::npos);

@@ -50,6 +50,7 @@ struct Size {
   std::vector<double> window_end_x;     // the first thread count's positions after its window
   bool same_at_all_counts = true;
   bool settled = false;  // complete and at rest when the gate opened (RunResult::fill_settled)
+  double within = 0.0, touching = 0.0;  // pairs within reach and touching per particle, at t_open
 };
 
 // Whether --set gives the field `key` (NAME=VALUE).
@@ -131,7 +132,11 @@ std::vector<Size> fill_sizes(const BenchOptions& o, int threads) {
       std::fprintf(stderr, "bench scaling: note: only %d of %d particles entered by t_open\n", r.N,
                    n);
     sizes.push_back({scene, std::move(run), rows, fill_threads, seconds, 0.0, {}, {}, true, false});
-    sizes.back().memory_bytes = (resident_bytes() - rss) / std::max(1, r.N);
+    Size& size = sizes.back();
+    size.memory_bytes = (resident_bytes() - rss) / std::max(1, r.N);
+    const auto counts = size.filled.system().pair_counts();
+    size.within = static_cast<double>(counts.within) / std::max(1, r.N);
+    size.touching = static_cast<double>(counts.touching) / std::max(1, r.N);
     sizes.back().ns.resize(o.threads.size());
   }
   return sizes;
@@ -142,15 +147,15 @@ std::string table_header(const BenchOptions& o, int reference_n) {
   std::ostringstream md;
   md << "## Cost against N (3D, " << o.steps << " steps after the gate opens, median of "
      << o.repeat << " windows, sizes and thread counts taking turns)\n\n";
-  md << "| N | W (D) | skin (D) | fill rows | fill, s (threads) | settled at t_open | memory, B / "
-        "particle |";
+  md << "| N | W (D) | skin (D) | fill rows | fill, s (threads) | settled at t_open | pairs within "
+        "reach / touching, per particle | memory, B / particle |";
   for (int t : o.threads)
     md << " ns / particle-step, " << t << (t == 1 ? " thread" : " threads") << " |";
   md << " against N = " << reference_n << " |";
   for (std::size_t c = 1; c < o.threads.size(); ++c)
     md << " " << o.threads[c] << " threads: speed-up |";
   if (o.threads.size() > 1) md << " same state at every count |";
-  md << "\n|---|---|---|---|---|---|---|";
+  md << "\n|---|---|---|---|---|---|---|---|";
   const std::size_t more = 2 * o.threads.size() + (o.threads.size() > 1 ? 1 : 0);
   for (std::size_t c = 0; c < more; ++c) md << "---|";
   md << "\n";
@@ -216,7 +221,8 @@ int scaling(const BenchOptions& o) {
     md << "| " << n << " | " << num(size.scene.W / D, 1) << " | "
        << num(size.scene.neighbour_skin() / D, 2) << " | " << size.rows << " | "
        << num(size.fill_seconds, 1) << " (" << size.fill_threads << ") | "
-       << (size.settled ? "yes" : "no") << " | " << std::lround(size.memory_bytes) << " |";
+       << (size.settled ? "yes" : "no") << " | " << num(size.within, 2) << " / "
+       << num(size.touching, 2) << " | " << std::lround(size.memory_bytes) << " |";
     for (const auto& v : size.ns) md << " " << num(median(v), 1) << " (" << range(v) << ") |";
     md << " " << num(ns / ref_ns, 2) << " |";
     for (std::size_t c = 1; c < o.threads.size(); ++c)
@@ -234,6 +240,8 @@ int scaling(const BenchOptions& o) {
                    {"t_open", size.scene.t_open},
                    {"fill_seconds", size.fill_seconds},
                    {"fill_threads", size.fill_threads},
+                   {"pairs_within_reach_per_particle", size.within},
+                   {"pairs_touching_per_particle", size.touching},
                    {"memory_bytes_per_particle", size.memory_bytes},
                    {"threads", o.threads},
                    {"ns_per_particle_step", size.ns},
@@ -248,7 +256,8 @@ int scaling(const BenchOptions& o) {
   md << "\nCost of a step grows as **N^" << num(exponent, 3) << "** (" << o.threads[0]
      << (o.threads[0] == 1 ? " thread" : " threads") << ", least squares on log–log). Memory: the "
      << "resident memory the filled state added, per particle (an upper bound: the fill's freed "
-     << "memory stays resident).\n\n";
+     << "memory stays resident). Pairs within reach (touching, or apart within the cohesion "
+     << "range) and touching: of the filled state when the gate opened.\n\n";
   publish(o, "scaling.md", md.str());
   if (!o.out.empty()) {
     write_plot(o, sizes, exponent);
