@@ -33,6 +33,7 @@ add_executable(hopperflow_tests
   sweeps/test_store.cpp
   sweeps/test_shard.cpp
   io/test_scene_defaults.cpp
+  render/test_line_plot.cpp
   dem/test_contact_law.cpp
   dem/test_neighbours.cpp
   dem/test_walls.cpp

@@ -31,11 +31,31 @@ double tick_step(double span, int n) {
   return 10.0 * p;
 }
 
+// The range widened to whole ticks. A span under a billionth of the values' size (one value, or
+// two a rounding apart) is widened around its middle first: ticks finer than that would be finer
+// than the doubles, and stepping through them would never reach the end.
 void expand(Range& r) {
-  if (!(r.hi > r.lo)) r.lo -= 1.0, r.hi += 1.0;
+  if (r.lo > r.hi) r.lo = 0.0, r.hi = 1.0;  // no data
+  const double size = std::max(std::abs(r.lo), std::abs(r.hi));
+  if (!(r.hi - r.lo > 1e-9 * size)) {
+    const double middle = r.lo + 0.5 * (r.hi - r.lo), half = std::max(1.0, 1e-6 * size);
+    r.lo = middle - half, r.hi = middle + half;
+  }
   const double step = tick_step(r.hi - r.lo, 6);
   r.lo = std::floor(r.lo / step) * step;
   r.hi = std::ceil(r.hi / step) * step;
+}
+
+// The ticks of an expanded range, lo + k step (at most a few dozen).
+std::vector<double> ticks_of(const Range& r) {
+  const double step = tick_step(r.hi - r.lo, 6);
+  std::vector<double> ticks;
+  for (int k = 0; k <= 50; ++k) {
+    const double v = r.lo + k * step;
+    if (!(v <= r.hi + step * 1e-6)) break;
+    ticks.push_back(v);
+  }
+  return ticks;
 }
 
 std::string tick_label(double v, double step) {
@@ -73,7 +93,7 @@ void draw_grid(cairo_t* cr, const Frame& f) {
   cairo_set_font_size(cr, 13);
   cairo_text_extents_t ext;
   const double hstep = tick_step(f.rx.hi - f.rx.lo, 6), vstep = tick_step(f.ry.hi - f.ry.lo, 6);
-  for (double v = f.rx.lo; v <= f.rx.hi + hstep * 1e-6; v += hstep) {
+  for (double v : ticks_of(f.rx)) {
     cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
     cairo_move_to(cr, f.sx(v), f.top);
     cairo_line_to(cr, f.sx(v), f.bottom);
@@ -84,7 +104,7 @@ void draw_grid(cairo_t* cr, const Frame& f) {
     cairo_move_to(cr, f.sx(v) - ext.width / 2, f.bottom + 20);
     cairo_show_text(cr, t.c_str());
   }
-  for (double v = f.ry.lo; v <= f.ry.hi + vstep * 1e-6; v += vstep) {
+  for (double v : ticks_of(f.ry)) {
     cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
     cairo_move_to(cr, f.left, f.sy(v));
     cairo_line_to(cr, f.right, f.sy(v));
@@ -198,6 +218,12 @@ void draw_legend(cairo_t* cr, const LinePlot& plot, const Frame& f) {
 }
 
 }  // namespace
+
+std::vector<double> axis_ticks(double lo, double hi) {
+  Range r{lo, hi};
+  expand(r);
+  return ticks_of(r);
+}
 
 std::array<double, 3> palette(std::size_t i) {
   static const std::array<std::array<double, 3>, 8> colours{{{0.00, 0.00, 0.00},

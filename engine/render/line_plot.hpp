@@ -29,6 +29,11 @@ struct LinePlot {
 // Writes the plot to `path` as PNG; throws std::runtime_error if it cannot.
 void write_png(const LinePlot& plot, const std::string& path);
 
+// The tick values of an axis whose data run from lo to hi: 1, 2 or 5 times a power of ten apart,
+// about six of them, the first at or below lo and the last at or above hi. Data of one value, or
+// of values a rounding apart, get ticks around that value; no data (lo > hi) get 0 to 1.
+std::vector<double> axis_ticks(double lo, double hi);
+
 // Distinct colours for up to eight series.
 std::array<double, 3> palette(std::size_t i);
 
