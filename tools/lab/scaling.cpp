@@ -137,7 +137,7 @@ std::vector<Size> fill_sizes(const BenchOptions& o, int threads) {
     const auto counts = size.filled.system().pair_counts();
     size.within = static_cast<double>(counts.within) / std::max(1, r.N);
     size.touching = static_cast<double>(counts.touching) / std::max(1, r.N);
-    sizes.back().ns.resize(o.threads.size());
+    size.ns.resize(o.threads.size());
   }
   return sizes;
 }
