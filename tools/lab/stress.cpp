@@ -81,7 +81,8 @@ int stress(const BenchOptions& o) {
   }
   std::fprintf(stderr, "\n");
   md << "\n"
-     << (bad == 0 ? "Every case ended ok or unstable with a diagnostic, all numbers finite.\n"
+     << (bad == 0 ? "Every case ended ok, or unstable or escaped with a diagnostic, all numbers "
+                    "finite.\n"
                   : std::to_string(bad) +
                         " case(s) ended without a clear status or with non-finite numbers.\n")
      << "\n";
