@@ -36,15 +36,14 @@ TEST_CASE("every committed results database resumes under its sweep file: the ha
           "[cli][golden][hash]") {
   // tools/reproduce reruns a database whose stored hash differs from its sweep file's, so a
   // change that alters how unchanged scenes resolve (a new field written at its default, a moved
-  // default) would silently cost the whole study. The two studies still of physics version 1
-  // (results/REPRODUCTION.md sections 6-7) are the known exceptions, rerun by tools/reproduce.
+  // default) would silently cost the whole study.
   const fs::path root(HOPPERFLOW_SOURCE_DIR);
   int checked = 0;
   for (const auto& entry : fs::directory_iterator(root / "results")) {
     if (entry.path().extension() != ".sqlite") continue;
     const std::string name = entry.path().stem().string();
     const fs::path sweep = root / "sweeps" / (name + ".json");
-    if (!fs::exists(sweep) || name == "table4-2d-bisection" || name == "table4-2d-seeds") continue;
+    if (!fs::exists(sweep)) continue;
     const CommandResult plan = run_hopperflow("sweep " + sweep.string() + " --plan");
     REQUIRE(plan.status == 0);
     const std::string stored = db_scalar(entry.path().string(), "SELECT hash FROM sweep");
@@ -52,7 +51,7 @@ TEST_CASE("every committed results database resumes under its sweep file: the ha
     CHECK_THAT(plan.out, Catch::Contains("(hash " + stored + ")"));
     ++checked;
   }
-  CHECK(checked >= 20);
+  CHECK(checked >= 22);
 }
 
 TEST_CASE("the agreement with the paper is counted cell by cell as the rule says",
