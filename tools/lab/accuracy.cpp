@@ -64,17 +64,18 @@ void time_step_header(const BenchOptions& o, double ref_dt, std::ostream& md) {
         "(what the error would be from sampling alone). t50: mean over the seeds that reached it. "
         "Cost: "
         "median over seeds, single thread, runs to the end (no early stop).\n\n";
-  md << "| case | dt (µs) | error of mean curve | noise (1 s.e.) | total runs | mean t50 (ms) | Δ "
-        "t50 (ms) | largest overlap | ns / particle-step | s / run |\n";
-  md << "|---|---|---|---|---|---|---|---|---|---|\n";
+  md << "| case | dt (µs) | error of mean curve | noise (1 s.e.) | total runs | runs ended | mean "
+        "t50 (ms) | Δ t50 (ms) | largest overlap | ns / particle-step | s / run |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|\n";
 }
 
 // The seeds of one configuration reduced: mean discharge curve and its variance on the grid,
-// t50 (mean over the seeds that reached it), total runs, and per seed the cost and overlap.
+// t50 (mean over the seeds that reached it), total runs, how many ended unstable or escaped, and
+// per seed the cost and overlap.
 struct Stats {
   std::vector<double> mean, var;
   double t50 = 0.0;
-  int reached = 0, total = 0;
+  int reached = 0, total = 0, unstable = 0, escaped = 0;
   std::vector<double> ns, secs, overlap;
 };
 
@@ -114,6 +115,8 @@ Stats reduce_seeds(const std::vector<dem::RunResult>& runs, std::size_t points) 
   for (const dem::RunResult& r : runs) {
     if (r.t50) t50s.push_back(*r.t50 * 1e3);
     st.total += flow_class(r) == "total" ? 1 : 0;
+    st.unstable += r.status == dem::RunStatus::unstable ? 1 : 0;
+    st.escaped += r.status == dem::RunStatus::escaped ? 1 : 0;
     st.ns.push_back(r.ns_per_particle_step);
     st.secs.push_back(r.wall_seconds);
     st.overlap.push_back(r.max_overlap_ratio);
@@ -138,18 +141,29 @@ Difference difference(const Stats& st, const Stats& ref, int seeds) {
   return d;
 }
 
+// How a configuration's runs ended: "ok", or the count of each other status.
+std::string endings(const Stats& st) {
+  if (st.unstable == 0 && st.escaped == 0) return "ok";
+  std::string out;
+  if (st.unstable > 0) out = std::to_string(st.unstable) + " unstable";
+  if (st.escaped > 0) out += (out.empty() ? "" : ", ") + std::to_string(st.escaped) + " escaped";
+  return out;
+}
+
 // One row of the time-step table and its raw numbers.
 void time_step_row(const BenchOptions& o, const Case& c, const std::string& label, bool is_ref,
                    const Stats& st, const Stats& ref, const Difference& d, AccuracyReport& rep) {
   rep.md << "| " << c.name << " | " << label << " | " << num(d.error) << " | " << num(d.noise)
-         << " | " << st.total << "/" << o.seeds << " | " << num(st.t50, 1) << " (" << st.reached
-         << ") | " << (is_ref ? std::string("–") : num(st.t50 - ref.t50, 1)) << " | "
-         << num(100 * *std::max_element(st.overlap.begin(), st.overlap.end()), 1) << " % | "
-         << num(median(st.ns), 1) << " | " << num(median(st.secs), 1) << " |\n";
-  rep.raw[c.name]["dt"][label] = {
-      {"error", d.error},   {"noise", d.noise},          {"total", st.total},
-      {"t50_ms", st.t50},   {"t50_reached", st.reached}, {"ns_per_particle_step", st.ns},
-      {"seconds", st.secs}, {"max_overlap", st.overlap}, {"mean_curve", st.mean}};
+         << " | " << st.total << "/" << o.seeds << " | " << endings(st) << " | " << num(st.t50, 1)
+         << " (" << st.reached << ") | " << (is_ref ? std::string("–") : num(st.t50 - ref.t50, 1))
+         << " | " << num(100 * *std::max_element(st.overlap.begin(), st.overlap.end()), 1)
+         << " % | " << num(median(st.ns), 1) << " | " << num(median(st.secs), 1) << " |\n";
+  rep.raw[c.name]["dt"][label] = {{"error", d.error},          {"noise", d.noise},
+                                  {"total", st.total},         {"unstable", st.unstable},
+                                  {"escaped", st.escaped},     {"t50_ms", st.t50},
+                                  {"t50_reached", st.reached}, {"ns_per_particle_step", st.ns},
+                                  {"seconds", st.secs},        {"max_overlap", st.overlap},
+                                  {"mean_curve", st.mean}};
 }
 
 // The mean discharge curve of one time step, for the curves plot (dashed: the reference).
@@ -172,7 +186,7 @@ double seed_spread(const Stats& ref) {
 void time_step_summary(const Case& c, double ref_dt, double stable, double spread, double chosen,
                        AccuracyReport& rep) {
   rep.md << "| " << c.name << " | seed-to-seed spread at " << num(ref_dt * 1e6, 2) << " | "
-         << num(spread) << " | | | | | | | |\n";
+         << num(spread) << " | | | | | | | | |\n";
   rep.raw[c.name]["seed_spread"] = spread;
   rep.choice << "- " << c.name
              << ": the cheapest dt whose mean-curve error is within the seed-to-seed spread ("
