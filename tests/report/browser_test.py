@@ -275,7 +275,9 @@ def main():
         url = report(hopperflow, os.path.join(work, "full"), "--db", statistical, probability, bisection)
         browser.open(url)
         names = browser.evaluate("[...document.querySelectorAll('section.database')].map(s => s.dataset.name)")
-        check(names == ["table4-2d", "fig11-3d", "table4-2d"], "sections " + str(names))
+        stored = [sqlite3.connect(d).execute("SELECT name FROM sweep").fetchone()[0]
+                  for d in (statistical, probability, bisection)]
+        check(names == stored, "sections %s, the databases' sweeps %s" % (names, stored))
         n = check_matrix(browser, "db-0", statistical, fcrit_text)
         prob_con = sqlite3.connect(probability)
         shown = {c["id"]: c["text"] for c in shown_cells(browser, "db-1")}
