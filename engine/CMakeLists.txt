@@ -9,7 +9,17 @@ target_link_libraries(hopperflow_arc PRIVATE hopperflow_options)
 # DEM of cohesive spheres in a vibrated wedge hopper (2D and 3D from one templated code path).
 add_library(hopperflow_dem STATIC
   dem/scene.cpp
-  dem/hopper.cpp)
+  dem/hopper.cpp
+  dem/pair_lanes_choice.cpp)
+# The lanes are AVX-512 code, run only where the processor has it (pair_lanes.hpp); no fused
+# multiply-add, so that each lane's arithmetic is the scalar kernel's to the bit. Elsewhere than
+# on x86-64 the scalar kernel alone is built.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  target_sources(hopperflow_dem PRIVATE dem/pair_lanes.cpp)
+  target_compile_definitions(hopperflow_dem PRIVATE HOPPERFLOW_PAIR_LANES=1)
+  set_source_files_properties(dem/pair_lanes.cpp PROPERTIES
+    COMPILE_OPTIONS "-mavx512f;-mavx512vl;-ffp-contract=off")
+endif()
 target_include_directories(hopperflow_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hopperflow_dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE hopperflow_options)
 

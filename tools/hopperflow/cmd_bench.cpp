@@ -41,6 +41,11 @@ void add_scaling_command(CLI::App& bench, Action& action) {
                      "Override a scene field of every size, NAME=VALUE, e.g. W=5; an explicit "
                      "t_open replaces the one sized for the poured rows, e.g. with "
                      "fill_placement=heap t_open=0.15");
+  sc->add_option("--kernels", o.kernels,
+                 "3D pair kernels, each timed side by side and its final state compared: scalar, "
+                 "lanes (AVX-512; the same run to the bit) (default: the one runs use, lanes where "
+                 "the processor has AVX-512F and VL, else scalar; HOPPERFLOW_PAIR_KERNEL chooses)")
+      ->check(CLI::IsMember({"scalar", "lanes"}));
   sc->callback([&action] { action = [] { return bench::run_scaling(o); }; });
 }
 

@@ -15,9 +15,10 @@ struct BenchOptions {
   int repeat = 3;
   std::vector<int> sizes{1000, 2500, 5000, 10000};
   long steps = 5000;
-  std::vector<int> dims{2, 3};    // profile: the paper's 2D and 3D scenes
-  std::vector<int> threads{1};    // profile, scaling: threads inside a step, side by side
-  std::vector<std::string> sets;  // profile, scaling: scene overrides, NAME=VALUE
+  std::vector<int> dims{2, 3};       // profile: the paper's 2D and 3D scenes
+  std::vector<int> threads{1};       // profile, scaling: threads inside a step, side by side
+  std::vector<std::string> sets;     // profile, scaling: scene overrides, NAME=VALUE
+  std::vector<std::string> kernels;  // scaling: 3D pair kernels side by side; empty: the default
   bool quick = false;
 };
 

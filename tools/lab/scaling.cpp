@@ -1,6 +1,7 @@
-// bench scaling: what a 3D step costs against N, and on how many threads. Every size is filled
-// once (on the most threads asked for: the state is the same at any count), then timed windows
-// of the discharge phase, all sizes and thread counts taking turns, from those states: medians.
+// bench scaling: what a 3D step costs against N, on how many threads and with which pair kernel.
+// Every size is filled once (on the most threads asked for: the state is the same at any count),
+// then timed windows of the discharge phase, all sizes, thread counts and kernels taking turns,
+// from those states: medians.
 #include <unistd.h>
 
 #include <algorithm>
@@ -14,6 +15,7 @@
 
 #include "common/files.hpp"
 #include "common/format.hpp"
+#include "dem/pair_lanes.hpp"
 #include "lab/lab.hpp"
 #include "lab/shared.hpp"
 #include "render/line_plot.hpp"
@@ -24,6 +26,27 @@ namespace {
 using nlohmann::json;
 
 constexpr int kReferenceN = 2500;  // the paper's slab: the size the others are compared with
+
+// One timed column: a thread count with a pair kernel. Kernels outer, thread counts inner.
+struct Variant {
+  int threads = 1;
+  dem::PairKernel kernel = dem::PairKernel::scalar;
+  std::string label;
+};
+
+std::vector<Variant> variants_of(const BenchOptions& o) {
+  std::vector<dem::PairKernel> kernels;
+  for (const std::string& k : o.kernels)
+    kernels.push_back(k == "scalar" ? dem::PairKernel::scalar : dem::PairKernel::lanes);
+  if (kernels.empty()) kernels.push_back(dem::pair_kernel());
+  std::vector<Variant> v;
+  for (dem::PairKernel k : kernels)
+    for (int t : o.threads)
+      v.push_back({t, k,
+                   std::to_string(t) + (t == 1 ? " thread" : " threads") +
+                       (kernels.size() > 1 ? std::string(", ") + dem::pair_kernel_name(k) : "")});
+  return v;
+}
 
 // Resident memory of this process, bytes (Linux /proc/self/statm; 0 where it cannot be read).
 double resident_bytes() {
@@ -46,8 +69,8 @@ struct Size {
   dem::HopperRun<3> filled;
   int rows = 0, fill_threads = 1;
   double fill_seconds = 0.0, memory_bytes = 0.0;
-  std::vector<std::vector<double>> ns;  // per thread count, per window: ns / particle-step
-  std::vector<double> window_end_x;     // the first thread count's positions after its window
+  std::vector<std::vector<double>> ns;  // per variant, per window: ns / particle-step
+  std::vector<double> window_end_x;     // the first variant's positions after its window
   bool same_at_all_counts = true;
   bool settled = false;  // complete and at rest when the gate opened (RunResult::fill_settled)
   double within = 0.0, touching = 0.0;  // pairs within reach and touching per particle, at t_open
@@ -82,10 +105,11 @@ std::vector<double> positions(const dem::HopperRun<3>& run) {
   return out;
 }
 
-// One window from the filled state on `threads` threads: ns per particle-step of the window.
-double time_window(Size& size, int threads, bool first_count, bool check) {
+// One window from the filled state on a variant's threads and kernel: ns per particle-step.
+double time_window(Size& size, const Variant& variant, bool first_count, bool check) {
   dem::HopperRun<3> run = size.filled;
-  run.set_threads(threads);
+  run.set_threads(variant.threads);
+  dem::set_pair_kernel(variant.kernel);
   const double before = run.result().particle_steps;
   const auto start = Clock::now();
   run.advance_to(size.scene.t_end);
@@ -137,26 +161,34 @@ std::vector<Size> fill_sizes(const BenchOptions& o, int threads) {
     const auto counts = size.filled.system().pair_counts();
     size.within = static_cast<double>(counts.within) / std::max(1, r.N);
     size.touching = static_cast<double>(counts.touching) / std::max(1, r.N);
-    size.ns.resize(o.threads.size());
+    size.ns.resize(variants_of(o).size());
   }
   return sizes;
 }
 
-// The table's header: one column per thread count, a speed-up per count after the first.
-std::string table_header(const BenchOptions& o, int reference_n) {
+// The table's header: one column per variant, the cost against the reference size for each
+// kernel, and each variant after the first against the first.
+std::string table_header(const BenchOptions& o, const std::vector<Variant>& v, int reference_n) {
   std::ostringstream md;
   md << "## Cost against N (3D, " << o.steps << " steps after the gate opens, median of "
-     << o.repeat << " windows, sizes and thread counts taking turns)\n\n";
+     << o.repeat << " windows, sizes, thread counts and kernels taking turns; pair kernel "
+     << (o.kernels.empty() ? dem::pair_kernel_name(v.front().kernel) : "as the columns say")
+     << ")\n\n";
   md << "| N | W (D) | skin (D) | fill rows | fill, s (threads) | settled at t_open | pairs within "
         "reach / touching, per particle | memory, B / particle |";
-  for (int t : o.threads)
-    md << " ns / particle-step, " << t << (t == 1 ? " thread" : " threads") << " |";
-  md << " against N = " << reference_n << " |";
-  for (std::size_t c = 1; c < o.threads.size(); ++c)
-    md << " " << o.threads[c] << " threads: speed-up |";
-  if (o.threads.size() > 1) md << " same state at every count |";
+  std::size_t more = 0;
+  for (const Variant& x : v) md << " ns / particle-step, " << x.label << " |", ++more;
+  for (std::size_t c = 0; c < v.size(); ++c)
+    if (c == 0 || v[c].kernel != v[c - 1].kernel)
+      md << " against N = " << reference_n
+         << (v.size() > o.threads.size() ? ", " + std::string(dem::pair_kernel_name(v[c].kernel))
+                                         : "")
+         << " |",
+          ++more;
+  for (std::size_t c = 1; c < v.size(); ++c)
+    md << " " << v[c].label << ": speed-up against " << v[0].label << " |", ++more;
+  if (v.size() > 1) md << " same state in every column |", ++more;
   md << "\n|---|---|---|---|---|---|---|---|";
-  const std::size_t more = 2 * o.threads.size() + (o.threads.size() > 1 ? 1 : 0);
   for (std::size_t c = 0; c < more; ++c) md << "---|";
   md << "\n";
   return md.str();
@@ -164,15 +196,11 @@ std::string table_header(const BenchOptions& o, int reference_n) {
 
 // The plot of the cost of a step against N on each thread count, with the line proportional to N
 // from the smallest size on the first count.
-void write_plot(const BenchOptions& o, const std::vector<Size>& sizes, double exponent) {
+void write_plot(const BenchOptions& o, const std::vector<Variant>& v,
+                const std::vector<Size>& sizes, double exponent) {
   std::vector<render::Series> curves;
-  for (std::size_t c = 0; c < o.threads.size(); ++c) {
-    render::Series curve{
-        std::to_string(o.threads[c]) + (o.threads[c] == 1 ? " thread" : " threads"),
-        {},
-        {},
-        render::palette(c == 0 ? 0 : c + 1),
-        false};
+  for (std::size_t c = 0; c < v.size(); ++c) {
+    render::Series curve{v[c].label, {}, {}, render::palette(c == 0 ? 0 : c + 1), false};
     for (const Size& size : sizes) {
       const double n = size.filled.result().N;
       curve.x.push_back(n);
@@ -195,25 +223,29 @@ void write_plot(const BenchOptions& o, const std::vector<Size>& sizes, double ex
 
 int scaling(const BenchOptions& o) {
   prepare_out(o);
+  const std::vector<Variant> v = variants_of(o);
+  const dem::PairKernel chosen = dem::pair_kernel();
   std::vector<Size> sizes = fill_sizes(o, *std::max_element(o.threads.begin(), o.threads.end()));
   for (int k = 0; k < o.repeat; ++k)
     for (Size& size : sizes)
-      for (std::size_t c = 0; c < o.threads.size(); ++c) {
-        size.ns[c].push_back(time_window(size, o.threads[c], c == 0, k == 0));
-        std::fprintf(stderr, "\rbench scaling: window %d of %d, N = %d, %d threads      ", k + 1,
-                     o.repeat, size.filled.result().N, o.threads[c]);
+      for (std::size_t c = 0; c < v.size(); ++c) {
+        size.ns[c].push_back(time_window(size, v[c], c == 0, k == 0));
+        std::fprintf(stderr, "\rbench scaling: window %d of %d, N = %d, %s      ", k + 1, o.repeat,
+                     size.filled.result().N, v[c].label.c_str());
       }
   std::fprintf(stderr, "\n");
+  dem::set_pair_kernel(chosen);
 
   const auto reference = std::find_if(sizes.begin(), sizes.end(),
                                       [](const Size& s) { return s.scene.N == kReferenceN; });
   const Size& ref = reference != sizes.end() ? *reference : sizes.front();
-  const double ref_ns = median(ref.ns[0]);
   std::ostringstream md;
-  md << table_header(o, ref.filled.result().N);
+  md << table_header(o, v, ref.filled.result().N);
   std::vector<double> logn, logt;
   json raw = json::array();
   bool all_same = true;
+  std::vector<std::string> labels;
+  for (const Variant& x : v) labels.push_back(x.label);
   for (const Size& size : sizes) {
     const int n = size.filled.result().N;
     const double ns = median(size.ns[0]);
@@ -224,10 +256,12 @@ int scaling(const BenchOptions& o) {
        << (size.settled ? "yes" : "no") << " | " << num(size.within, 2) << " / "
        << num(size.touching, 2) << " | " << std::lround(size.memory_bytes) << " |";
     for (const auto& v : size.ns) md << " " << num(median(v), 1) << " (" << range(v) << ") |";
-    md << " " << num(ns / ref_ns, 2) << " |";
-    for (std::size_t c = 1; c < o.threads.size(); ++c)
+    for (std::size_t c = 0; c < v.size(); ++c)
+      if (c == 0 || v[c].kernel != v[c - 1].kernel)
+        md << " " << num(median(size.ns[c]) / median(ref.ns[c]), 2) << " |";
+    for (std::size_t c = 1; c < v.size(); ++c)
       md << " " << num(ns / median(size.ns[c]), 2) << "x |";
-    if (o.threads.size() > 1) md << " " << (size.same_at_all_counts ? "yes" : "**no**") << " |";
+    if (v.size() > 1) md << " " << (size.same_at_all_counts ? "yes" : "**no**") << " |";
     md << "\n";
     all_same = all_same && size.same_at_all_counts;
     logn.push_back(std::log(static_cast<double>(n)));
@@ -244,6 +278,7 @@ int scaling(const BenchOptions& o) {
                    {"pairs_touching_per_particle", size.touching},
                    {"memory_bytes_per_particle", size.memory_bytes},
                    {"threads", o.threads},
+                   {"columns", labels},
                    {"ns_per_particle_step", size.ns},
                    {"same_at_all_counts", size.same_at_all_counts}});
   }
@@ -253,19 +288,20 @@ int scaling(const BenchOptions& o) {
   for (std::size_t k = 0; k < logn.size(); ++k)
     sxy += (logn[k] - mx) * (logt[k] - my), sxx += (logn[k] - mx) * (logn[k] - mx);
   const double exponent = sxx > 0 ? sxy / sxx : std::numeric_limits<double>::quiet_NaN();
-  md << "\nCost of a step grows as **N^" << num(exponent, 3) << "** (" << o.threads[0]
-     << (o.threads[0] == 1 ? " thread" : " threads") << ", least squares on log–log). Memory: the "
+  md << "\nCost of a step grows as **N^" << num(exponent, 3) << "** (" << v[0].label
+     << ", least squares on log–log). Memory: the "
      << "resident memory the filled state added, per particle (an upper bound: the fill's freed "
      << "memory stays resident). Pairs within reach (touching, or apart within the cohesion "
      << "range) and touching: of the filled state when the gate opened.\n\n";
   publish(o, "scaling.md", md.str());
   if (!o.out.empty()) {
-    write_plot(o, sizes, exponent);
+    write_plot(o, v, sizes, exponent);
     write_file(out_path(o, "scaling.json"),
                json{{"exponent", exponent}, {"steps", o.steps}, {"sizes", raw}}.dump(1) + "\n");
   }
   if (!all_same)
-    std::fprintf(stderr, "bench scaling: the state after a window depends on the thread count\n");
+    std::fprintf(stderr,
+                 "bench scaling: the state after a window depends on the thread count or kernel\n");
   return all_same ? 0 : 1;
 }
 

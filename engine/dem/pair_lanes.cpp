@@ -1,0 +1,278 @@
+// The 3D pair law in AVX-512 lanes (pair_lanes.hpp). Built with -mavx512f -ffp-contract=off and
+// called only where pair_lanes_supported() (pair_lanes_choice.cpp, built for any x86-64); it
+// includes no header with inline code of its own, so no function compiled here for AVX-512 can
+// stand in for the rest of the program's.
+//
+// Each line follows contact_law.hpp and pair_contact (pair_kernel.hpp) in its order of
+// operations: a sum of three products is (a0 b0 + a1 b1) + a2 b2, as Eigen's 3-vector dot
+// product and squared norm are; a branch is a mask, both arms computed and one kept.
+#include "dem/pair_lanes.hpp"
+
+// GCC 12's AVX-512 header builds its undefined vectors as `__m512d __Y = __Y;`, which
+// -Wuninitialized and -Wmaybe-uninitialized report wherever a gather inlines it.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <immintrin.h>
+#pragma GCC diagnostic pop
+
+namespace hopperflow::dem {
+namespace {
+
+using D = __m512d;
+using M = __mmask8;
+
+struct V3 {
+  D x, y, z;
+};
+
+inline D add(D a, D b) {
+  return _mm512_add_pd(a, b);
+}
+inline D sub(D a, D b) {
+  return _mm512_sub_pd(a, b);
+}
+inline D mul(D a, D b) {
+  return _mm512_mul_pd(a, b);
+}
+inline D div(D a, D b) {
+  return _mm512_div_pd(a, b);
+}
+inline D all(double s) {
+  return _mm512_set1_pd(s);
+}
+// m ? a : b, lane by lane.
+inline D pick(M m, D a, D b) {
+  return _mm512_mask_blend_pd(m, b, a);
+}
+
+inline V3 add(const V3& a, const V3& b) {
+  return {add(a.x, b.x), add(a.y, b.y), add(a.z, b.z)};
+}
+inline V3 sub(const V3& a, const V3& b) {
+  return {sub(a.x, b.x), sub(a.y, b.y), sub(a.z, b.z)};
+}
+inline V3 scale(D s, const V3& a) {
+  return {mul(s, a.x), mul(s, a.y), mul(s, a.z)};
+}
+inline V3 scale(const V3& a, D s) {
+  return {mul(a.x, s), mul(a.y, s), mul(a.z, s)};
+}
+inline D dot(const V3& a, const V3& b) {
+  return add(add(mul(a.x, b.x), mul(a.y, b.y)), mul(a.z, b.z));
+}
+// a x b, as Eigen's cross: (a1 b2 - a2 b1, a2 b0 - a0 b2, a0 b1 - a1 b0).
+inline V3 cross(const V3& a, const V3& b) {
+  return {sub(mul(a.y, b.z), mul(a.z, b.y)), sub(mul(a.z, b.x), mul(a.x, b.z)),
+          sub(mul(a.x, b.y), mul(a.y, b.x))};
+}
+inline V3 pick(M m, const V3& a, const V3& b) {
+  return {pick(m, a.x, b.x), pick(m, a.y, b.y), pick(m, a.z, b.z)};
+}
+
+// Eight rows of four doubles as the four columns, lane l holding row l.
+struct Columns {
+  D c0, c1, c2, c3;
+};
+inline Columns transpose(const __m256d (&r)[kPairLanes]) {
+  const D a0 = _mm512_insertf64x4(_mm512_castpd256_pd512(r[0]), r[4], 1);
+  const D a1 = _mm512_insertf64x4(_mm512_castpd256_pd512(r[1]), r[5], 1);
+  const D a2 = _mm512_insertf64x4(_mm512_castpd256_pd512(r[2]), r[6], 1);
+  const D a3 = _mm512_insertf64x4(_mm512_castpd256_pd512(r[3]), r[7], 1);
+  const D t0 = _mm512_unpacklo_pd(a0, a1), t1 = _mm512_unpackhi_pd(a0, a1);
+  const D t2 = _mm512_unpacklo_pd(a2, a3), t3 = _mm512_unpackhi_pd(a2, a3);
+  const __m512i even = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+  const __m512i odd = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+  return {_mm512_permutex2var_pd(t0, even, t2), _mm512_permutex2var_pd(t1, even, t3),
+          _mm512_permutex2var_pd(t0, odd, t2), _mm512_permutex2var_pd(t1, odd, t3)};
+}
+
+// A Pair<3> record is four doubles long: i and j (two ints in the first), then the history.
+constexpr int kRecordDoubles = 4;
+
+// Eight pair records by list index, and their particles.
+struct Lanes {
+  const double* record[kPairLanes];
+  int i[kPairLanes], j[kPairLanes];
+};
+
+inline Lanes lanes_of(const void* pairs, const std::uint32_t (&k)[kPairLanes]) {
+  Lanes l;
+  for (int q = 0; q < kPairLanes; ++q) {
+    l.record[q] =
+        static_cast<const double*>(pairs) + kRecordDoubles * static_cast<std::uint64_t>(k[q]);
+    const int* const ij = reinterpret_cast<const int*>(l.record[q]);
+    l.i[q] = ij[0];
+    l.j[q] = ij[1];
+  }
+  return l;
+}
+
+// Three doubles a particle (an array of 3-vectors), for the particles p[0..8), read row by row
+// (a masked load reads nothing beyond the third double) and turned into lanes.
+inline V3 load3(const double* base, const int (&p)[kPairLanes]) {
+  __m256d r[kPairLanes];
+  for (int q = 0; q < kPairLanes; ++q)
+    r[q] = _mm256_maskz_loadu_pd(0x7, base + 3 * static_cast<std::uint64_t>(p[q]));
+  const Columns c = transpose(r);
+  return {c.c0, c.c1, c.c2};
+}
+
+inline D load1(const double* base, const int (&p)[kPairLanes]) {
+  return _mm512_i32gather_pd(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)), base, 8);
+}
+
+// The start of pair_contact: the separation, the radii, the cohesion range, the reach test.
+struct Reach {
+  V3 d;
+  D ri, rj, sum_r, r_c, dist2;
+  M beyond;
+};
+
+template <bool Cohesive>
+inline Reach reach_of(const PairLaneInput& in, const Lanes& l) {
+  Reach r;
+  const D zero = _mm512_setzero_pd();
+  r.d = sub(load3(in.x, l.i), load3(in.x, l.j));
+  r.ri = load1(in.radius, l.i);
+  r.rj = load1(in.radius, l.j);
+  r.sum_r = add(r.ri, r.rj);
+  r.r_c = mul(all(in.half_range), r.sum_r);
+  const D reach = Cohesive ? add(r.sum_r, r.r_c) : add(r.sum_r, zero);
+  r.dist2 = dot(r.d, r.d);
+  r.beyond = _mm512_cmp_pd_mask(r.dist2, mul(reach, reach), _CMP_GE_OQ) |
+             _mm512_cmp_pd_mask(r.dist2, zero, _CMP_EQ_OQ);
+  return r;
+}
+
+inline M first_lanes(std::uint32_t n) {
+  return static_cast<M>(n >= 8 ? 0xff : (1u << n) - 1);
+}
+
+// The records' histories (their last three doubles).
+inline V3 load_history(const Lanes& l) {
+  __m256d r[kPairLanes];
+  for (int q = 0; q < kPairLanes; ++q) r[q] = _mm256_loadu_pd(l.record[q]);
+  const Columns c = transpose(r);
+  return {c.c1, c.c2, c.c3};
+}
+
+// contact_force's damping_force: the dashpot as the step's impulse.
+inline D damping(const PairLaneInput& in, D delta, D v_n) {
+  const D zero = _mm512_setzero_pd();
+  if (!(in.dt > 0.0)) return mul(all(-in.c_n), v_n);
+  const D half_vn_dt = mul(mul(all(0.5), v_n), all(in.dt));
+  const D after = sub(delta, half_vn_dt), before = add(delta, half_vn_dt);
+  const D after_pos = pick(_mm512_cmp_pd_mask(after, zero, _CMP_GT_OQ), after, zero);
+  const D before_pos = pick(_mm512_cmp_pd_mask(before, zero, _CMP_GT_OQ), before, zero);
+  return mul(all(in.c_n / in.dt), sub(after_pos, before_pos));
+}
+
+// tangential_force: the history rotated into the tangent plane, rescaled, grown by v_t dt, its
+// spring capped at mu F_ne; returns the friction and leaves the new history in delta_t.
+inline V3 friction(const PairLaneInput& in, const V3& n, const V3& v_t, D elastic, V3& delta_t) {
+  const D zero = _mm512_setzero_pd(), one = all(1.0);
+  const D old2 = dot(delta_t, delta_t);
+  const D along = dot(delta_t, n);
+  delta_t = sub(delta_t, scale(along, n));
+  const D new2 = dot(delta_t, delta_t);
+  const M rescale = _mm512_cmp_pd_mask(mul(along, along), mul(all(1e-10), old2), _CMP_GT_OQ) &
+                    _mm512_cmp_pd_mask(new2, zero, _CMP_GT_OQ);
+  delta_t = scale(delta_t, pick(rescale, _mm512_sqrt_pd(div(old2, pick(rescale, new2, one))), one));
+  delta_t = add(delta_t, scale(v_t, all(in.dt)));
+  const D minus_k_t = all(-in.k_t);
+  V3 f = scale(minus_k_t, delta_t);
+  const D cap = mul(all(in.mu), elastic);
+  const D f2 = dot(f, f);
+  const M capped = _mm512_cmp_pd_mask(f2, mul(cap, cap), _CMP_GT_OQ);
+  f = scale(f, pick(capped, div(cap, _mm512_sqrt_pd(pick(capped, f2, one))), one));
+  const V3 rewritten = {div(f.x, minus_k_t), div(f.y, minus_k_t), div(f.z, minus_k_t)};
+  delta_t = pick(capped, rewritten, delta_t);
+  return f;
+}
+
+inline void store(double (&to)[3][kPairLanes], const V3& v) {
+  _mm512_store_pd(to[0], v.x);
+  _mm512_store_pd(to[1], v.y);
+  _mm512_store_pd(to[2], v.z);
+}
+
+}  // namespace
+
+template <bool Cohesive>
+std::uint32_t pair_lanes_select(const PairLaneInput& in, void* pairs, std::uint32_t first,
+                                std::uint32_t count, std::uint32_t* within) {
+  std::uint32_t n = 0;
+  for (std::uint32_t b = 0; b < count; b += kPairLanes) {
+    const M valid = first_lanes(count - b);
+    std::uint32_t k[kPairLanes];  // lanes past the end repeat the first
+    for (std::uint32_t q = 0; q < kPairLanes; ++q) k[q] = first + b + (b + q < count ? q : 0);
+    const Reach r = reach_of<Cohesive>(in, lanes_of(pairs, k));
+    const M in_reach = valid & static_cast<M>(~r.beyond);
+    for (unsigned m = valid & r.beyond; m != 0; m &= m - 1) {  // erased one by one
+      double* const h = static_cast<double*>(pairs) +
+                        kRecordDoubles * static_cast<std::uint64_t>(k[__builtin_ctz(m)]);
+      h[1] = h[2] = h[3] = 0.0;
+    }
+    _mm512_mask_compressstoreu_epi32(
+        within + n, in_reach,
+        _mm512_castsi256_si512(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(k))));
+    n += static_cast<std::uint32_t>(__builtin_popcount(in_reach));
+  }
+  return n;
+}
+
+template <bool Cohesive>
+void pair_lanes(const PairLaneInput& in, void* pairs, const std::uint32_t* index,
+                std::uint32_t lanes, PairLaneOutput& out) {
+  const M valid = first_lanes(lanes);
+  std::uint32_t k[kPairLanes];  // lanes past the end repeat the first
+  for (std::uint32_t q = 0; q < kPairLanes; ++q) k[q] = index[q < lanes ? q : 0];
+  const Lanes l = lanes_of(pairs, k);
+  const Reach r = reach_of<Cohesive>(in, l);
+  const D zero = _mm512_setzero_pd(), one = all(1.0);
+  const M within = valid & static_cast<M>(~r.beyond);
+  const D dist = _mm512_sqrt_pd(r.dist2);
+  const V3 n = scale(r.d, div(one, dist));
+  const D delta = sub(r.sum_r, dist);
+  const M touching = within & static_cast<M>(~_mm512_cmp_pd_mask(delta, zero, _CMP_LE_OQ));
+
+  // eq 13's attraction where the fields overlap (delta > -r_c; 0 - r_c is -r_c, exactly).
+  D cohesion = zero;
+  if constexpr (Cohesive)
+    cohesion = pick(_mm512_cmp_pd_mask(delta, sub(zero, r.r_c), _CMP_GT_OQ),
+                    mul(all(in.k_na), add(delta, r.r_c)), zero);
+
+  // Touching: the arms, the surfaces' relative velocity, and the normal one at the force time.
+  const D half_delta = mul(all(0.5), delta);
+  const D arm_i = sub(r.ri, half_delta), arm_j = sub(r.rj, half_delta);
+  const V3 w = add(scale(arm_i, load3(in.omega, l.i)), scale(arm_j, load3(in.omega, l.j)));
+  const V3 v_rel = sub(sub(load3(in.v, l.i), load3(in.v, l.j)), cross(w, n));
+  const D v_n = dot(sub(load3(in.v_force, l.i), load3(in.v_force, l.j)), n);
+  const D elastic = mul(all(in.k_n), delta);
+  const D normal = add(elastic, damping(in, delta, v_n));
+  V3 delta_t = load_history(l);
+  const V3 f = friction(in, n, sub(v_rel, scale(dot(v_rel, n), n)), elastic, delta_t);
+
+  // Apart: the attraction alone, (0 - cohesion) n, and the history erased.
+  store(out.total,
+        pick(touching, add(scale(sub(normal, cohesion), n), f), scale(sub(zero, cohesion), n)));
+  const V3 t = cross(n, f);
+  store(out.torque_i, scale(arm_i, t));
+  store(out.torque_j, scale(arm_j, t));
+  _mm512_store_pd(out.delta, delta);
+  store(out.history, pick(touching, delta_t, V3{zero, zero, zero}));
+  out.within = within;
+  out.touching = touching;
+}
+
+template std::uint32_t pair_lanes_select<true>(const PairLaneInput&, void*, std::uint32_t,
+                                               std::uint32_t, std::uint32_t*);
+template std::uint32_t pair_lanes_select<false>(const PairLaneInput&, void*, std::uint32_t,
+                                                std::uint32_t, std::uint32_t*);
+template void pair_lanes<true>(const PairLaneInput&, void*, const std::uint32_t*, std::uint32_t,
+                               PairLaneOutput&);
+template void pair_lanes<false>(const PairLaneInput&, void*, const std::uint32_t*, std::uint32_t,
+                                PairLaneOutput&);
+
+}  // namespace hopperflow::dem

@@ -1,0 +1,71 @@
+// The 3D particle-particle law on eight pairs at once, in AVX-512 lanes: every branch of the
+// scalar kernel (pair_kernel.hpp) taken as a lane mask, each lane's arithmetic that kernel's
+// operation for operation (no fused multiply-add: the translation unit is built with
+// -ffp-contract=off), so a lane's result is the scalar kernel's to the bit. The pass adds the
+// lanes' results in list order, as the scalar pass does (pair_kernel.hpp).
+//
+// The lanes take away the branches that a large bed's predictor cannot learn (docs/performance.md,
+// "The branches and the layout"). Plain data only here: pair_lanes.cpp is compiled for AVX-512
+// and must not share an inline function with the rest of the program.
+#pragma once
+
+#include <cstdint>
+
+namespace hopperflow::dem {
+
+inline constexpr int kPairLanes = 8;
+
+// What the lanes read: the particle arrays as doubles (three a vector), and the law.
+struct PairLaneInput {
+  const double* x = nullptr;
+  const double* radius = nullptr;
+  const double* v = nullptr;        // half-step velocity
+  const double* v_force = nullptr;  // velocity at the force time
+  const double* omega = nullptr;
+  double k_n = 0.0, k_na = 0.0, c_n = 0.0, k_t = 0.0, mu = 0.0;
+  double half_range = 0.0;  // cohesion_range * 0.5
+  double dt = 0.0;
+};
+
+// What eight pairs add, lane by lane, and their new histories.
+struct alignas(64) PairLaneOutput {
+  double total[3][kPairLanes];     // the force on i (on j: minus it)
+  double torque_i[3][kPairLanes];  // subtracted from i's torque
+  double torque_j[3][kPairLanes];  // subtracted from j's torque
+  double history[3][kPairLanes];   // the new history (zero unless touching)
+  double delta[kPairLanes];        // the overlap, where touching
+  std::uint32_t within = 0;        // lane bits: within reach
+  std::uint32_t touching = 0;      // lane bits: touching (a subset of within)
+};
+
+// The pairs are Pair<3> records (neighbour_list.hpp): int i, int j, then the history as three
+// doubles, 32 bytes apart; `pairs` points at the list's first record, and a pair is named by its
+// list index.
+//
+// The pairs [first, first + count) within reach, by list index in list order, into `within`
+// (room for count); returns how many. The histories of those beyond reach are erased, as the
+// scalar kernel erases them.
+template <bool Cohesive>
+std::uint32_t pair_lanes_select(const PairLaneInput& in, void* pairs, std::uint32_t first,
+                                std::uint32_t count, std::uint32_t* within);
+
+// The law on the pairs index[0 .. lanes) (lanes <= 8; `index` readable for eight entries); the
+// caller writes their new histories back.
+template <bool Cohesive>
+void pair_lanes(const PairLaneInput& in, void* pairs, const std::uint32_t* index,
+                std::uint32_t lanes, PairLaneOutput& out);
+
+// True where this processor runs AVX-512F and VL, the lanes' instruction sets
+// (pair_lanes_choice.cpp, built for any x86-64).
+bool pair_lanes_supported();
+
+// Which kernel the 3D pair passes use. Both give the same run to the bit; the lanes are the
+// default where supported, and HOPPERFLOW_PAIR_KERNEL=scalar (or lanes) in the environment, read
+// once, chooses; set_pair_kernel (tests, benches) overrides both. Asking for the lanes on a
+// processor without them, or for a kernel by another name, throws std::invalid_argument.
+enum class PairKernel { scalar, lanes };
+PairKernel pair_kernel();
+void set_pair_kernel(PairKernel kernel);
+const char* pair_kernel_name(PairKernel kernel);
+
+}  // namespace hopperflow::dem

@@ -1,0 +1,69 @@
+// Which pair kernel runs (pair_lanes.hpp): built for any x86-64, so that it can ask the processor
+// before a lane is run.
+#include <atomic>
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+
+#include "dem/pair_lanes.hpp"
+
+namespace hopperflow::dem {
+namespace {
+
+PairKernel checked(PairKernel kernel, const std::string& by) {
+  if (kernel == PairKernel::lanes && !pair_lanes_supported())
+    throw std::invalid_argument(
+        by + ": the lanes kernel needs AVX-512F and VL, which this processor lacks");
+  return kernel;
+}
+
+PairKernel from_environment() {
+  const char* value = std::getenv("HOPPERFLOW_PAIR_KERNEL");
+  if (value == nullptr || *value == '\0')
+    return pair_lanes_supported() ? PairKernel::lanes : PairKernel::scalar;
+  const std::string v = value;
+  if (v == "scalar") return PairKernel::scalar;
+  if (v == "lanes") return checked(PairKernel::lanes, "HOPPERFLOW_PAIR_KERNEL=lanes");
+  throw std::invalid_argument("HOPPERFLOW_PAIR_KERNEL='" + v + "': must be scalar or lanes");
+}
+
+// -1: not chosen yet.
+std::atomic<int> chosen{-1};
+
+}  // namespace
+
+#if HOPPERFLOW_PAIR_LANES
+bool pair_lanes_supported() {
+  return __builtin_cpu_supports("avx512f") != 0 && __builtin_cpu_supports("avx512vl") != 0;
+}
+#else
+bool pair_lanes_supported() {
+  return false;
+}
+// Never called: pair_kernel() is scalar where the lanes are not built.
+template <bool Cohesive>
+void pair_lanes(const PairLaneInput&, void*, PairLaneOutput&) {
+  std::abort();
+}
+template void pair_lanes<true>(const PairLaneInput&, void*, PairLaneOutput&);
+template void pair_lanes<false>(const PairLaneInput&, void*, PairLaneOutput&);
+#endif
+
+PairKernel pair_kernel() {
+  int c = chosen.load(std::memory_order_relaxed);
+  if (c < 0) {
+    c = static_cast<int>(from_environment());
+    chosen.store(c, std::memory_order_relaxed);
+  }
+  return static_cast<PairKernel>(c);
+}
+
+void set_pair_kernel(PairKernel kernel) {
+  chosen.store(static_cast<int>(checked(kernel, "set_pair_kernel")), std::memory_order_relaxed);
+}
+
+const char* pair_kernel_name(PairKernel kernel) {
+  return kernel == PairKernel::lanes ? "lanes" : "scalar";
+}
+
+}  // namespace hopperflow::dem
