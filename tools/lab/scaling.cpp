@@ -221,6 +221,47 @@ void write_plot(const BenchOptions& o, const std::vector<Variant>& v,
                     out_path(o, "scaling.png"));
 }
 
+// A size's row of the table: its bed, each column's median and range, the cost against the
+// reference size for each kernel, each column against the first, and whether the states agree.
+std::string table_row(const Size& size, const Size& ref, const std::vector<Variant>& v) {
+  std::ostringstream md;
+  const int n = size.filled.result().N;
+  const double ns = median(size.ns[0]);
+  const double D = size.scene.d_max;
+  md << "| " << n << " | " << num(size.scene.W / D, 1) << " | "
+     << num(size.scene.neighbour_skin() / D, 2) << " | " << size.rows << " | "
+     << num(size.fill_seconds, 1) << " (" << size.fill_threads << ") | "
+     << (size.settled ? "yes" : "no") << " | " << num(size.within, 2) << " / "
+     << num(size.touching, 2) << " | " << std::lround(size.memory_bytes) << " |";
+  for (const auto& w : size.ns) md << " " << num(median(w), 1) << " (" << range(w) << ") |";
+  for (std::size_t c = 0; c < v.size(); ++c)
+    if (c == 0 || v[c].kernel != v[c - 1].kernel)
+      md << " " << num(median(size.ns[c]) / median(ref.ns[c]), 2) << " |";
+  for (std::size_t c = 1; c < v.size(); ++c) md << " " << num(ns / median(size.ns[c]), 2) << "x |";
+  if (v.size() > 1) md << " " << (size.same_at_all_counts ? "yes" : "**no**") << " |";
+  md << "\n";
+  return md.str();
+}
+
+json row_json(const BenchOptions& o, const Size& size, const std::vector<std::string>& labels) {
+  const double D = size.scene.d_max;
+  return {{"N", size.filled.result().N},
+          {"N_requested", size.scene.N},
+          {"W_D", size.scene.W / D},
+          {"skin_D", size.scene.neighbour_skin() / D},
+          {"fill_settled", size.settled},
+          {"t_open", size.scene.t_open},
+          {"fill_seconds", size.fill_seconds},
+          {"fill_threads", size.fill_threads},
+          {"pairs_within_reach_per_particle", size.within},
+          {"pairs_touching_per_particle", size.touching},
+          {"memory_bytes_per_particle", size.memory_bytes},
+          {"threads", o.threads},
+          {"columns", labels},
+          {"ns_per_particle_step", size.ns},
+          {"same_at_all_counts", size.same_at_all_counts}};
+}
+
 int scaling(const BenchOptions& o) {
   prepare_out(o);
   const std::vector<Variant> v = variants_of(o);
@@ -245,42 +286,16 @@ int scaling(const BenchOptions& o) {
   json raw = json::array();
   bool all_same = true;
   std::vector<std::string> labels;
+  labels.reserve(v.size());
   for (const Variant& x : v) labels.push_back(x.label);
   for (const Size& size : sizes) {
     const int n = size.filled.result().N;
     const double ns = median(size.ns[0]);
-    const double D = size.scene.d_max;
-    md << "| " << n << " | " << num(size.scene.W / D, 1) << " | "
-       << num(size.scene.neighbour_skin() / D, 2) << " | " << size.rows << " | "
-       << num(size.fill_seconds, 1) << " (" << size.fill_threads << ") | "
-       << (size.settled ? "yes" : "no") << " | " << num(size.within, 2) << " / "
-       << num(size.touching, 2) << " | " << std::lround(size.memory_bytes) << " |";
-    for (const auto& v : size.ns) md << " " << num(median(v), 1) << " (" << range(v) << ") |";
-    for (std::size_t c = 0; c < v.size(); ++c)
-      if (c == 0 || v[c].kernel != v[c - 1].kernel)
-        md << " " << num(median(size.ns[c]) / median(ref.ns[c]), 2) << " |";
-    for (std::size_t c = 1; c < v.size(); ++c)
-      md << " " << num(ns / median(size.ns[c]), 2) << "x |";
-    if (v.size() > 1) md << " " << (size.same_at_all_counts ? "yes" : "**no**") << " |";
-    md << "\n";
+    md << table_row(size, ref, v);
     all_same = all_same && size.same_at_all_counts;
     logn.push_back(std::log(static_cast<double>(n)));
     logt.push_back(std::log(ns * n));
-    raw.push_back({{"N", n},
-                   {"N_requested", size.scene.N},
-                   {"W_D", size.scene.W / D},
-                   {"skin_D", size.scene.neighbour_skin() / D},
-                   {"fill_settled", size.settled},
-                   {"t_open", size.scene.t_open},
-                   {"fill_seconds", size.fill_seconds},
-                   {"fill_threads", size.fill_threads},
-                   {"pairs_within_reach_per_particle", size.within},
-                   {"pairs_touching_per_particle", size.touching},
-                   {"memory_bytes_per_particle", size.memory_bytes},
-                   {"threads", o.threads},
-                   {"columns", labels},
-                   {"ns_per_particle_step", size.ns},
-                   {"same_at_all_counts", size.same_at_all_counts}});
+    raw.push_back(row_json(o, size, labels));
   }
   // Least squares on log t = a + b log N.
   const double mx = mean(logn), my = mean(logt);
