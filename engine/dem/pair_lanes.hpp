@@ -62,7 +62,8 @@ bool pair_lanes_supported();
 // Which kernel the 3D pair passes use. Both give the same run to the bit; the lanes are the
 // default where supported, and HOPPERFLOW_PAIR_KERNEL=scalar (or lanes) in the environment, read
 // once, chooses; set_pair_kernel (tests, benches) overrides both. Asking for the lanes on a
-// processor without them, or for a kernel by another name, throws std::invalid_argument.
+// processor without them, or for a kernel by another name, throws InputError naming the variable
+// (or set_pair_kernel).
 enum class PairKernel { scalar, lanes };
 PairKernel pair_kernel();
 void set_pair_kernel(PairKernel kernel);

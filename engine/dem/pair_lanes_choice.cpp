@@ -2,9 +2,9 @@
 // before a lane is run.
 #include <atomic>
 #include <cstdlib>
-#include <stdexcept>
 #include <string>
 
+#include "common/input_error.hpp"
 #include "dem/pair_lanes.hpp"
 
 namespace hopperflow::dem {
@@ -12,8 +12,7 @@ namespace {
 
 PairKernel checked(PairKernel kernel, const std::string& by) {
   if (kernel == PairKernel::lanes && !pair_lanes_supported())
-    throw std::invalid_argument(
-        by + ": the lanes kernel needs AVX-512F and VL, which this processor lacks");
+    throw InputError(by, "the lanes kernel needs AVX-512F and VL, which this processor lacks");
   return kernel;
 }
 
@@ -24,7 +23,7 @@ PairKernel from_environment() {
   const std::string v = value;
   if (v == "scalar") return PairKernel::scalar;
   if (v == "lanes") return checked(PairKernel::lanes, "HOPPERFLOW_PAIR_KERNEL=lanes");
-  throw std::invalid_argument("HOPPERFLOW_PAIR_KERNEL='" + v + "': must be scalar or lanes");
+  throw InputError("HOPPERFLOW_PAIR_KERNEL", "must be scalar or lanes, not '" + v + "'");
 }
 
 // -1: not chosen yet.

@@ -19,9 +19,11 @@ struct CommandResult {
   std::string all() const { return out + err; }
 };
 
-inline CommandResult run_hopperflow(const std::string& args) {
+// `environment`: NAME=VALUE words put before the program on the shell's command line.
+inline CommandResult run_hopperflow_with(const std::string& environment, const std::string& args) {
   const std::string err_path = (scratch_dir() / "stderr").string();
-  const std::string cmd = std::string(HOPPERFLOW_BINARY) + " " + args + " 2>" + err_path;
+  const std::string cmd =
+      environment + " " + std::string(HOPPERFLOW_BINARY) + " " + args + " 2>" + err_path;
   CommandResult r;
   FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) return r;
@@ -35,4 +37,8 @@ inline CommandResult run_hopperflow(const std::string& args) {
   r.err = s.str();
   std::filesystem::remove(err_path);
   return r;
+}
+
+inline CommandResult run_hopperflow(const std::string& args) {
+  return run_hopperflow_with("", args);
 }

@@ -37,6 +37,17 @@ TEST_CASE("run --out writes the discharge curve, snapshots as PNG and VTK, and t
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("a pair kernel by another name is refused with exit 2 and the variable named",
+          "[cli][run][errors]") {
+  const CommandResult r = run_hopperflow_with("HOPPERFLOW_PAIR_KERNEL=fast", "run " + scene2d);
+  CHECK(r.status == 2);
+  CHECK(r.err.find("HOPPERFLOW_PAIR_KERNEL: must be scalar or lanes, not 'fast'") !=
+        std::string::npos);
+  CHECK(r.out.empty());
+  const CommandResult scalar = run_hopperflow_with("HOPPERFLOW_PAIR_KERNEL=scalar", "arc --help");
+  CHECK(scalar.status == 0);
+}
+
 TEST_CASE("run refuses bad scenes with exit 2 and the field named", "[cli][run][errors]") {
   struct Case {
     std::string args, expect;

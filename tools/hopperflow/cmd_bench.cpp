@@ -72,7 +72,9 @@ void add_bench_command(CLI::App& app, Action& action) {
       "on), scaling (3D run cost against N), stress (hard scenes must end ok or unstable),\n"
       "profile (a step's time by phase), fcrit (the statistical f_crit on synthetic cells),\n"
       "early-stop (the early stop replayed on finished sweeps). Tables go to stdout; --out DIR\n"
-      "also writes them with PNG plots and the raw numbers as JSON.");
+      "also writes them with PNG plots and the raw numbers as JSON. The 3D pair law runs in\n"
+      "AVX-512 lanes where the processor has them (the same results to the bit);\n"
+      "HOPPERFLOW_PAIR_KERNEL=scalar or lanes in the environment chooses.");
   b->require_subcommand(1);
   CLI::App* acc = b->add_subcommand(
       "accuracy",

@@ -7,6 +7,7 @@
 
 #include "command.hpp"
 #include "common/input_error.hpp"
+#include "dem/pair_lanes.hpp"
 #include "version.hpp"
 
 namespace {
@@ -43,6 +44,7 @@ int run(int argc, char** argv) {
     return 2;
   }
   try {
+    hopperflow::dem::pair_kernel();  // HOPPERFLOW_PAIR_KERNEL checked before any work
     return action ? action() : 0;
   } catch (const hopperflow::InputError& e) {
     std::cerr << "hopperflow: bad input: " << e.what() << "\n";
