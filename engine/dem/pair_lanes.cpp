@@ -225,7 +225,7 @@ std::uint32_t pair_lanes_select(const PairLaneInput& in, void* pairs, std::uint3
 }
 
 template <bool Cohesive>
-void pair_lanes(const PairLaneInput& in, void* pairs, const std::uint32_t* index,
+void pair_lanes(const PairLaneInput& in, const void* pairs, const std::uint32_t* index,
                 std::uint32_t lanes, PairLaneOutput& out) {
   const M valid = first_lanes(lanes);
   std::uint32_t k[kPairLanes];  // lanes past the end repeat the first
@@ -233,11 +233,11 @@ void pair_lanes(const PairLaneInput& in, void* pairs, const std::uint32_t* index
   const Lanes l = lanes_of(pairs, k);
   const Reach r = reach_of<Cohesive>(in, l);
   const D zero = _mm512_setzero_pd(), one = all(1.0);
-  const M within = valid & static_cast<M>(~r.beyond);
   const D dist = _mm512_sqrt_pd(r.dist2);
   const V3 n = scale(r.d, div(one, dist));
   const D delta = sub(r.sum_r, dist);
-  const M touching = within & static_cast<M>(~_mm512_cmp_pd_mask(delta, zero, _CMP_LE_OQ));
+  // The pairs were picked within reach (pair_lanes_select): touching, or apart.
+  const M touching = valid & static_cast<M>(~_mm512_cmp_pd_mask(delta, zero, _CMP_LE_OQ));
 
   // eq 13's attraction where the fields overlap (delta > -r_c; 0 - r_c is -r_c, exactly).
   D cohesion = zero;
@@ -264,7 +264,6 @@ void pair_lanes(const PairLaneInput& in, void* pairs, const std::uint32_t* index
   store(out.torque_j, scale(arm_j, t));
   _mm512_store_pd(out.delta, delta);
   store(out.history, pick(touching, delta_t, V3{zero, zero, zero}));
-  out.within = within;
   out.touching = touching;
 }
 
@@ -272,9 +271,9 @@ template std::uint32_t pair_lanes_select<true>(const PairLaneInput&, void*, std:
                                                std::uint32_t, std::uint32_t*);
 template std::uint32_t pair_lanes_select<false>(const PairLaneInput&, void*, std::uint32_t,
                                                 std::uint32_t, std::uint32_t*);
-template void pair_lanes<true>(const PairLaneInput&, void*, const std::uint32_t*, std::uint32_t,
-                               PairLaneOutput&);
-template void pair_lanes<false>(const PairLaneInput&, void*, const std::uint32_t*, std::uint32_t,
-                                PairLaneOutput&);
+template void pair_lanes<true>(const PairLaneInput&, const void*, const std::uint32_t*,
+                               std::uint32_t, PairLaneOutput&);
+template void pair_lanes<false>(const PairLaneInput&, const void*, const std::uint32_t*,
+                                std::uint32_t, PairLaneOutput&);
 
 }  // namespace hopperflow::dem

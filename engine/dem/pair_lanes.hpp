@@ -34,8 +34,7 @@ struct alignas(64) PairLaneOutput {
   double torque_j[3][kPairLanes];  // subtracted from j's torque
   double history[3][kPairLanes];   // the new history (zero unless touching)
   double delta[kPairLanes];        // the overlap, where touching
-  std::uint32_t within = 0;        // lane bits: within reach
-  std::uint32_t touching = 0;      // lane bits: touching (a subset of within)
+  std::uint32_t touching = 0;      // lane bits: touching (the others are apart, within reach)
 };
 
 // The pairs are Pair<3> records (neighbour_list.hpp): int i, int j, then the history as three
@@ -52,7 +51,7 @@ std::uint32_t pair_lanes_select(const PairLaneInput& in, void* pairs, std::uint3
 // The law on the pairs index[0 .. lanes) (lanes <= 8; `index` readable for eight entries); the
 // caller writes their new histories back.
 template <bool Cohesive>
-void pair_lanes(const PairLaneInput& in, void* pairs, const std::uint32_t* index,
+void pair_lanes(const PairLaneInput& in, const void* pairs, const std::uint32_t* index,
                 std::uint32_t lanes, PairLaneOutput& out);
 
 // True where this processor runs AVX-512F and VL, the lanes' instruction sets

@@ -41,11 +41,23 @@ bool pair_lanes_supported() {
 }
 // Never called: pair_kernel() is scalar where the lanes are not built.
 template <bool Cohesive>
-void pair_lanes(const PairLaneInput&, void*, PairLaneOutput&) {
+std::uint32_t pair_lanes_select(const PairLaneInput&, void*, std::uint32_t, std::uint32_t,
+                                std::uint32_t*) {
   std::abort();
 }
-template void pair_lanes<true>(const PairLaneInput&, void*, PairLaneOutput&);
-template void pair_lanes<false>(const PairLaneInput&, void*, PairLaneOutput&);
+template <bool Cohesive>
+void pair_lanes(const PairLaneInput&, const void*, const std::uint32_t*, std::uint32_t,
+                PairLaneOutput&) {
+  std::abort();
+}
+template std::uint32_t pair_lanes_select<true>(const PairLaneInput&, void*, std::uint32_t,
+                                               std::uint32_t, std::uint32_t*);
+template std::uint32_t pair_lanes_select<false>(const PairLaneInput&, void*, std::uint32_t,
+                                                std::uint32_t, std::uint32_t*);
+template void pair_lanes<true>(const PairLaneInput&, const void*, const std::uint32_t*,
+                               std::uint32_t, PairLaneOutput&);
+template void pair_lanes<false>(const PairLaneInput&, const void*, const std::uint32_t*,
+                                std::uint32_t, PairLaneOutput&);
 #endif
 
 PairKernel pair_kernel() {

@@ -129,8 +129,9 @@ std::string range(const std::vector<double>& v) {
   return num(*lo, 1) + "–" + num(*hi, 1);
 }
 
-// Every size of --sizes filled once, on `threads` threads where they pay.
-std::vector<Size> fill_sizes(const BenchOptions& o, int threads) {
+// Every size of --sizes filled once, on `threads` threads where they pay, with room for the timings
+// of `columns` variants.
+std::vector<Size> fill_sizes(const BenchOptions& o, int threads, std::size_t columns) {
   std::vector<Size> sizes;
   sizes.reserve(o.sizes.size());
   for (int n : o.sizes) {
@@ -161,7 +162,7 @@ std::vector<Size> fill_sizes(const BenchOptions& o, int threads) {
     const auto counts = size.filled.system().pair_counts();
     size.within = static_cast<double>(counts.within) / std::max(1, r.N);
     size.touching = static_cast<double>(counts.touching) / std::max(1, r.N);
-    size.ns.resize(variants_of(o).size());
+    size.ns.resize(columns);
   }
   return sizes;
 }
@@ -266,7 +267,8 @@ int scaling(const BenchOptions& o) {
   prepare_out(o);
   const std::vector<Variant> v = variants_of(o);
   const dem::PairKernel chosen = dem::pair_kernel();
-  std::vector<Size> sizes = fill_sizes(o, *std::max_element(o.threads.begin(), o.threads.end()));
+  std::vector<Size> sizes =
+      fill_sizes(o, *std::max_element(o.threads.begin(), o.threads.end()), v.size());
   for (int k = 0; k < o.repeat; ++k)
     for (Size& size : sizes)
       for (std::size_t c = 0; c < v.size(); ++c) {
