@@ -194,7 +194,16 @@ void cell_list_pairs(const Particles<Dim>& p, double cohesion_range, double skin
   for (int t = 0; t < T; ++t) {
     const std::size_t u = static_cast<std::size_t>(t);
     const auto start = std::chrono::steady_clock::now();
-    search(first[u], first[u + 1], scratch.near[u], found_by(u));
+    // The search grows its two vectors at every row and pair, so it grows vectors on this
+    // thread's stack, their buffers moved in and back out (capacity kept). Side by side in
+    // scratch, the threads' vector headers share cache lines, which two cores writing them would
+    // pass back and forth: on a 10^5-particle bed the search then took longer on two threads
+    // than on one (docs/performance.md, "The rebuild on two threads").
+    std::vector<int> near = std::move(scratch.near[u]);
+    std::vector<Pair<Dim>> found = std::move(found_by(u));
+    search(first[u], first[u + 1], near, found);
+    scratch.near[u] = std::move(near);
+    found_by(u) = std::move(found);
     if (measured)
       balance->record(
           u, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),

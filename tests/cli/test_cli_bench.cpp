@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
 
 #include "run_command.hpp"
 
@@ -49,4 +50,22 @@ TEST_CASE(
   std::snprintf(shown.data(), shown.size(), "t_open = %.3f s", floor);
   CHECK(sized.err.find(shown.data()) != std::string::npos);
   std::filesystem::remove_all(dir);
+}
+
+// bench profile prints, besides the phases, how far apart in the particle arrays a pair's two
+// particles lie: the median and the 99th percentile of |j - i|, each at least 1 (a pair is two
+// particles), the median no larger than the percentile, both under N.
+TEST_CASE("bench profile prints the pairs' index distance of the filled bed", "[cli][bench]") {
+  const CommandResult r =
+      run_hopperflow("bench profile --dims 3 --threads 1 --steps 20 --repeat 1" + scenes +
+                     " --set N=300 --set fill_placement=heap --set t_open=0.02");
+  REQUIRE(r.status == 0);
+  const std::regex line(R"(index distance \|j - i\| at t_open \(the particles' order in memory\): )"
+                        R"(median (\d+), 99th percentile (\d+)\.)");
+  std::smatch m;
+  REQUIRE(std::regex_search(r.out, m, line));
+  const long median = std::stol(m[1].str()), p99 = std::stol(m[2].str());
+  CHECK(median >= 1);
+  CHECK(median <= p99);
+  CHECK(p99 < 300);
 }

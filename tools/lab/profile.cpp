@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <sstream>
 #include <vector>
@@ -63,6 +64,26 @@ Window time_window(const dem::HopperRun<Dim>& filled, double until, int threads)
   return w;
 }
 
+// How far apart in the particle arrays the two particles of a pair-list entry are: the
+// median and the 99th percentile of |j - i| (0 for an empty list).
+struct IndexDistance {
+  long median = 0, p99 = 0;
+};
+template <int Dim>
+IndexDistance index_distance(const std::vector<dem::Pair<Dim>>& pairs) {
+  if (pairs.empty()) return {};
+  std::vector<long> d;
+  d.reserve(pairs.size());
+  for (const dem::Pair<Dim>& pr : pairs) d.push_back(std::labs(static_cast<long>(pr.j) - pr.i));
+  auto at = [&](double q) {
+    const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(d.size() - 1));
+    std::nth_element(d.begin(), d.begin() + k, d.end());
+    return d[static_cast<std::size_t>(k)];
+  };
+  const long median = at(0.5);
+  return {median, at(0.99)};
+}
+
 // The phases of `repeat` timed windows of `steps` steps from t_open on each thread count, all
 // from the same filled state, the thread counts taking turns: medians, ns per particle-step.
 template <int Dim>
@@ -74,6 +95,7 @@ void profile_scene(const std::string& name, const BenchOptions& o, std::ostrings
     filled.set_threads(*std::max_element(o.threads.begin(), o.threads.end()));
   std::fprintf(stderr, "bench profile: %s, filling to t_open = %g s\n", name.c_str(), scene.t_open);
   filled.advance_to(scene.t_open);
+  const IndexDistance apart = index_distance(filled.system().pairs());
   const double until = scene.t_open + static_cast<double>(o.steps) * scene.dt;
   std::vector<std::vector<Window>> runs(o.threads.size());
   for (int r = 0; r < o.repeat; ++r)
@@ -113,7 +135,9 @@ void profile_scene(const std::string& name, const BenchOptions& o, std::ostrings
      << " within reach and "
      << fixed(med(0, [](const Window& w) { return w.touching_per_particle; }), 2)
      << " touching at the window's end; steps per rebuild: "
-     << fixed(med(0, [](const Window& w) { return w.steps_per_rebuild; }), 0) << ".";
+     << fixed(med(0, [](const Window& w) { return w.steps_per_rebuild; }), 0)
+     << "; the pairs' index distance |j - i| at t_open (the particles' order in memory): median "
+     << apart.median << ", 99th percentile " << apart.p99 << ".";
   for (std::size_t c = 1; c < o.threads.size(); ++c)
     md << " " << o.threads[c] << " threads against " << o.threads[0] << ": "
        << fixed(med(0, [](const Window& w) { return w.total_ns; }) /
