@@ -80,8 +80,7 @@ IndexDistance index_distance(const std::vector<dem::Pair<Dim>>& pairs) {
     std::nth_element(d.begin(), d.begin() + k, d.end());
     return d[static_cast<std::size_t>(k)];
   };
-  const long median = at(0.5);
-  return {median, at(0.99)};
+  return {at(0.5), at(0.99)};  // a braced list runs left to right
 }
 
 // The phases of `repeat` timed windows of `steps` steps from t_open on each thread count, all
