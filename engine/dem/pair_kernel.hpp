@@ -12,6 +12,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "dem/contact_law.hpp"
@@ -195,40 +197,61 @@ struct PairPass {
   Pair<Dim>* pairs = nullptr;
   PairPush<Dim>* cross_push = nullptr;  // one per cross pair
   const PairSchedule* schedule = nullptr;
-  bool lanes = false;  // 3D: the law eight pairs at a time in AVX-512 lanes (pair_lanes.hpp)
+  bool lanes = false;  // the law eight pairs at a time in AVX-512 lanes (pair_lanes.hpp)
 };
 
-static_assert(sizeof(Pair<3>) == 32, "pair_lanes.cpp reads Pair<3> records 32 bytes apart");
-static_assert(sizeof(Vec<3>) == 24, "pair_lanes.cpp reads the particle arrays as doubles");
+static_assert(
+    sizeof(Pair<3>) == 32 && sizeof(Pair<2>) == 32 && offsetof(Pair<3>, delta_t) == 8 &&
+        offsetof(Pair<2>, delta_t) == 16,
+    "pair_lanes.cpp reads Pair records 32 bytes apart, the history in their last doubles");
+static_assert(sizeof(Vec<3>) == 24 && sizeof(Vec<2>) == 16,
+              "pair_lanes.cpp reads the particle arrays as doubles");
+
+// Lane l of a lanes' result: a vector from its first Dim rows, a spin (a 3-vector, or a 2D
+// omega_y) from its rows as Space<Dim> holds it.
+template <int Dim>
+Vec<Dim> lane_vec(const double (&rows)[3][kPairLanes], std::uint32_t l) {
+  if constexpr (Dim == 3)
+    return Vec<3>(rows[0][l], rows[1][l], rows[2][l]);
+  else
+    return Vec<2>(rows[0][l], rows[1][l]);
+}
+template <int Dim>
+typename Space<Dim>::Spin lane_spin(const double (&rows)[3][kPairLanes], std::uint32_t l) {
+  if constexpr (Dim == 3)
+    return lane_vec<3>(rows, l);
+  else
+    return rows[0][l];
+}
 
 // The own pairs [k, stop) through the lanes: those within reach picked out in list order, then
 // the law on them eight at a time, their results added in list order as the scalar pass adds them
 // (pair_pass_own's sink); a pair beyond reach adds nothing in either.
-template <bool Cohesive>
-void pair_lanes_own(const PairLaneInput& in, const PairArrays<3>& a, Pair<3>* pairs, std::size_t k,
-                    std::size_t stop, OverlapMark& worst) {
+template <bool Cohesive, int Dim>
+void pair_lanes_own(const PairLaneInput& in, const PairArrays<Dim>& a, Pair<Dim>* pairs,
+                    std::size_t k, std::size_t stop, OverlapMark& worst) {
   constexpr std::uint32_t kChunk = 256;
   std::uint32_t within[kChunk + kPairLanes] = {};
   PairLaneOutput out;
   for (; k < stop; k += kChunk) {
     const auto count = static_cast<std::uint32_t>(std::min<std::size_t>(kChunk, stop - k));
     const std::uint32_t n =
-        pair_lanes_select<Cohesive>(in, pairs, static_cast<std::uint32_t>(k), count, within);
+        pair_lanes_select<Cohesive, Dim>(in, pairs, static_cast<std::uint32_t>(k), count, within);
     for (std::uint32_t b = 0; b < n; b += kPairLanes) {
       const std::uint32_t lanes = std::min<std::uint32_t>(kPairLanes, n - b);
-      pair_lanes<Cohesive>(in, pairs, within + b, lanes, out);
+      pair_lanes<Cohesive, Dim>(in, pairs, within + b, lanes, out);
       for (std::uint32_t l = 0; l < lanes; ++l) {
-        Pair<3>& pr = pairs[within[b + l]];
-        pr.delta_t = Vec<3>(out.history[0][l], out.history[1][l], out.history[2][l]);
+        Pair<Dim>& pr = pairs[within[b + l]];
+        pr.delta_t = lane_vec<Dim>(out.history, l);
         const bool touching = (out.touching & (1u << l)) != 0;
         if (!Cohesive && !touching) continue;
         const std::size_t i = static_cast<std::size_t>(pr.i), j = static_cast<std::size_t>(pr.j);
-        const Vec<3> total(out.total[0][l], out.total[1][l], out.total[2][l]);
+        const Vec<Dim> total = lane_vec<Dim>(out.total, l);
         a.force[i] += total;
         a.force[j] -= total;
         if (!touching) continue;
-        a.torque[i] -= Vec<3>(out.torque_i[0][l], out.torque_i[1][l], out.torque_i[2][l]);
-        a.torque[j] -= Vec<3>(out.torque_j[0][l], out.torque_j[1][l], out.torque_j[2][l]);
+        a.torque[i] -= lane_spin<Dim>(out.torque_i, l);
+        a.torque[j] -= lane_spin<Dim>(out.torque_j, l);
         worst.offer(out.delta[l], std::min(a.radius[i], a.radius[j]), within[b + l], pr.i);
       }
     }
@@ -276,29 +299,25 @@ void pair_pass_own(const PairPass<Dim>& pass, std::size_t t, OverlapMark& worst)
       pass.cross_push[s.incoming[m]].add_to_j(force[q], torque[q]);
   }
   // The own pairs between two cross pairs in one tight loop, then the cross pair's kept result.
-  PairLaneInput in;
-  if constexpr (Dim == 3) {
-    in = {reinterpret_cast<const double*>(a.x),
-          a.radius,
-          reinterpret_cast<const double*>(a.v),
-          reinterpret_cast<const double*>(a.v_force),
-          reinterpret_cast<const double*>(a.omega),
-          law.k_n,
-          law.k_na,
-          law.c_n,
-          law.k_t,
-          law.mu,
-          range * 0.5,
-          dt};
-  }
+  const PairLaneInput in = {reinterpret_cast<const double*>(a.x),
+                            a.radius,
+                            reinterpret_cast<const double*>(a.v),
+                            reinterpret_cast<const double*>(a.v_force),
+                            reinterpret_cast<const double*>(a.omega),
+                            law.k_n,
+                            law.k_na,
+                            law.c_n,
+                            law.k_t,
+                            law.mu,
+                            range * 0.5,
+                            dt};
   std::size_t k = s.first_pair[t];
   for (std::size_t c = s.first_cross[t]; c <= s.first_cross[t + 1]; ++c) {
     const std::size_t stop = c < s.first_cross[t + 1] ? s.cross[c] : s.first_pair[t + 1];
-    if constexpr (Dim == 3)
-      if (pass.lanes) {
-        pair_lanes_own<Cohesive>(in, a, pass.pairs, k, stop, worst);
-        k = stop;
-      }
+    if (pass.lanes) {
+      pair_lanes_own<Cohesive, Dim>(in, a, pass.pairs, k, stop, worst);
+      k = stop;
+    }
     for (; k < stop; ++k) {
       Pair<Dim>& pr = pass.pairs[k];
       const std::size_t i = static_cast<std::size_t>(pr.i), j = static_cast<std::size_t>(pr.j);

@@ -24,10 +24,6 @@ namespace {
 using D = __m512d;
 using M = __mmask8;
 
-struct V3 {
-  D x, y, z;
-};
-
 inline D add(D a, D b) {
   return _mm512_add_pd(a, b);
 }
@@ -48,28 +44,88 @@ inline D pick(M m, D a, D b) {
   return _mm512_mask_blend_pd(m, b, a);
 }
 
-inline V3 add(const V3& a, const V3& b) {
-  return {add(a.x, b.x), add(a.y, b.y), add(a.z, b.z)};
+// A vector of N components, lane by lane (3D: x, y, z; 2D: x, z).
+template <int N>
+struct VN {
+  D c[N];
+};
+using V3 = VN<3>;
+
+template <int N>
+inline VN<N> add(const VN<N>& a, const VN<N>& b) {
+  VN<N> r;
+  for (int k = 0; k < N; ++k) r.c[k] = add(a.c[k], b.c[k]);
+  return r;
 }
-inline V3 sub(const V3& a, const V3& b) {
-  return {sub(a.x, b.x), sub(a.y, b.y), sub(a.z, b.z)};
+template <int N>
+inline VN<N> sub(const VN<N>& a, const VN<N>& b) {
+  VN<N> r;
+  for (int k = 0; k < N; ++k) r.c[k] = sub(a.c[k], b.c[k]);
+  return r;
 }
-inline V3 scale(D s, const V3& a) {
-  return {mul(s, a.x), mul(s, a.y), mul(s, a.z)};
+template <int N>
+inline VN<N> scale(D s, const VN<N>& a) {
+  VN<N> r;
+  for (int k = 0; k < N; ++k) r.c[k] = mul(s, a.c[k]);
+  return r;
 }
-inline V3 scale(const V3& a, D s) {
-  return {mul(a.x, s), mul(a.y, s), mul(a.z, s)};
+// a0 b0 + a1 b1 (+ a2 b2), left to right, as Eigen's dot product and squared norm.
+template <int N>
+inline D dot(const VN<N>& a, const VN<N>& b) {
+  D s = mul(a.c[0], b.c[0]);
+  for (int k = 1; k < N; ++k) s = add(s, mul(a.c[k], b.c[k]));
+  return s;
 }
-inline D dot(const V3& a, const V3& b) {
-  return add(add(mul(a.x, b.x), mul(a.y, b.y)), mul(a.z, b.z));
+template <int N>
+inline VN<N> pick(M m, const VN<N>& a, const VN<N>& b) {
+  VN<N> r;
+  for (int k = 0; k < N; ++k) r.c[k] = pick(m, a.c[k], b.c[k]);
+  return r;
 }
-// a x b, as Eigen's cross: (a1 b2 - a2 b1, a2 b0 - a0 b2, a0 b1 - a1 b0).
-inline V3 cross(const V3& a, const V3& b) {
-  return {sub(mul(a.y, b.z), mul(a.z, b.y)), sub(mul(a.z, b.x), mul(a.x, b.z)),
-          sub(mul(a.x, b.y), mul(a.y, b.x))};
+template <int N>
+inline VN<N> zeros() {
+  VN<N> r;
+  for (int k = 0; k < N; ++k) r.c[k] = _mm512_setzero_pd();
+  return r;
 }
-inline V3 pick(M m, const V3& a, const V3& b) {
-  return {pick(m, a.x, b.x), pick(m, a.y, b.y), pick(m, a.z, b.z)};
+// -a, bit for bit (the sign flipped, -0 from +0), as C++'s unary minus.
+inline D negate(D a) {
+  return _mm512_castsi512_pd(
+      _mm512_xor_epi64(_mm512_castpd_si512(a), _mm512_set1_epi64(std::int64_t{1} << 63)));
+}
+
+// The spins and what Space<Dim> (vec.hpp) does with them: a 3-vector in 3D, omega_y in 2D.
+template <int Dim>
+struct SpinOf;
+template <>
+struct SpinOf<3> {
+  using T = V3;
+  static T times(D s, const T& w) { return scale(s, w); }
+  // w x r, as Eigen's cross: (a1 b2 - a2 b1, a2 b0 - a0 b2, a0 b1 - a1 b0).
+  static V3 cross(const T& a, const V3& b) {
+    return {{sub(mul(a.c[1], b.c[2]), mul(a.c[2], b.c[1])),
+             sub(mul(a.c[2], b.c[0]), mul(a.c[0], b.c[2])),
+             sub(mul(a.c[0], b.c[1]), mul(a.c[1], b.c[0]))}};
+  }
+  // r x F.
+  static T torque(const V3& r, const V3& f) { return cross(r, f); }
+};
+template <>
+struct SpinOf<2> {
+  using T = D;
+  static T times(D s, T w) { return mul(s, w); }
+  // (w r_z, -w r_x), as Space<2>::cross.
+  static VN<2> cross(T w, const VN<2>& r) { return {{mul(w, r.c[1]), mul(negate(w), r.c[0])}}; }
+  // r_z F_x - r_x F_z, as Space<2>::torque.
+  static T torque(const VN<2>& r, const VN<2>& f) {
+    return sub(mul(r.c[1], f.c[0]), mul(r.c[0], f.c[1]));
+  }
+};
+inline V3 add_spin(const V3& a, const V3& b) {
+  return add(a, b);
+}
+inline D add_spin(D a, D b) {
+  return add(a, b);
 }
 
 // Eight rows of four doubles as the four columns, lane l holding row l.
@@ -89,7 +145,8 @@ inline Columns transpose(const __m256d (&r)[kPairLanes]) {
           _mm512_permutex2var_pd(t0, odd, t2), _mm512_permutex2var_pd(t1, odd, t3)};
 }
 
-// A Pair<3> record is four doubles long: i and j (two ints in the first), then the history.
+// A Pair<Dim> record is four doubles long: i and j (two ints in the first), then the history, in
+// the last three (3D) or two (2D) doubles.
 constexpr int kRecordDoubles = 4;
 
 // Eight pair records by list index, and their particles.
@@ -110,32 +167,60 @@ inline Lanes lanes_of(const void* pairs, const std::uint32_t (&k)[kPairLanes]) {
   return l;
 }
 
-// Three doubles a particle (an array of 3-vectors), for the particles p[0..8), read row by row
-// (a masked load reads nothing beyond the third double) and turned into lanes.
-inline V3 load3(const double* base, const int (&p)[kPairLanes]) {
-  __m256d r[kPairLanes];
-  for (int q = 0; q < kPairLanes; ++q)
-    r[q] = _mm256_maskz_loadu_pd(0x7, base + 3 * static_cast<std::uint64_t>(p[q]));
-  const Columns c = transpose(r);
-  return {c.c0, c.c1, c.c2};
-}
-
 inline D load1(const double* base, const int (&p)[kPairLanes]) {
   return _mm512_i32gather_pd(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)), base, 8);
 }
 
+// N doubles a particle (an array of N-vectors), for the particles p[0..8), read row by row (in
+// 3D a masked load reads nothing beyond the third double) and turned into lanes by shuffles.
+template <int N>
+inline VN<N> load(const double* base, const int (&p)[kPairLanes]);
+template <>
+inline V3 load<3>(const double* base, const int (&p)[kPairLanes]) {
+  __m256d r[kPairLanes];
+  for (int q = 0; q < kPairLanes; ++q)
+    r[q] = _mm256_maskz_loadu_pd(0x7, base + 3 * static_cast<std::uint64_t>(p[q]));
+  const Columns c = transpose(r);
+  return {{c.c0, c.c1, c.c2}};
+}
+template <>
+inline VN<2> load<2>(const double* base, const int (&p)[kPairLanes]) {
+  __m128d r[kPairLanes];
+  for (int q = 0; q < kPairLanes; ++q)
+    r[q] = _mm_loadu_pd(base + 2 * static_cast<std::uint64_t>(p[q]));
+  // Rows 0-3 and 4-7 side by side (x0 z0 x1 z1 ...), then their even and odd doubles.
+  auto four = [&](int q) {
+    const __m256d lo = _mm256_insertf128_pd(_mm256_castpd128_pd256(r[q]), r[q + 1], 1);
+    const __m256d hi = _mm256_insertf128_pd(_mm256_castpd128_pd256(r[q + 2]), r[q + 3], 1);
+    return _mm512_insertf64x4(_mm512_castpd256_pd512(lo), hi, 1);
+  };
+  const D a = four(0), b = four(4);
+  const __m512i even = _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14);
+  const __m512i odd = _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15);
+  return {{_mm512_permutex2var_pd(a, even, b), _mm512_permutex2var_pd(a, odd, b)}};
+}
+
+template <int Dim>
+inline typename SpinOf<Dim>::T load_spin(const double* base, const int (&p)[kPairLanes]) {
+  if constexpr (Dim == 3)
+    return load<3>(base, p);
+  else
+    return load1(base, p);
+}
+
 // The start of pair_contact: the separation, the radii, the cohesion range, the reach test.
+template <int Dim>
 struct Reach {
-  V3 d;
+  VN<Dim> d;
   D ri, rj, sum_r, r_c, dist2;
   M beyond;
 };
 
-template <bool Cohesive>
-inline Reach reach_of(const PairLaneInput& in, const Lanes& l) {
-  Reach r;
+template <bool Cohesive, int Dim>
+inline Reach<Dim> reach_of(const PairLaneInput& in, const Lanes& l) {
+  Reach<Dim> r;
   const D zero = _mm512_setzero_pd();
-  r.d = sub(load3(in.x, l.i), load3(in.x, l.j));
+  r.d = sub(load<Dim>(in.x, l.i), load<Dim>(in.x, l.j));
   r.ri = load1(in.radius, l.i);
   r.rj = load1(in.radius, l.j);
   r.sum_r = add(r.ri, r.rj);
@@ -151,12 +236,16 @@ inline M first_lanes(std::uint32_t n) {
   return static_cast<M>(n >= 8 ? 0xff : (1u << n) - 1);
 }
 
-// The records' histories (their last three doubles).
-inline V3 load_history(const Lanes& l) {
+// The records' histories (their last Dim doubles).
+template <int Dim>
+inline VN<Dim> load_history(const Lanes& l) {
   __m256d r[kPairLanes];
   for (int q = 0; q < kPairLanes; ++q) r[q] = _mm256_loadu_pd(l.record[q]);
   const Columns c = transpose(r);
-  return {c.c1, c.c2, c.c3};
+  if constexpr (Dim == 3)
+    return {{c.c1, c.c2, c.c3}};
+  else
+    return {{c.c2, c.c3}};
 }
 
 // contact_force's damping_force: the dashpot as the step's impulse.
@@ -172,7 +261,9 @@ inline D damping(const PairLaneInput& in, D delta, D v_n) {
 
 // tangential_force: the history rotated into the tangent plane, rescaled, grown by v_t dt, its
 // spring capped at mu F_ne; returns the friction and leaves the new history in delta_t.
-inline V3 friction(const PairLaneInput& in, const V3& n, const V3& v_t, D elastic, V3& delta_t) {
+template <int N>
+inline VN<N> friction(const PairLaneInput& in, const VN<N>& n, const VN<N>& v_t, D elastic,
+                      VN<N>& delta_t) {
   const D zero = _mm512_setzero_pd(), one = all(1.0);
   const D old2 = dot(delta_t, delta_t);
   const D along = dot(delta_t, n);
@@ -180,28 +271,31 @@ inline V3 friction(const PairLaneInput& in, const V3& n, const V3& v_t, D elasti
   const D new2 = dot(delta_t, delta_t);
   const M rescale = _mm512_cmp_pd_mask(mul(along, along), mul(all(1e-10), old2), _CMP_GT_OQ) &
                     _mm512_cmp_pd_mask(new2, zero, _CMP_GT_OQ);
-  delta_t = scale(delta_t, pick(rescale, _mm512_sqrt_pd(div(old2, pick(rescale, new2, one))), one));
-  delta_t = add(delta_t, scale(v_t, all(in.dt)));
+  delta_t = scale(pick(rescale, _mm512_sqrt_pd(div(old2, pick(rescale, new2, one))), one), delta_t);
+  delta_t = add(delta_t, scale(all(in.dt), v_t));
   const D minus_k_t = all(-in.k_t);
-  V3 f = scale(minus_k_t, delta_t);
+  VN<N> f = scale(minus_k_t, delta_t);
   const D cap = mul(all(in.mu), elastic);
   const D f2 = dot(f, f);
   const M capped = _mm512_cmp_pd_mask(f2, mul(cap, cap), _CMP_GT_OQ);
-  f = scale(f, pick(capped, div(cap, _mm512_sqrt_pd(pick(capped, f2, one))), one));
-  const V3 rewritten = {div(f.x, minus_k_t), div(f.y, minus_k_t), div(f.z, minus_k_t)};
+  f = scale(pick(capped, div(cap, _mm512_sqrt_pd(pick(capped, f2, one))), one), f);
+  VN<N> rewritten;
+  for (int k = 0; k < N; ++k) rewritten.c[k] = div(f.c[k], minus_k_t);
   delta_t = pick(capped, rewritten, delta_t);
   return f;
 }
 
-inline void store(double (&to)[3][kPairLanes], const V3& v) {
-  _mm512_store_pd(to[0], v.x);
-  _mm512_store_pd(to[1], v.y);
-  _mm512_store_pd(to[2], v.z);
+template <int N>
+inline void store(double (&to)[3][kPairLanes], const VN<N>& v) {
+  for (int k = 0; k < N; ++k) _mm512_store_pd(to[k], v.c[k]);
+}
+inline void store(double (&to)[3][kPairLanes], D v) {
+  _mm512_store_pd(to[0], v);
 }
 
 }  // namespace
 
-template <bool Cohesive>
+template <bool Cohesive, int Dim>
 std::uint32_t pair_lanes_select(const PairLaneInput& in, void* pairs, std::uint32_t first,
                                 std::uint32_t count, std::uint32_t* within) {
   std::uint32_t n = 0;
@@ -209,12 +303,12 @@ std::uint32_t pair_lanes_select(const PairLaneInput& in, void* pairs, std::uint3
     const M valid = first_lanes(count - b);
     std::uint32_t k[kPairLanes];  // lanes past the end repeat the first
     for (std::uint32_t q = 0; q < kPairLanes; ++q) k[q] = first + b + (b + q < count ? q : 0);
-    const Reach r = reach_of<Cohesive>(in, lanes_of(pairs, k));
+    const Reach<Dim> r = reach_of<Cohesive, Dim>(in, lanes_of(pairs, k));
     const M in_reach = valid & static_cast<M>(~r.beyond);
     for (unsigned m = valid & r.beyond; m != 0; m &= m - 1) {  // erased one by one
       double* const h = static_cast<double*>(pairs) +
                         kRecordDoubles * static_cast<std::uint64_t>(k[__builtin_ctz(m)]);
-      h[1] = h[2] = h[3] = 0.0;
+      for (int c = kRecordDoubles - Dim; c < kRecordDoubles; ++c) h[c] = 0.0;
     }
     _mm512_mask_compressstoreu_epi32(
         within + n, in_reach,
@@ -224,17 +318,18 @@ std::uint32_t pair_lanes_select(const PairLaneInput& in, void* pairs, std::uint3
   return n;
 }
 
-template <bool Cohesive>
+template <bool Cohesive, int Dim>
 void pair_lanes(const PairLaneInput& in, const void* pairs, const std::uint32_t* index,
                 std::uint32_t lanes, PairLaneOutput& out) {
+  using Spin = SpinOf<Dim>;
   const M valid = first_lanes(lanes);
   std::uint32_t k[kPairLanes];  // lanes past the end repeat the first
   for (std::uint32_t q = 0; q < kPairLanes; ++q) k[q] = index[q < lanes ? q : 0];
   const Lanes l = lanes_of(pairs, k);
-  const Reach r = reach_of<Cohesive>(in, l);
+  const Reach<Dim> r = reach_of<Cohesive, Dim>(in, l);
   const D zero = _mm512_setzero_pd(), one = all(1.0);
   const D dist = _mm512_sqrt_pd(r.dist2);
-  const V3 n = scale(r.d, div(one, dist));
+  const VN<Dim> n = scale(div(one, dist), r.d);
   const D delta = sub(r.sum_r, dist);
   // The pairs were picked within reach (pair_lanes_select): touching, or apart.
   const M touching = valid & static_cast<M>(~_mm512_cmp_pd_mask(delta, zero, _CMP_LE_OQ));
@@ -248,32 +343,35 @@ void pair_lanes(const PairLaneInput& in, const void* pairs, const std::uint32_t*
   // Touching: the arms, the surfaces' relative velocity, and the normal one at the force time.
   const D half_delta = mul(all(0.5), delta);
   const D arm_i = sub(r.ri, half_delta), arm_j = sub(r.rj, half_delta);
-  const V3 w = add(scale(arm_i, load3(in.omega, l.i)), scale(arm_j, load3(in.omega, l.j)));
-  const V3 v_rel = sub(sub(load3(in.v, l.i), load3(in.v, l.j)), cross(w, n));
-  const D v_n = dot(sub(load3(in.v_force, l.i), load3(in.v_force, l.j)), n);
+  const typename Spin::T w = add_spin(Spin::times(arm_i, load_spin<Dim>(in.omega, l.i)),
+                                      Spin::times(arm_j, load_spin<Dim>(in.omega, l.j)));
+  const VN<Dim> v_rel = sub(sub(load<Dim>(in.v, l.i), load<Dim>(in.v, l.j)), Spin::cross(w, n));
+  const D v_n = dot(sub(load<Dim>(in.v_force, l.i), load<Dim>(in.v_force, l.j)), n);
   const D elastic = mul(all(in.k_n), delta);
   const D normal = add(elastic, damping(in, delta, v_n));
-  V3 delta_t = load_history(l);
-  const V3 f = friction(in, n, sub(v_rel, scale(dot(v_rel, n), n)), elastic, delta_t);
+  VN<Dim> delta_t = load_history<Dim>(l);
+  const VN<Dim> f = friction(in, n, sub(v_rel, scale(dot(v_rel, n), n)), elastic, delta_t);
 
   // Apart: the attraction alone, (0 - cohesion) n, and the history erased.
   store(out.total,
         pick(touching, add(scale(sub(normal, cohesion), n), f), scale(sub(zero, cohesion), n)));
-  const V3 t = cross(n, f);
-  store(out.torque_i, scale(arm_i, t));
-  store(out.torque_j, scale(arm_j, t));
+  const typename Spin::T t = Spin::torque(n, f);
+  store(out.torque_i, Spin::times(arm_i, t));
+  store(out.torque_j, Spin::times(arm_j, t));
   _mm512_store_pd(out.delta, delta);
-  store(out.history, pick(touching, delta_t, V3{zero, zero, zero}));
+  store(out.history, pick(touching, delta_t, zeros<Dim>()));
   out.touching = touching;
 }
 
-template std::uint32_t pair_lanes_select<true>(const PairLaneInput&, void*, std::uint32_t,
-                                               std::uint32_t, std::uint32_t*);
-template std::uint32_t pair_lanes_select<false>(const PairLaneInput&, void*, std::uint32_t,
-                                                std::uint32_t, std::uint32_t*);
-template void pair_lanes<true>(const PairLaneInput&, const void*, const std::uint32_t*,
-                               std::uint32_t, PairLaneOutput&);
-template void pair_lanes<false>(const PairLaneInput&, const void*, const std::uint32_t*,
-                                std::uint32_t, PairLaneOutput&);
+#define HOPPERFLOW_PAIR_LANES_FOR(C, Dim)                                                      \
+  template std::uint32_t pair_lanes_select<C, Dim>(const PairLaneInput&, void*, std::uint32_t, \
+                                                   std::uint32_t, std::uint32_t*);             \
+  template void pair_lanes<C, Dim>(const PairLaneInput&, const void*, const std::uint32_t*,    \
+                                   std::uint32_t, PairLaneOutput&);
+HOPPERFLOW_PAIR_LANES_FOR(true, 2)
+HOPPERFLOW_PAIR_LANES_FOR(false, 2)
+HOPPERFLOW_PAIR_LANES_FOR(true, 3)
+HOPPERFLOW_PAIR_LANES_FOR(false, 3)
+#undef HOPPERFLOW_PAIR_LANES_FOR
 
 }  // namespace hopperflow::dem

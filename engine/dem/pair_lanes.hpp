@@ -1,5 +1,5 @@
-// The 3D particle-particle law on eight pairs at once, in AVX-512 lanes: every branch of the
-// scalar kernel (pair_kernel.hpp) taken as a lane mask, each lane's arithmetic that kernel's
+// The particle-particle law (2D and 3D) on eight pairs at once, in AVX-512 lanes: every branch of
+// the scalar kernel (pair_kernel.hpp) taken as a lane mask, each lane's arithmetic that kernel's
 // operation for operation (no fused multiply-add: the translation unit is built with
 // -ffp-contract=off), so a lane's result is the scalar kernel's to the bit. The pass adds the
 // lanes' results in list order, as the scalar pass does (pair_kernel.hpp).
@@ -15,7 +15,8 @@ namespace hopperflow::dem {
 
 inline constexpr int kPairLanes = 8;
 
-// What the lanes read: the particle arrays as doubles (three a vector), and the law.
+// What the lanes read: the particle arrays as doubles (Dim a vector, Dim a spin in 3D and one in
+// 2D), and the law.
 struct PairLaneInput {
   const double* x = nullptr;
   const double* radius = nullptr;
@@ -27,7 +28,8 @@ struct PairLaneInput {
   double dt = 0.0;
 };
 
-// What eight pairs add, lane by lane, and their new histories.
+// What eight pairs add, lane by lane, and their new histories: a vector's components in its first
+// Dim rows, a 2D spin in the first row.
 struct alignas(64) PairLaneOutput {
   double total[3][kPairLanes];     // the force on i (on j: minus it)
   double torque_i[3][kPairLanes];  // subtracted from i's torque
@@ -37,20 +39,20 @@ struct alignas(64) PairLaneOutput {
   std::uint32_t touching = 0;      // lane bits: touching (the others are apart, within reach)
 };
 
-// The pairs are Pair<3> records (neighbour_list.hpp): int i, int j, then the history as three
-// doubles, 32 bytes apart; `pairs` points at the list's first record, and a pair is named by its
-// list index.
+// The pairs are Pair<Dim> records (neighbour_list.hpp), 32 bytes apart: int i, int j, then the
+// history, as the record's last three doubles in 3D and its last two in 2D; `pairs` points at the
+// list's first record, and a pair is named by its list index.
 //
 // The pairs [first, first + count) within reach, by list index in list order, into `within`
 // (room for count); returns how many. The histories of those beyond reach are erased, as the
 // scalar kernel erases them.
-template <bool Cohesive>
+template <bool Cohesive, int Dim>
 std::uint32_t pair_lanes_select(const PairLaneInput& in, void* pairs, std::uint32_t first,
                                 std::uint32_t count, std::uint32_t* within);
 
 // The law on the pairs index[0 .. lanes) (lanes <= 8; `index` readable for eight entries); the
 // caller writes their new histories back.
-template <bool Cohesive>
+template <bool Cohesive, int Dim>
 void pair_lanes(const PairLaneInput& in, const void* pairs, const std::uint32_t* index,
                 std::uint32_t lanes, PairLaneOutput& out);
 
@@ -58,7 +60,7 @@ void pair_lanes(const PairLaneInput& in, const void* pairs, const std::uint32_t*
 // (pair_lanes_choice.cpp, built for any x86-64).
 bool pair_lanes_supported();
 
-// Which kernel the 3D pair passes use. Both give the same run to the bit; the lanes are the
+// Which kernel the pair passes use. Both give the same run to the bit; the lanes are the
 // default where supported, and HOPPERFLOW_PAIR_KERNEL=scalar (or lanes) in the environment, read
 // once, chooses; set_pair_kernel (tests, benches) overrides both. Asking for the lanes on a
 // processor without them, or for a kernel by another name, throws InputError naming the variable

@@ -40,24 +40,26 @@ bool pair_lanes_supported() {
   return false;
 }
 // Never called: pair_kernel() is scalar where the lanes are not built.
-template <bool Cohesive>
+template <bool Cohesive, int Dim>
 std::uint32_t pair_lanes_select(const PairLaneInput&, void*, std::uint32_t, std::uint32_t,
                                 std::uint32_t*) {
   std::abort();
 }
-template <bool Cohesive>
+template <bool Cohesive, int Dim>
 void pair_lanes(const PairLaneInput&, const void*, const std::uint32_t*, std::uint32_t,
                 PairLaneOutput&) {
   std::abort();
 }
-template std::uint32_t pair_lanes_select<true>(const PairLaneInput&, void*, std::uint32_t,
-                                               std::uint32_t, std::uint32_t*);
-template std::uint32_t pair_lanes_select<false>(const PairLaneInput&, void*, std::uint32_t,
-                                                std::uint32_t, std::uint32_t*);
-template void pair_lanes<true>(const PairLaneInput&, const void*, const std::uint32_t*,
-                               std::uint32_t, PairLaneOutput&);
-template void pair_lanes<false>(const PairLaneInput&, const void*, const std::uint32_t*,
-                                std::uint32_t, PairLaneOutput&);
+#define HOPPERFLOW_PAIR_LANES_FOR(C, Dim)                                                      \
+  template std::uint32_t pair_lanes_select<C, Dim>(const PairLaneInput&, void*, std::uint32_t, \
+                                                   std::uint32_t, std::uint32_t*);             \
+  template void pair_lanes<C, Dim>(const PairLaneInput&, const void*, const std::uint32_t*,    \
+                                   std::uint32_t, PairLaneOutput&);
+HOPPERFLOW_PAIR_LANES_FOR(true, 2)
+HOPPERFLOW_PAIR_LANES_FOR(false, 2)
+HOPPERFLOW_PAIR_LANES_FOR(true, 3)
+HOPPERFLOW_PAIR_LANES_FOR(false, 3)
+#undef HOPPERFLOW_PAIR_LANES_FOR
 #endif
 
 PairKernel pair_kernel() {

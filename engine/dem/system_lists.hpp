@@ -344,14 +344,9 @@ void System<Dim>::pair_forces(double dt) {
   marks_.assign(static_cast<std::size_t>(T), {});
   const PairArrays<Dim> arrays{p.x.data(),     p.radius.data(), p.v.data(),     v_force_.data(),
                                p.omega.data(), p.force.data(),  p.torque.data()};
-  const PairPass<Dim> pass{set_.particle_law,
-                           set_.cohesion_range,
-                           dt,
-                           arrays,
-                           pairs_.data(),
-                           cross_push_.data(),
-                           &schedule_,
-                           Dim == 3 && pair_kernel() == PairKernel::lanes};
+  const PairPass<Dim> pass{
+      set_.particle_law, set_.cohesion_range, dt,         arrays,
+      pairs_.data(),     cross_push_.data(),  &schedule_, pair_kernel() == PairKernel::lanes};
   auto part = [&](int t, bool cross) {
     const std::size_t u = static_cast<std::size_t>(t);
     if (cross)
