@@ -108,9 +108,8 @@ void profile_scene(const std::string& name, const BenchOptions& o, std::ostrings
   const Window& first = runs[0][0];
   md << "### " << name << " (" << Dim << "D, " << fixed(first.particles, 0) << " particles, "
      << first.steps << " steps from t_open, skin " << fixed(scene.neighbour_skin() / scene.d_max, 2)
-     << " D, median of " << o.repeat
-     << (Dim == 3 ? std::string(", pair kernel ") + dem::pair_kernel_name(dem::pair_kernel()) : "")
-     << ")\n\n| phase |";
+     << " D, median of " << o.repeat << ", pair kernel "
+     << dem::pair_kernel_name(dem::pair_kernel()) << ")\n\n| phase |";
   for (int t : o.threads)
     md << " ns / particle-step, " << t << (t == 1 ? " thread" : " threads") << " | share |";
   md << "\n|---|";
