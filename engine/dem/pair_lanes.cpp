@@ -363,15 +363,6 @@ void pair_lanes(const PairLaneInput& in, const void* pairs, const std::uint32_t*
   out.touching = touching;
 }
 
-#define HOPPERFLOW_PAIR_LANES_FOR(C, Dim)                                                      \
-  template std::uint32_t pair_lanes_select<C, Dim>(const PairLaneInput&, void*, std::uint32_t, \
-                                                   std::uint32_t, std::uint32_t*);             \
-  template void pair_lanes<C, Dim>(const PairLaneInput&, const void*, const std::uint32_t*,    \
-                                   std::uint32_t, PairLaneOutput&);
-HOPPERFLOW_PAIR_LANES_FOR(true, 2)
-HOPPERFLOW_PAIR_LANES_FOR(false, 2)
-HOPPERFLOW_PAIR_LANES_FOR(true, 3)
-HOPPERFLOW_PAIR_LANES_FOR(false, 3)
-#undef HOPPERFLOW_PAIR_LANES_FOR
+HOPPERFLOW_PAIR_LANES_INSTANTIATE
 
 }  // namespace hopperflow::dem

@@ -56,6 +56,19 @@ template <bool Cohesive, int Dim>
 void pair_lanes(const PairLaneInput& in, const void* pairs, const std::uint32_t* index,
                 std::uint32_t lanes, PairLaneOutput& out);
 
+// The explicit instantiations of both, for every kernel the passes call: in pair_lanes.cpp, and
+// as stubs where the lanes are not built (pair_lanes_choice.cpp).
+#define HOPPERFLOW_PAIR_LANES_FOR(C, Dim)                                                      \
+  template std::uint32_t pair_lanes_select<C, Dim>(const PairLaneInput&, void*, std::uint32_t, \
+                                                   std::uint32_t, std::uint32_t*);             \
+  template void pair_lanes<C, Dim>(const PairLaneInput&, const void*, const std::uint32_t*,    \
+                                   std::uint32_t, PairLaneOutput&);
+#define HOPPERFLOW_PAIR_LANES_INSTANTIATE \
+  HOPPERFLOW_PAIR_LANES_FOR(true, 2)      \
+  HOPPERFLOW_PAIR_LANES_FOR(false, 2)     \
+  HOPPERFLOW_PAIR_LANES_FOR(true, 3)      \
+  HOPPERFLOW_PAIR_LANES_FOR(false, 3)
+
 // True where this processor runs AVX-512F and VL, the lanes' instruction sets
 // (pair_lanes_choice.cpp, built for any x86-64).
 bool pair_lanes_supported();
