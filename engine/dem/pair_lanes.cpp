@@ -1,11 +1,12 @@
-// The 3D pair law in AVX-512 lanes (pair_lanes.hpp). Built with -mavx512f -mavx512vl
+// The pair law, 2D and 3D, in AVX-512 lanes (pair_lanes.hpp). Built with -mavx512f -mavx512vl
 // -ffp-contract=off, and called only where pair_lanes_supported() (pair_lanes_choice.cpp, built
 // for any x86-64). It includes no header with inline code of its own, so no function compiled here
 // for AVX-512 can stand in for the rest of the program's.
 //
 // Each line follows contact_law.hpp and pair_contact (pair_kernel.hpp) in its order of
-// operations: a sum of three products is (a0 b0 + a1 b1) + a2 b2, as Eigen's 3-vector dot
-// product and squared norm are; a branch is a mask, both arms computed and one kept.
+// operations: a sum of three products is (a0 b0 + a1 b1) + a2 b2 and of two a0 b0 + a1 b1, as
+// Eigen's dot product and squared norm are; the 2D spin's products follow Space<2> (vec.hpp); a
+// branch is a mask, both arms computed and one kept.
 #include "dem/pair_lanes.hpp"
 
 // GCC 12's AVX-512 header builds its undefined vectors as `__m512d __Y = __Y;`, which
