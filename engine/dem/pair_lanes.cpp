@@ -70,6 +70,10 @@ inline VN<N> scale(D s, const VN<N>& a) {
   for (int k = 0; k < N; ++k) r.c[k] = mul(s, a.c[k]);
   return r;
 }
+// The same for a 2D spin, one double a lane.
+inline D scale(D s, D a) {
+  return mul(s, a);
+}
 // a0 b0 + a1 b1 (+ a2 b2), left to right, as Eigen's dot product and squared norm.
 template <int N>
 inline D dot(const VN<N>& a, const VN<N>& b) {
@@ -101,7 +105,6 @@ struct SpinOf;
 template <>
 struct SpinOf<3> {
   using T = V3;
-  static T times(D s, const T& w) { return scale(s, w); }
   // w x r, as Eigen's cross: (a1 b2 - a2 b1, a2 b0 - a0 b2, a0 b1 - a1 b0).
   static V3 cross(const T& a, const V3& b) {
     return {{sub(mul(a.c[1], b.c[2]), mul(a.c[2], b.c[1])),
@@ -114,7 +117,6 @@ struct SpinOf<3> {
 template <>
 struct SpinOf<2> {
   using T = D;
-  static T times(D s, T w) { return mul(s, w); }
   // (w r_z, -w r_x), as Space<2>::cross.
   static VN<2> cross(T w, const VN<2>& r) { return {{mul(w, r.c[1]), mul(negate(w), r.c[0])}}; }
   // r_z F_x - r_x F_z, as Space<2>::torque.
@@ -122,12 +124,6 @@ struct SpinOf<2> {
     return sub(mul(r.c[1], f.c[0]), mul(r.c[0], f.c[1]));
   }
 };
-inline V3 add_spin(const V3& a, const V3& b) {
-  return add(a, b);
-}
-inline D add_spin(D a, D b) {
-  return add(a, b);
-}
 
 // Eight rows of four doubles as the four columns, lane l holding row l.
 struct Columns {
@@ -344,8 +340,8 @@ void pair_lanes(const PairLaneInput& in, const void* pairs, const std::uint32_t*
   // Touching: the arms, the surfaces' relative velocity, and the normal one at the force time.
   const D half_delta = mul(all(0.5), delta);
   const D arm_i = sub(r.ri, half_delta), arm_j = sub(r.rj, half_delta);
-  const typename Spin::T w = add_spin(Spin::times(arm_i, load_spin<Dim>(in.omega, l.i)),
-                                      Spin::times(arm_j, load_spin<Dim>(in.omega, l.j)));
+  const typename Spin::T w =
+      add(scale(arm_i, load_spin<Dim>(in.omega, l.i)), scale(arm_j, load_spin<Dim>(in.omega, l.j)));
   const VN<Dim> v_rel = sub(sub(load<Dim>(in.v, l.i), load<Dim>(in.v, l.j)), Spin::cross(w, n));
   const D v_n = dot(sub(load<Dim>(in.v_force, l.i), load<Dim>(in.v_force, l.j)), n);
   const D elastic = mul(all(in.k_n), delta);
@@ -357,8 +353,8 @@ void pair_lanes(const PairLaneInput& in, const void* pairs, const std::uint32_t*
   store(out.total,
         pick(touching, add(scale(sub(normal, cohesion), n), f), scale(sub(zero, cohesion), n)));
   const typename Spin::T t = Spin::torque(n, f);
-  store(out.torque_i, Spin::times(arm_i, t));
-  store(out.torque_j, Spin::times(arm_j, t));
+  store(out.torque_i, scale(arm_i, t));
+  store(out.torque_j, scale(arm_j, t));
   _mm512_store_pd(out.delta, delta);
   store(out.history, pick(touching, delta_t, zeros<Dim>()));
   out.touching = touching;
