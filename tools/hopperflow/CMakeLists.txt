@@ -8,7 +8,8 @@ add_library(hopperflow_lab STATIC
   ${HOPPERFLOW_LAB_DIR}/scaling.cpp
   ${HOPPERFLOW_LAB_DIR}/stress.cpp
   ${HOPPERFLOW_LAB_DIR}/impact.cpp
-  ${HOPPERFLOW_LAB_DIR}/profile.cpp)
+  ${HOPPERFLOW_LAB_DIR}/profile.cpp
+  ${HOPPERFLOW_LAB_DIR}/footprint.cpp)
 target_include_directories(hopperflow_lab PUBLIC ${CMAKE_SOURCE_DIR}/tools)
 target_link_libraries(hopperflow_lab PRIVATE hopperflow_options hopperflow_dem hopperflow_io hopperflow_render
                       hopperflow_sweeps nlohmann_json::nlohmann_json)

@@ -1,5 +1,5 @@
-// hopperflow bench accuracy | impact | savings | scaling | float | stress | profile | fcrit |
-// early-stop: the command line of the benchmark experiments (tools/lab/lab.hpp,
+// hopperflow bench accuracy | impact | savings | scaling | float | stress | profile | footprint |
+// fcrit | early-stop: the command line of the benchmark experiments (tools/lab/lab.hpp,
 // sweeps/synthetic.hpp, sweeps/early_stop_replay.hpp).
 #include "command.hpp"
 #include "lab/lab.hpp"
@@ -61,6 +61,33 @@ void add_profile_command(CLI::App& bench, Action& action) {
   pr->callback([&action] { action = [] { return bench::run_profile(o); }; });
 }
 
+void add_footprint_command(CLI::App& bench, Action& action) {
+  CLI::App* fp = bench.add_subcommand(
+      "footprint",
+      "A pair's cost against the memory a step goes through: one settled 3D bed and copies of it "
+      "side by side (the same pairs in the same order), the pair pass timed for each copy count "
+      "and kernel (5 min: 2 min of fill)");
+  add_common(fp);
+  fp->add_option("--copies", o.copies, "Copy counts, each timed (default 1 2 3 4 5)")
+      ->check(CLI::Range(1, 64));
+  fp->add_option("--steps", o.steps, "Steps timed for each copy count (default 200)")
+      ->check(CLI::Range(10L, 1000000L));
+  fp->add_option("--repeat", o.repeat,
+                 "Rounds, every copy count and kernel taking turns (default 3)")
+      ->check(CLI::Range(1, 20));
+  fp->add_option("--set", o.sets,
+                 "Override a field of the bed's scene (paper-3d with N=20000 W=10 "
+                 "fill_placement=heap t_open=0.2 f=0), NAME=VALUE, e.g. N=5000");
+  fp->add_option("--kernels", o.kernels,
+                 "3D pair kernels, each timed and its final positions compared with the first's: "
+                 "scalar, lanes (default: the one runs use)")
+      ->check(CLI::IsMember({"scalar", "lanes"}));
+  fp->callback([fp, &action] {
+    if (fp->count("--steps") == 0) o.steps = 200;
+    action = [] { return bench::run_footprint(o); };
+  });
+}
+
 }  // namespace
 
 void add_bench_command(CLI::App& app, Action& action) {
@@ -70,7 +97,8 @@ void add_bench_command(CLI::App& app, Action& action) {
       "(docs/performance.md): accuracy (time step and neighbour skin against a fine reference),\n"
       "impact (one collision against the analytic spring-dashpot), savings (each shortcut off and\n"
       "on), scaling (3D run cost against N), stress (hard scenes must end ok or unstable),\n"
-      "profile (a step's time by phase), fcrit (the statistical f_crit on synthetic cells),\n"
+      "profile (a step's time by phase), footprint (a pair's cost against the bed's memory),\n"
+      "fcrit (the statistical f_crit on synthetic cells),\n"
       "early-stop (the early stop replayed on finished sweeps). Tables go to stdout; --out DIR\n"
       "also writes them with PNG plots and the raw numbers as JSON. The 3D pair law runs in\n"
       "AVX-512 lanes where the processor has them (the same results to the bit);\n"
@@ -111,6 +139,7 @@ void add_bench_command(CLI::App& app, Action& action) {
                "time) are left out");
   st->callback([&action] { action = [] { return bench::run_stress(o); }; });
   add_profile_command(*b, action);
+  add_footprint_command(*b, action);
   add_bench_fcrit_command(*b, action);
   add_bench_early_stop_command(*b, action);
 }

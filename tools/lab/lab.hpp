@@ -18,7 +18,9 @@ struct BenchOptions {
   std::vector<int> dims{2, 3};       // profile: the paper's 2D and 3D scenes
   std::vector<int> threads{1};       // profile, scaling: threads inside a step, side by side
   std::vector<std::string> sets;     // profile, scaling: scene overrides, NAME=VALUE
-  std::vector<std::string> kernels;  // scaling: 3D pair kernels side by side; empty: the default
+  std::vector<std::string> kernels;  // scaling, footprint: 3D pair kernels side by side; empty:
+                                     // the default
+  std::vector<int> copies{1, 2, 3, 4, 5};  // footprint: copies of the bed side by side
   bool quick = false;
 };
 
@@ -29,5 +31,6 @@ int run_scaling(const BenchOptions& o);      // 3D cost per particle-step agains
 int run_stress(const BenchOptions& o);       // hard scenes must end ok or unstable, finite
 int run_impact(const BenchOptions& o);       // one collision against the analytic spring-dashpot
 int run_profile(const BenchOptions& o);      // a step's time by phase, 2D and 3D
+int run_footprint(const BenchOptions& o);    // a pair's cost against the bed's footprint
 
 }  // namespace hopperflow::bench

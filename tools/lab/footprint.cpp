@@ -1,0 +1,155 @@
+// bench footprint: what a pair costs for the size of the bed alone. One settled 3D bed is filled
+// once; then copies of it are laid side by side, far enough apart that no pair joins two copies,
+// so that every copy keeps the bed's pairs and their order in memory and only the memory a step
+// goes through grows. The pair pass of each copy count is timed with each pair kernel, all
+// taking turns, and its final positions compared between kernels.
+#include <algorithm>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "common/files.hpp"
+#include "common/format.hpp"
+#include "dem/hopper.hpp"
+#include "dem/pair_lanes.hpp"
+#include "lab/lab.hpp"
+#include "lab/shared.hpp"
+
+namespace hopperflow::bench {
+namespace {
+
+using nlohmann::json;
+
+// The bed by default: the 2x10^4-particle bed of docs/performance.md, heap-filled, at rest.
+const std::vector<std::string> kDefaultSets = {"N=20000", "W=10", "fill_placement=heap",
+                                               "t_open=0.2", "f=0"};
+constexpr double kGapD = 20.0;  // between copies, in particle diameters
+
+struct Sample {
+  double ns_per_pair = 0.0;            // pair pass, per pair within reach
+  double ns_per_particle_step = 0.0;   // pair pass
+  double entries = 0.0, within = 0.0;  // per particle
+  std::vector<double> x;               // final positions
+};
+
+// `copies` copies of `bed` side by side along x, without walls or gravity, stepped `steps`
+// times on one thread with `kernel`, the pair pass timed by the phase clock.
+Sample time_copies(const dem::Particles<3>& bed, const dem::SystemSettings& set, double shift,
+                   int copies, long steps, double dt, dem::PairKernel kernel) {
+  dem::set_pair_kernel(kernel);
+  dem::System<3> sys(set);
+  for (int c = 0; c < copies; ++c) {
+    dem::Particles<3> copy = bed;
+    for (std::size_t i = 0; i < copy.size(); ++i) {
+      copy.x[i][0] += c * shift;
+      copy.id[i] += c * static_cast<int>(bed.size());
+    }
+    sys.add_particles(copy);
+  }
+  sys.step(dt);  // the lists built outside the timed steps
+  sys.set_profiling(true);
+  for (long s = 0; s < steps; ++s) sys.step(dt);
+  const dem::PhaseTimes& t = sys.phase_times();
+  const auto counts = sys.pair_counts();
+  const double n = static_cast<double>(sys.particles().size());
+  Sample out;
+  out.ns_per_particle_step = t.pairs / t.particle_steps * 1e9;
+  out.ns_per_pair = out.ns_per_particle_step * n / std::max(1.0, double(counts.within));
+  out.entries = t.pair_entries / t.particle_steps;
+  out.within = static_cast<double>(counts.within) / n;
+  for (const auto& x : sys.particles().x) out.x.insert(out.x.end(), {x[0], x[1], x[2]});
+  return out;
+}
+
+std::vector<dem::PairKernel> kernels_of(const BenchOptions& o) {
+  std::vector<dem::PairKernel> k;
+  for (const std::string& name : o.kernels)
+    k.push_back(name == "scalar" ? dem::PairKernel::scalar : dem::PairKernel::lanes);
+  if (k.empty()) k.push_back(dem::pair_kernel());
+  return k;
+}
+
+}  // namespace
+
+int run_footprint(const BenchOptions& o) {
+  prepare_out(o);
+  std::vector<std::string> sets = kDefaultSets;
+  sets.insert(sets.end(), o.sets.begin(), o.sets.end());
+  const dem::Scene scene = load(o, "paper-3d", sets);
+  const std::vector<dem::PairKernel> kernels = kernels_of(o);
+  const dem::PairKernel as_run = dem::pair_kernel();
+  dem::HopperRun<3> filled(scene);
+  filled.set_threads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  std::fprintf(stderr, "bench footprint: %d particles, filling to t_open = %g s\n", scene.N,
+               scene.t_open);
+  filled.advance_to(scene.t_open);
+  const dem::Particles<3>& bed = filled.system().particles();
+  double lo = 0.0, hi = 0.0;
+  for (std::size_t i = 0; i < bed.size(); ++i)
+    lo = i ? std::min(lo, bed.x[i][0]) : bed.x[i][0], hi = std::max(hi, bed.x[i][0]);
+  const double shift = hi - lo + kGapD * scene.d_max;
+  dem::SystemSettings set = dem::system_settings(scene);
+  set.g = 0.0;  // a bed falling as a whole would rebuild its lists for nothing
+  // samples[copy count][kernel]: the rounds' samples.
+  std::vector<std::vector<std::vector<Sample>>> samples(
+      o.copies.size(), std::vector<std::vector<Sample>>(kernels.size()));
+  bool same = true;
+  for (int r = 0; r < o.repeat; ++r)
+    for (std::size_t c = 0; c < o.copies.size(); ++c)
+      for (std::size_t k = 0; k < kernels.size(); ++k) {
+        Sample s = time_copies(bed, set, shift, o.copies[c], o.steps, scene.dt, kernels[k]);
+        if (k > 0) same = same && s.x == samples[c][0].back().x;
+        samples[c][k].push_back(std::move(s));
+      }
+  dem::set_pair_kernel(as_run);
+
+  std::ostringstream md;
+  json raw = {{"particles_per_copy", bed.size()}, {"steps", o.steps}, {"rows", json::array()}};
+  md << "## A pair's cost against the bed's footprint (`hopperflow bench footprint`)\n\n"
+     << "One bed of " << bed.size() << " particles (paper-3d with";
+  for (const std::string& s : kDefaultSets) md << " " << s;
+  if (!o.sets.empty()) md << ", then";
+  for (const std::string& s : o.sets) md << " " << s;
+  md << "), copied side by side " << fixed(kGapD, 0) << " D apart, no walls, no gravity; the pair "
+     << "pass over " << o.steps << " steps on one thread, per pair within reach; medians of "
+     << o.repeat << ", copy counts and kernels taking turns.\n\n| copies | N | entries / within "
+     << "reach, per particle |";
+  for (dem::PairKernel k : kernels)
+    md << " " << dem::pair_kernel_name(k) << ", ns / pair | against 1 copy |";
+  md << "\n|---|---|---|";
+  for (std::size_t k = 0; k < kernels.size(); ++k) md << "---|---|";
+  md << "\n";
+  std::vector<double> base(kernels.size(), 0.0);
+  for (std::size_t c = 0; c < o.copies.size(); ++c) {
+    const Sample& first = samples[c][0].front();
+    md << "| " << o.copies[c] << " | " << o.copies[c] * static_cast<long>(bed.size()) << " | "
+       << fixed(first.entries, 2) << " / " << fixed(first.within, 2) << " |";
+    json row = {{"copies", o.copies[c]},
+                {"entries_per_particle", first.entries},
+                {"within_reach_per_particle", first.within}};
+    for (std::size_t k = 0; k < kernels.size(); ++k) {
+      std::vector<double> v;
+      for (const Sample& s : samples[c][k]) v.push_back(s.ns_per_pair);
+      const double m = median(v);
+      if (c == 0) base[k] = m;
+      const auto [mn, mx] = std::minmax_element(v.begin(), v.end());
+      md << " " << num(m, 2) << " (" << num(*mn, 2) << "–" << num(*mx, 2) << ") | "
+         << num(m / base[k], 2) << " |";
+      row[dem::pair_kernel_name(kernels[k])] = v;
+    }
+    md << "\n";
+    raw["rows"].push_back(row);
+  }
+  md << "\n" << (o.copies.front() == 1 ? "" : "(against the first copy count given.) ");
+  if (kernels.size() > 1)
+    md << "Final positions the same to the bit with every kernel: " << (same ? "yes" : "**no**")
+       << ".\n";
+  raw["same_with_every_kernel"] = same;
+  publish(o, "footprint.md", md.str());
+  if (!o.out.empty()) write_file(out_path(o, "footprint.json"), raw.dump(1) + "\n");
+  if (!same) std::fprintf(stderr, "bench footprint: the kernels' final positions differ\n");
+  return same ? 0 : 1;
+}
+
+}  // namespace hopperflow::bench
