@@ -71,6 +71,30 @@ struct PairArrays {
   typename Space<Dim>::Spin* torque = nullptr;
 };
 
+// The start of a pair's law: its separation, radii and cohesion range, and whether it is within
+// reach (touching, or apart within the cohesion range; not at one point). The one reach test of
+// both kernels, so that the lanes' pick (pick_within_reach) decides as the scalar kernel does.
+template <int Dim>
+struct PairReach {
+  Vec<Dim> d;
+  double ri, rj, r_c, dist2;
+  bool within;
+};
+template <bool Cohesive, int Dim>
+[[gnu::always_inline]] inline PairReach<Dim> pair_reach_of(double cohesion_range,
+                                                           const PairArrays<Dim>& a, std::size_t i,
+                                                           std::size_t j) {
+  PairReach<Dim> r;
+  r.d = a.x[i] - a.x[j];
+  r.ri = a.radius[i];
+  r.rj = a.radius[j];
+  r.r_c = cohesion_range * 0.5 * (r.ri + r.rj);
+  const double reach = r.ri + r.rj + (Cohesive ? r.r_c : 0.0);
+  r.dist2 = r.d.squaredNorm();
+  r.within = !(r.dist2 >= reach * reach || r.dist2 == 0.0);
+  return r;
+}
+
 // One pair's contribution, handed to sink(kind, total, torque_i, torque_j) (a serial pass adds
 // it at once, a cross pair keeps it); updates its history. Returns its overlap when touching,
 // else 0.
@@ -82,15 +106,13 @@ template <bool Cohesive, int Dim, class Sink>
   using S = Space<Dim>;
   using Push = PairPush<Dim>;
   const std::size_t i = static_cast<std::size_t>(pr.i), j = static_cast<std::size_t>(pr.j);
-  const V d = a.x[i] - a.x[j];
-  const double ri = a.radius[i], rj = a.radius[j];
-  const double r_c = cohesion_range * 0.5 * (ri + rj);
-  const double reach = ri + rj + (Cohesive ? r_c : 0.0);
-  const double dist2 = d.squaredNorm();
-  if (dist2 >= reach * reach || dist2 == 0.0) {
+  const PairReach<Dim> r = pair_reach_of<Cohesive>(cohesion_range, a, i, j);
+  if (!r.within) {
     pr.delta_t.setZero();
     return 0.0;
   }
+  const V& d = r.d;
+  const double ri = r.ri, rj = r.rj, r_c = r.r_c, dist2 = r.dist2;
   const double dist = std::sqrt(dist2);
   ContactGeometry<Dim> g;
   g.n = d * (1.0 / dist);
@@ -224,19 +246,39 @@ typename Space<Dim>::Spin lane_spin(const double (&rows)[3][kPairLanes], std::ui
     return rows[0][l];
 }
 
+// The pairs [first, first + count) within reach, by list index in list order, into `within`
+// (room for count); returns how many. The histories of those beyond reach are erased, as the
+// scalar kernel erases them. In scalar code: the lanes' own pick cost more (its gathers and
+// compressed stores), the more so in a bed larger than the caches (docs/performance.md, "The
+// dearer pair is the footprint").
+template <bool Cohesive, int Dim>
+std::uint32_t pick_within_reach(double cohesion_range, const PairArrays<Dim>& a, Pair<Dim>* pairs,
+                                std::size_t first, std::uint32_t count, std::uint32_t* within) {
+  std::uint32_t n = 0;
+  for (std::uint32_t e = 0; e < count; ++e) {
+    Pair<Dim>& pr = pairs[first + e];
+    const bool in = pair_reach_of<Cohesive>(cohesion_range, a, static_cast<std::size_t>(pr.i),
+                                            static_cast<std::size_t>(pr.j))
+                        .within;
+    within[n] = static_cast<std::uint32_t>(first + e);
+    n += in ? 1 : 0;
+    if (!in) pr.delta_t.setZero();
+  }
+  return n;
+}
+
 // The own pairs [k, stop) through the lanes: those within reach picked out in list order, then
 // the law on them eight at a time, their results added in list order as the scalar pass adds them
 // (pair_pass_own's sink); a pair beyond reach adds nothing in either.
 template <bool Cohesive, int Dim>
-void pair_lanes_own(const PairLaneInput& in, const PairArrays<Dim>& a, Pair<Dim>* pairs,
-                    std::size_t k, std::size_t stop, OverlapMark& worst) {
+void pair_lanes_own(const PairLaneInput& in, double range, const PairArrays<Dim>& a,
+                    Pair<Dim>* pairs, std::size_t k, std::size_t stop, OverlapMark& worst) {
   constexpr std::uint32_t kChunk = 256;
   std::uint32_t within[kChunk + kPairLanes] = {};
   PairLaneOutput out;
   for (; k < stop; k += kChunk) {
     const auto count = static_cast<std::uint32_t>(std::min<std::size_t>(kChunk, stop - k));
-    const std::uint32_t n =
-        pair_lanes_select<Cohesive, Dim>(in, pairs, static_cast<std::uint32_t>(k), count, within);
+    const std::uint32_t n = pick_within_reach<Cohesive, Dim>(range, a, pairs, k, count, within);
     for (std::uint32_t b = 0; b < n; b += kPairLanes) {
       const std::uint32_t lanes = std::min<std::uint32_t>(kPairLanes, n - b);
       pair_lanes<Cohesive, Dim>(in, pairs, within + b, lanes, out);
@@ -315,7 +357,7 @@ void pair_pass_own(const PairPass<Dim>& pass, std::size_t t, OverlapMark& worst)
   for (std::size_t c = s.first_cross[t]; c <= s.first_cross[t + 1]; ++c) {
     const std::size_t stop = c < s.first_cross[t + 1] ? s.cross[c] : s.first_pair[t + 1];
     if (pass.lanes) {
-      pair_lanes_own<Cohesive, Dim>(in, a, pass.pairs, k, stop, worst);
+      pair_lanes_own<Cohesive, Dim>(in, range, a, pass.pairs, k, stop, worst);
       k = stop;
     }
     for (; k < stop; ++k) {

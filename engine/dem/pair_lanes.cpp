@@ -164,8 +164,11 @@ inline Lanes lanes_of(const void* pairs, const std::uint32_t (&k)[kPairLanes]) {
   return l;
 }
 
+// One double a particle, by eight scalar loads: a gather costs more on the processors measured
+// (docs/performance.md, "The dearer pair is the footprint").
 inline D load1(const double* base, const int (&p)[kPairLanes]) {
-  return _mm512_i32gather_pd(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)), base, 8);
+  return _mm512_set_pd(base[p[7]], base[p[6]], base[p[5]], base[p[4]], base[p[3]], base[p[2]],
+                       base[p[1]], base[p[0]]);
 }
 
 // N doubles a particle (an array of N-vectors), for the particles p[0..8), read row by row (in
@@ -205,27 +208,23 @@ inline typename SpinOf<Dim>::T load_spin(const double* base, const int (&p)[kPai
     return load1(base, p);
 }
 
-// The start of pair_contact: the separation, the radii, the cohesion range, the reach test.
+// The start of pair_contact: the separation, the radii, the cohesion range (the pairs come
+// picked within reach, by the scalar kernel's test).
 template <int Dim>
 struct Reach {
   VN<Dim> d;
   D ri, rj, sum_r, r_c, dist2;
-  M beyond;
 };
 
-template <bool Cohesive, int Dim>
+template <int Dim>
 inline Reach<Dim> reach_of(const PairLaneInput& in, const Lanes& l) {
   Reach<Dim> r;
-  const D zero = _mm512_setzero_pd();
   r.d = sub(load<Dim>(in.x, l.i), load<Dim>(in.x, l.j));
   r.ri = load1(in.radius, l.i);
   r.rj = load1(in.radius, l.j);
   r.sum_r = add(r.ri, r.rj);
   r.r_c = mul(all(in.half_range), r.sum_r);
-  const D reach = Cohesive ? add(r.sum_r, r.r_c) : add(r.sum_r, zero);
   r.dist2 = dot(r.d, r.d);
-  r.beyond = _mm512_cmp_pd_mask(r.dist2, mul(reach, reach), _CMP_GE_OQ) |
-             _mm512_cmp_pd_mask(r.dist2, zero, _CMP_EQ_OQ);
   return r;
 }
 
@@ -293,29 +292,6 @@ inline void store(double (&to)[3][kPairLanes], D v) {
 }  // namespace
 
 template <bool Cohesive, int Dim>
-std::uint32_t pair_lanes_select(const PairLaneInput& in, void* pairs, std::uint32_t first,
-                                std::uint32_t count, std::uint32_t* within) {
-  std::uint32_t n = 0;
-  for (std::uint32_t b = 0; b < count; b += kPairLanes) {
-    const M valid = first_lanes(count - b);
-    std::uint32_t k[kPairLanes];  // lanes past the end repeat the first
-    for (std::uint32_t q = 0; q < kPairLanes; ++q) k[q] = first + b + (b + q < count ? q : 0);
-    const Reach<Dim> r = reach_of<Cohesive, Dim>(in, lanes_of(pairs, k));
-    const M in_reach = valid & static_cast<M>(~r.beyond);
-    for (unsigned m = valid & r.beyond; m != 0; m &= m - 1) {  // erased one by one
-      double* const h = static_cast<double*>(pairs) +
-                        kRecordDoubles * static_cast<std::uint64_t>(k[__builtin_ctz(m)]);
-      for (int c = kRecordDoubles - Dim; c < kRecordDoubles; ++c) h[c] = 0.0;
-    }
-    _mm512_mask_compressstoreu_epi32(
-        within + n, in_reach,
-        _mm512_castsi256_si512(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(k))));
-    n += static_cast<std::uint32_t>(__builtin_popcount(in_reach));
-  }
-  return n;
-}
-
-template <bool Cohesive, int Dim>
 void pair_lanes(const PairLaneInput& in, const void* pairs, const std::uint32_t* index,
                 std::uint32_t lanes, PairLaneOutput& out) {
   using Spin = SpinOf<Dim>;
@@ -323,12 +299,12 @@ void pair_lanes(const PairLaneInput& in, const void* pairs, const std::uint32_t*
   std::uint32_t k[kPairLanes];  // lanes past the end repeat the first
   for (std::uint32_t q = 0; q < kPairLanes; ++q) k[q] = index[q < lanes ? q : 0];
   const Lanes l = lanes_of(pairs, k);
-  const Reach<Dim> r = reach_of<Cohesive, Dim>(in, l);
+  const Reach<Dim> r = reach_of<Dim>(in, l);
   const D zero = _mm512_setzero_pd(), one = all(1.0);
   const D dist = _mm512_sqrt_pd(r.dist2);
   const VN<Dim> n = scale(div(one, dist), r.d);
   const D delta = sub(r.sum_r, dist);
-  // The pairs were picked within reach (pair_lanes_select): touching, or apart.
+  // The pairs were picked within reach (pick_within_reach, pair_kernel.hpp): touching, or apart.
   const M touching = valid & static_cast<M>(~_mm512_cmp_pd_mask(delta, zero, _CMP_LE_OQ));
 
   // eq 13's attraction where the fields overlap (delta > -r_c; 0 - r_c is -r_c, exactly).

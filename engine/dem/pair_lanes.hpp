@@ -41,27 +41,19 @@ struct alignas(64) PairLaneOutput {
 
 // The pairs are Pair<Dim> records (neighbour_list.hpp), 32 bytes apart: int i, int j, then the
 // history, as the record's last three doubles in 3D and its last two in 2D; `pairs` points at the
-// list's first record, and a pair is named by its list index.
+// list's first record, and a pair is named by its list index. The pass picks the pairs within
+// reach in scalar code (pick_within_reach, pair_kernel.hpp) and hands them to the lanes.
 //
-// The pairs [first, first + count) within reach, by list index in list order, into `within`
-// (room for count); returns how many. The histories of those beyond reach are erased, as the
-// scalar kernel erases them.
-template <bool Cohesive, int Dim>
-std::uint32_t pair_lanes_select(const PairLaneInput& in, void* pairs, std::uint32_t first,
-                                std::uint32_t count, std::uint32_t* within);
-
-// The law on the pairs index[0 .. lanes) (lanes <= 8; `index` readable for eight entries); the
-// caller writes their new histories back.
+// The law on the pairs index[0 .. lanes) (lanes <= 8; `index` readable for eight entries; every
+// pair within reach); the caller writes their new histories back.
 template <bool Cohesive, int Dim>
 void pair_lanes(const PairLaneInput& in, const void* pairs, const std::uint32_t* index,
                 std::uint32_t lanes, PairLaneOutput& out);
 
-// The explicit instantiations of both, for every kernel the passes call: in pair_lanes.cpp, and
-// as stubs where the lanes are not built (pair_lanes_choice.cpp).
-#define HOPPERFLOW_PAIR_LANES_FOR(C, Dim)                                                      \
-  template std::uint32_t pair_lanes_select<C, Dim>(const PairLaneInput&, void*, std::uint32_t, \
-                                                   std::uint32_t, std::uint32_t*);             \
-  template void pair_lanes<C, Dim>(const PairLaneInput&, const void*, const std::uint32_t*,    \
+// The explicit instantiations, for every kernel the passes call: in pair_lanes.cpp, and as stubs
+// where the lanes are not built (pair_lanes_choice.cpp).
+#define HOPPERFLOW_PAIR_LANES_FOR(C, Dim)                                                   \
+  template void pair_lanes<C, Dim>(const PairLaneInput&, const void*, const std::uint32_t*, \
                                    std::uint32_t, PairLaneOutput&);
 #define HOPPERFLOW_PAIR_LANES_INSTANTIATE \
   HOPPERFLOW_PAIR_LANES_FOR(true, 2)      \

@@ -41,11 +41,6 @@ bool pair_lanes_supported() {
 }
 // Never called: pair_kernel() is scalar where the lanes are not built.
 template <bool Cohesive, int Dim>
-std::uint32_t pair_lanes_select(const PairLaneInput&, void*, std::uint32_t, std::uint32_t,
-                                std::uint32_t*) {
-  std::abort();
-}
-template <bool Cohesive, int Dim>
 void pair_lanes(const PairLaneInput&, const void*, const std::uint32_t*, std::uint32_t,
                 PairLaneOutput&) {
   std::abort();

@@ -85,7 +85,7 @@ TEST_CASE("bench footprint keeps the bed's pairs at every copy count", "[cli][be
   const nlohmann::json doc = read_json(dir / "footprint.json");
   CHECK(doc["particles_per_copy"].get<int>() == 300);
   CHECK(doc["same_with_every_kernel"].get<bool>());
-  const nlohmann::json rows = doc["rows"];
+  const nlohmann::json& rows = doc["rows"];
   REQUIRE(rows.size() == 2);
   CHECK(rows[0]["entries_per_particle"].get<double>() > 1.0);
   CHECK(rows[1]["entries_per_particle"] == rows[0]["entries_per_particle"]);
