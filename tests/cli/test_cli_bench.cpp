@@ -88,6 +88,7 @@ TEST_CASE("bench footprint keeps the bed's pairs at every copy count", "[cli][be
   const nlohmann::json& rows = doc["rows"];
   REQUIRE(rows.size() == 2);
   CHECK(rows[0]["entries_per_particle"].get<double>() > 1.0);
+  CHECK(rows[0]["within_reach_per_particle"].get<double>() > 1.0);  // the law runs
   CHECK(rows[1]["entries_per_particle"] == rows[0]["entries_per_particle"]);
   CHECK(rows[1]["within_reach_per_particle"] == rows[0]["within_reach_per_particle"]);
   CHECK(rows[1]["scalar"].size() == 1);

@@ -28,22 +28,21 @@ constexpr double kGapD = 20.0;  // between copies, in particle diameters
 
 struct Sample {
   double ns_per_pair = 0.0;            // pair pass, per pair within reach
-  double ns_per_particle_step = 0.0;   // pair pass
   double entries = 0.0, within = 0.0;  // per particle
   std::vector<double> x;               // final positions
 };
 
 // `copies` copies of `bed` side by side along x, without walls or gravity, stepped `steps`
 // times on one thread with `kernel`, the pair pass timed by the phase clock.
-Sample time_copies(const dem::Particles<3>& bed, const dem::SystemSettings& set, double shift,
-                   int copies, long steps, double dt, dem::PairKernel kernel) {
+Sample time_copies(const dem::Particles<3>& bed, int last_id, const dem::SystemSettings& set,
+                   double shift, int copies, long steps, double dt, dem::PairKernel kernel) {
   dem::set_pair_kernel(kernel);
   dem::System<3> sys(set);
   for (int c = 0; c < copies; ++c) {
     dem::Particles<3> copy = bed;
     for (std::size_t i = 0; i < copy.size(); ++i) {
       copy.x[i][0] += c * shift;
-      copy.id[i] += c * static_cast<int>(bed.size());
+      copy.id[i] += c * (last_id + 1);  // ids unique over the copies (the fill left gaps)
     }
     sys.add_particles(copy);
   }
@@ -54,60 +53,40 @@ Sample time_copies(const dem::Particles<3>& bed, const dem::SystemSettings& set,
   const auto counts = sys.pair_counts();
   const double n = static_cast<double>(sys.particles().size());
   Sample out;
-  out.ns_per_particle_step = t.pairs / t.particle_steps * 1e9;
-  out.ns_per_pair = out.ns_per_particle_step * n / std::max(1.0, double(counts.within));
+  out.ns_per_pair = t.pairs / t.particle_steps * 1e9 * n / std::max(1.0, double(counts.within));
   out.entries = t.pair_entries / t.particle_steps;
   out.within = static_cast<double>(counts.within) / n;
   for (const auto& x : sys.particles().x) out.x.insert(out.x.end(), {x[0], x[1], x[2]});
   return out;
 }
 
+// The kernels asked for, each once, in the order given; each is set once here, so that one this
+// processor lacks is refused before the fill.
 std::vector<dem::PairKernel> kernels_of(const BenchOptions& o) {
   std::vector<dem::PairKernel> k;
-  for (const std::string& name : o.kernels)
-    k.push_back(name == "scalar" ? dem::PairKernel::scalar : dem::PairKernel::lanes);
-  if (k.empty()) k.push_back(dem::pair_kernel());
+  for (const std::string& name : o.kernels) {
+    const dem::PairKernel kernel =
+        name == "scalar" ? dem::PairKernel::scalar : dem::PairKernel::lanes;
+    if (std::find(k.begin(), k.end(), kernel) == k.end()) k.push_back(kernel);
+  }
+  const dem::PairKernel as_run = dem::pair_kernel();
+  if (k.empty()) k.push_back(as_run);
+  for (dem::PairKernel kernel : k) dem::set_pair_kernel(kernel);
+  dem::set_pair_kernel(as_run);
   return k;
 }
 
-}  // namespace
+// samples[copy count][kernel]: the rounds' samples.
+using Samples = std::vector<std::vector<std::vector<Sample>>>;
 
-int run_footprint(const BenchOptions& o) {
-  prepare_out(o);
-  std::vector<std::string> sets = kDefaultSets;
-  sets.insert(sets.end(), o.sets.begin(), o.sets.end());
-  const dem::Scene scene = load(o, "paper-3d", sets);
-  const std::vector<dem::PairKernel> kernels = kernels_of(o);
-  const dem::PairKernel as_run = dem::pair_kernel();
-  dem::HopperRun<3> filled(scene);
-  filled.set_threads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
-  std::fprintf(stderr, "bench footprint: %d particles, filling to t_open = %g s\n", scene.N,
-               scene.t_open);
-  filled.advance_to(scene.t_open);
-  const dem::Particles<3>& bed = filled.system().particles();
-  double lo = 0.0, hi = 0.0;
-  for (std::size_t i = 0; i < bed.size(); ++i)
-    lo = i ? std::min(lo, bed.x[i][0]) : bed.x[i][0], hi = std::max(hi, bed.x[i][0]);
-  const double shift = hi - lo + kGapD * scene.d_max;
-  dem::SystemSettings set = dem::system_settings(scene);
-  set.g = 0.0;  // a bed falling as a whole would rebuild its lists for nothing
-  // samples[copy count][kernel]: the rounds' samples.
-  std::vector<std::vector<std::vector<Sample>>> samples(
-      o.copies.size(), std::vector<std::vector<Sample>>(kernels.size()));
-  bool same = true;
-  for (int r = 0; r < o.repeat; ++r)
-    for (std::size_t c = 0; c < o.copies.size(); ++c)
-      for (std::size_t k = 0; k < kernels.size(); ++k) {
-        Sample s = time_copies(bed, set, shift, o.copies[c], o.steps, scene.dt, kernels[k]);
-        if (k > 0) same = same && s.x == samples[c][0].back().x;
-        samples[c][k].push_back(std::move(s));
-      }
-  dem::set_pair_kernel(as_run);
-
+// The table (stdout, and DIR/footprint.md) and the raw numbers (DIR/footprint.json).
+void publish_tables(const BenchOptions& o, std::size_t per_copy,
+                    const std::vector<dem::PairKernel>& kernels, const Samples& samples,
+                    bool same) {
   std::ostringstream md;
-  json raw = {{"particles_per_copy", bed.size()}, {"steps", o.steps}, {"rows", json::array()}};
+  json raw = {{"particles_per_copy", per_copy}, {"steps", o.steps}, {"rows", json::array()}};
   md << "## A pair's cost against the bed's footprint (`hopperflow bench footprint`)\n\n"
-     << "One bed of " << bed.size() << " particles (paper-3d with";
+     << "One bed of " << per_copy << " particles (paper-3d with";
   for (const std::string& s : kDefaultSets) md << " " << s;
   if (!o.sets.empty()) md << ", then";
   for (const std::string& s : o.sets) md << " " << s;
@@ -123,7 +102,7 @@ int run_footprint(const BenchOptions& o) {
   std::vector<double> base(kernels.size(), 0.0);
   for (std::size_t c = 0; c < o.copies.size(); ++c) {
     const Sample& first = samples[c][0].front();
-    md << "| " << o.copies[c] << " | " << o.copies[c] * static_cast<long>(bed.size()) << " | "
+    md << "| " << o.copies[c] << " | " << o.copies[c] * static_cast<long>(per_copy) << " | "
        << fixed(first.entries, 2) << " / " << fixed(first.within, 2) << " |";
     json row = {{"copies", o.copies[c]},
                 {"entries_per_particle", first.entries},
@@ -141,13 +120,53 @@ int run_footprint(const BenchOptions& o) {
     md << "\n";
     raw["rows"].push_back(row);
   }
-  md << "\n" << (o.copies.front() == 1 ? "" : "(against the first copy count given.) ");
+  if (o.copies.front() != 1) md << "\n(\"against 1 copy\": against the first copy count given.)\n";
   if (kernels.size() > 1)
-    md << "Final positions the same to the bit with every kernel: " << (same ? "yes" : "**no**")
+    md << "\nFinal positions the same to the bit with every kernel: " << (same ? "yes" : "**no**")
        << ".\n";
   raw["same_with_every_kernel"] = same;
   publish(o, "footprint.md", md.str());
   if (!o.out.empty()) write_file(out_path(o, "footprint.json"), raw.dump(1) + "\n");
+}
+
+}  // namespace
+
+int run_footprint(const BenchOptions& o) {
+  prepare_out(o);
+  std::vector<std::string> sets = kDefaultSets;
+  sets.insert(sets.end(), o.sets.begin(), o.sets.end());
+  const dem::Scene scene = load(o, "paper-3d", sets);
+  const dem::PairKernel as_run = dem::pair_kernel();
+  const std::vector<dem::PairKernel> kernels = kernels_of(o);
+  dem::HopperRun<3> filled(scene);
+  filled.set_threads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  std::fprintf(stderr, "bench footprint: %d particles, filling to t_open = %g s\n", scene.N,
+               scene.t_open);
+  filled.advance_to(scene.t_open);
+  const dem::Particles<3>& bed = filled.system().particles();
+  double lo = 0.0, hi = 0.0;
+  int last_id = 0;
+  for (std::size_t i = 0; i < bed.size(); ++i) {
+    lo = i ? std::min(lo, bed.x[i][0]) : bed.x[i][0];
+    hi = i ? std::max(hi, bed.x[i][0]) : bed.x[i][0];
+    last_id = std::max(last_id, bed.id[i]);
+  }
+  const double shift = hi - lo + kGapD * scene.d_max;
+  dem::SystemSettings set = dem::system_settings(scene);
+  set.g = 0.0;  // a bed falling as a whole would rebuild its lists for nothing
+  Samples samples(o.copies.size(), std::vector<std::vector<Sample>>(kernels.size()));
+  bool same = true;
+  for (int r = 0; r < o.repeat; ++r)
+    for (std::size_t c = 0; c < o.copies.size(); ++c)
+      for (std::size_t k = 0; k < kernels.size(); ++k) {
+        Sample s =
+            time_copies(bed, last_id, set, shift, o.copies[c], o.steps, scene.dt, kernels[k]);
+        if (k > 0) same = same && s.x == samples[c][0].back().x;
+        samples[c][k].push_back(std::move(s));
+      }
+  dem::set_pair_kernel(as_run);
+
+  publish_tables(o, bed.size(), kernels, samples, same);
   if (!same) std::fprintf(stderr, "bench footprint: the kernels' final positions differ\n");
   return same ? 0 : 1;
 }
