@@ -10,7 +10,8 @@
 #include "dem/pair_lanes.hpp"
 
 // GCC 12's AVX-512 header builds its undefined vectors as `__m512d __Y = __Y;`, which
-// -Wuninitialized and -Wmaybe-uninitialized report wherever a gather inlines it.
+// -Wuninitialized and -Wmaybe-uninitialized report wherever an insert (_mm512_insertf64x4)
+// inlines it.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #if !defined(__clang__)

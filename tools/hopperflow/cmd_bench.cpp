@@ -26,6 +26,11 @@ void add_window_options(CLI::App* c, const char* repeat_help, const char* thread
   c->add_option("--set", o.sets, set_help);
 }
 
+// --kernels: the 3D pair kernels a bench times side by side, with what it says of them.
+void add_kernels_option(CLI::App* c, const std::string& help) {
+  c->add_option("--kernels", o.kernels, help)->check(CLI::IsMember({"scalar", "lanes"}));
+}
+
 void add_scaling_command(CLI::App& bench, Action& action) {
   CLI::App* sc = bench.add_subcommand(
       "scaling",
@@ -41,11 +46,11 @@ void add_scaling_command(CLI::App& bench, Action& action) {
                      "Override a scene field of every size, NAME=VALUE, e.g. W=5; an explicit "
                      "t_open replaces the one sized for the poured rows, e.g. with "
                      "fill_placement=heap t_open=0.15");
-  sc->add_option("--kernels", o.kernels,
-                 "3D pair kernels, each timed side by side and its final state compared: scalar, "
-                 "lanes (AVX-512; the same run to the bit) (default: the one runs use, lanes where "
-                 "the processor has AVX-512F and VL, else scalar; HOPPERFLOW_PAIR_KERNEL chooses)")
-      ->check(CLI::IsMember({"scalar", "lanes"}));
+  add_kernels_option(
+      sc,
+      "3D pair kernels, each timed side by side and its final state compared: scalar, lanes "
+      "(AVX-512; the same run to the bit) (default: the one runs use, lanes where the processor "
+      "has AVX-512F and VL, else scalar; HOPPERFLOW_PAIR_KERNEL chooses)");
   sc->callback([&action] { action = [] { return bench::run_scaling(o); }; });
 }
 
@@ -78,10 +83,9 @@ void add_footprint_command(CLI::App& bench, Action& action) {
   fp->add_option("--set", o.sets,
                  "Override a field of the bed's scene (paper-3d with N=20000 W=10 "
                  "fill_placement=heap t_open=0.2 f=0), NAME=VALUE, e.g. N=5000");
-  fp->add_option("--kernels", o.kernels,
-                 "3D pair kernels, each timed and its final positions compared with the first's: "
-                 "scalar, lanes (default: the one runs use)")
-      ->check(CLI::IsMember({"scalar", "lanes"}));
+  add_kernels_option(fp,
+                     "3D pair kernels, each timed and its final positions compared with the "
+                     "first's: scalar, lanes (default: the one runs use)");
   fp->callback([fp, &action] {
     if (fp->count("--steps") == 0) o.steps = 200;
     action = [] { return bench::run_footprint(o); };

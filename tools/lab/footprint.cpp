@@ -64,13 +64,9 @@ Sample time_copies(const dem::Particles<3>& bed, int last_id, const dem::SystemS
 // processor lacks is refused before the fill.
 std::vector<dem::PairKernel> kernels_of(const BenchOptions& o) {
   std::vector<dem::PairKernel> k;
-  for (const std::string& name : o.kernels) {
-    const dem::PairKernel kernel =
-        name == "scalar" ? dem::PairKernel::scalar : dem::PairKernel::lanes;
+  for (dem::PairKernel kernel : kernels_asked(o))
     if (std::find(k.begin(), k.end(), kernel) == k.end()) k.push_back(kernel);
-  }
   const dem::PairKernel as_run = dem::pair_kernel();
-  if (k.empty()) k.push_back(as_run);
   for (dem::PairKernel kernel : k) dem::set_pair_kernel(kernel);
   dem::set_pair_kernel(as_run);
   return k;

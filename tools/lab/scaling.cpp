@@ -35,10 +35,7 @@ struct Variant {
 };
 
 std::vector<Variant> variants_of(const BenchOptions& o) {
-  std::vector<dem::PairKernel> kernels;
-  for (const std::string& k : o.kernels)
-    kernels.push_back(k == "scalar" ? dem::PairKernel::scalar : dem::PairKernel::lanes);
-  if (kernels.empty()) kernels.push_back(dem::pair_kernel());
+  const std::vector<dem::PairKernel> kernels = kernels_asked(o);
   std::vector<Variant> v;
   for (dem::PairKernel k : kernels)
     for (int t : o.threads)

@@ -27,6 +27,14 @@ dem::Scene load(const BenchOptions& o, const std::string& name,
                              path + ":");
 }
 
+std::vector<dem::PairKernel> kernels_asked(const BenchOptions& o) {
+  std::vector<dem::PairKernel> kernels;
+  for (const std::string& k : o.kernels)
+    kernels.push_back(k == "scalar" ? dem::PairKernel::scalar : dem::PairKernel::lanes);
+  if (kernels.empty()) kernels.push_back(dem::pair_kernel());
+  return kernels;
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
   std::sort(v.begin(), v.end());

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "dem/hopper.hpp"
+#include "dem/pair_lanes.hpp"
 #include "lab/lab.hpp"
 
 namespace hopperflow::bench {
@@ -27,6 +28,9 @@ double mean(const std::vector<double>& v);  // NaN if empty
 
 // fixed() for tables, with a dash for what was not measured (NaN).
 std::string num(double v, int digits = 3);
+
+// The pair kernels of --kernels, in the order given; without any, the one runs use.
+std::vector<dem::PairKernel> kernels_asked(const BenchOptions& o);
 
 // A scene and the economies it runs with (default: every skip that changes nothing); implicit,
 // so that a scene alone is a Setup.
