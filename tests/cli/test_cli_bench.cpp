@@ -73,18 +73,20 @@ TEST_CASE("bench profile prints the pairs' index distance of the filled bed", "[
 
 // bench footprint lays copies of one bed side by side without joining them: every copy count has
 // the bed's pairs per particle (a copy touching or overlapping another would add pairs), and the
-// kernels' final positions agree to the bit (the lanes where this processor has them).
+// kernels' final positions agree to the bit (the lanes where this processor has them), with the
+// caches evicted before every step as without.
 TEST_CASE("bench footprint keeps the bed's pairs at every copy count", "[cli][bench]") {
   const std::filesystem::path dir = scratch_dir() / "footprint";
   const std::string kernels =
       hopperflow::dem::pair_lanes_supported() ? " --kernels scalar lanes" : " --kernels scalar";
   const CommandResult r =
-      run_hopperflow("bench footprint --copies 1 3 --steps 20 --repeat 1" + scenes + kernels +
-                     " --set N=300 --set W=3 --set t_open=0.02 --out " + dir.string());
+      run_hopperflow("bench footprint --copies 1 3 --steps 20 --repeat 1 --evict 1" + scenes +
+                     kernels + " --set N=300 --set W=3 --set t_open=0.02 --out " + dir.string());
   REQUIRE(r.status == 0);
   const nlohmann::json doc = read_json(dir / "footprint.json");
   CHECK(doc["particles_per_copy"].get<int>() == 300);
-  CHECK(doc["same_with_every_kernel"].get<bool>());
+  CHECK(doc["same_in_every_column"].get<bool>());
+  CHECK(doc["evict_mb"].get<int>() == 1);
   const nlohmann::json& rows = doc["rows"];
   REQUIRE(rows.size() == 2);
   CHECK(rows[0]["entries_per_particle"].get<double>() > 1.0);
@@ -92,5 +94,6 @@ TEST_CASE("bench footprint keeps the bed's pairs at every copy count", "[cli][be
   CHECK(rows[1]["entries_per_particle"] == rows[0]["entries_per_particle"]);
   CHECK(rows[1]["within_reach_per_particle"] == rows[0]["within_reach_per_particle"]);
   CHECK(rows[1]["scalar"].size() == 1);
+  CHECK(rows[1]["scalar_evicted"].size() == 1);
   std::filesystem::remove_all(dir);
 }

@@ -80,6 +80,11 @@ void add_footprint_command(CLI::App& bench, Action& action) {
   fp->add_option("--repeat", o.repeat,
                  "Rounds, every copy count and kernel taking turns (default 3)")
       ->check(CLI::Range(1, 20));
+  fp->add_option("--evict", o.evict_mb,
+                 "Also time every copy count and kernel with a buffer of this many MB read and "
+                 "written before every step, outside the pair pass's clock, so that each step "
+                 "starts with the bed's data out of the caches (default 0: none), e.g. 64")
+      ->check(CLI::Range(0, 4096));
   fp->add_option("--set", o.sets,
                  "Override a field of the bed's scene (paper-3d with N=20000 W=10 "
                  "fill_placement=heap t_open=0.2 f=0), NAME=VALUE, e.g. N=5000");

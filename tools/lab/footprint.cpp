@@ -2,7 +2,9 @@
 // once; then copies of it are laid side by side, far enough apart that no pair joins two copies,
 // so that every copy keeps the bed's pairs and their order in memory and only the memory a step
 // goes through grows. The pair pass of each copy count is timed with each pair kernel, all
-// taking turns, and its final positions compared between kernels.
+// taking turns, and its final positions compared between kernels. With an eviction buffer, each
+// is timed again with the buffer swept before every step, outside the pair pass's clock, so that
+// each step starts with the bed's data out of the caches.
 #include <algorithm>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -32,10 +34,20 @@ struct Sample {
   std::vector<double> x;               // final positions
 };
 
+// Reads and writes one double of every cache line of `buffer`, so that the lines it held before
+// have left the caches.
+double sweep(std::vector<double>& buffer) {
+  double sum = 0.0;
+  for (std::size_t k = 0; k < buffer.size(); k += 8) sum += (buffer[k] += 1.0);
+  return sum;
+}
+
 // `copies` copies of `bed` side by side along x, without walls or gravity, stepped `steps`
-// times on one thread with `kernel`, the pair pass timed by the phase clock.
+// times on one thread with `kernel`, the pair pass timed by the phase clock; `evict`, when not
+// empty, swept before every step.
 Sample time_copies(const dem::Particles<3>& bed, int last_id, const dem::SystemSettings& set,
-                   double shift, int copies, long steps, double dt, dem::PairKernel kernel) {
+                   double shift, int copies, long steps, double dt, dem::PairKernel kernel,
+                   std::vector<double>& evict) {
   dem::set_pair_kernel(kernel);
   dem::System<3> sys(set);
   for (int c = 0; c < copies; ++c) {
@@ -48,7 +60,11 @@ Sample time_copies(const dem::Particles<3>& bed, int last_id, const dem::SystemS
   }
   sys.step(dt);  // the lists built outside the timed steps
   sys.set_profiling(true);
-  for (long s = 0; s < steps; ++s) sys.step(dt);
+  volatile double swept = 0.0;  // kept, so that the sweep is not optimised away
+  for (long s = 0; s < steps; ++s) {
+    if (!evict.empty()) swept = swept + sweep(evict);
+    sys.step(dt);
+  }
   const dem::PhaseTimes& t = sys.phase_times();
   const auto counts = sys.pair_counts();
   const double n = static_cast<double>(sys.particles().size());
@@ -72,15 +88,32 @@ std::vector<dem::PairKernel> kernels_of(const BenchOptions& o) {
   return k;
 }
 
-// samples[copy count][kernel]: the rounds' samples.
+// A timed column: a kernel, with the caches as the steps leave them or evicted before each step.
+struct Column {
+  dem::PairKernel kernel;
+  bool evicted;
+  std::string name() const {
+    return std::string(dem::pair_kernel_name(kernel)) + (evicted ? "_evicted" : "");
+  }
+};
+
+// Each kernel as is, then (with an eviction buffer) each kernel evicted.
+std::vector<Column> columns_of(const std::vector<dem::PairKernel>& kernels, bool evict) {
+  std::vector<Column> c;
+  c.reserve(2 * kernels.size());
+  for (dem::PairKernel k : kernels) c.push_back({k, false});
+  if (evict)
+    for (dem::PairKernel k : kernels) c.push_back({k, true});
+  return c;
+}
+
+// samples[copy count][column]: the rounds' samples.
 using Samples = std::vector<std::vector<std::vector<Sample>>>;
 
-// The table (stdout, and DIR/footprint.md) and the raw numbers (DIR/footprint.json).
-void publish_tables(const BenchOptions& o, std::size_t per_copy,
-                    const std::vector<dem::PairKernel>& kernels, const Samples& samples,
-                    bool same) {
+// The header of the table in DIR/footprint.md.
+std::string table_head(const BenchOptions& o, std::size_t per_copy,
+                       const std::vector<Column>& columns) {
   std::ostringstream md;
-  json raw = {{"particles_per_copy", per_copy}, {"steps", o.steps}, {"rows", json::array()}};
   md << "## A pair's cost against the bed's footprint (`hopperflow bench footprint`)\n\n"
      << "One bed of " << per_copy << " particles (paper-3d with";
   for (const std::string& s : kDefaultSets) md << " " << s;
@@ -88,14 +121,32 @@ void publish_tables(const BenchOptions& o, std::size_t per_copy,
   for (const std::string& s : o.sets) md << " " << s;
   md << "), copied side by side " << fixed(kGapD, 0) << " D apart, no walls, no gravity; the pair "
      << "pass over " << o.steps << " steps on one thread, per pair within reach; medians of "
-     << o.repeat << ", copy counts and kernels taking turns.\n\n| copies | N | entries / within "
-     << "reach, per particle |";
-  for (dem::PairKernel k : kernels)
-    md << " " << dem::pair_kernel_name(k) << ", ns / pair | against 1 copy |";
+     << o.repeat << ", copy counts and columns taking turns.";
+  if (o.evict_mb > 0)
+    md << " \"Evicted\": a buffer of " << o.evict_mb << " MB read and written before every "
+       << "step, outside the pair pass's clock, so that each step starts with the bed's data out "
+       << "of the caches; \"against as is\": against the same kernel and copy count without it.";
+  md << "\n\n| copies | N | entries / within reach, per particle |";
+  for (const Column& c : columns)
+    md << " " << dem::pair_kernel_name(c.kernel) << (c.evicted ? " evicted" : "")
+       << ", ns / pair | against " << (c.evicted ? "as is" : "1 copy") << " |";
   md << "\n|---|---|---|";
-  for (std::size_t k = 0; k < kernels.size(); ++k) md << "---|---|";
+  for (std::size_t k = 0; k < columns.size(); ++k) md << "---|---|";
   md << "\n";
-  std::vector<double> base(kernels.size(), 0.0);
+  return md.str();
+}
+
+// The table (stdout, and DIR/footprint.md) and the raw numbers (DIR/footprint.json).
+void publish_tables(const BenchOptions& o, std::size_t per_copy, const std::vector<Column>& columns,
+                    const Samples& samples, bool same) {
+  std::ostringstream md;
+  md << table_head(o, per_copy, columns);
+  json raw = {{"particles_per_copy", per_copy},
+              {"steps", o.steps},
+              {"evict_mb", o.evict_mb},
+              {"rows", json::array()}};
+  const std::size_t kernels = o.evict_mb > 0 ? columns.size() / 2 : columns.size();
+  std::vector<double> base(columns.size(), 0.0);
   for (std::size_t c = 0; c < o.copies.size(); ++c) {
     const Sample& first = samples[c][0].front();
     md << "| " << o.copies[c] << " | " << o.copies[c] * static_cast<long>(per_copy) << " | "
@@ -103,24 +154,27 @@ void publish_tables(const BenchOptions& o, std::size_t per_copy,
     json row = {{"copies", o.copies[c]},
                 {"entries_per_particle", first.entries},
                 {"within_reach_per_particle", first.within}};
-    for (std::size_t k = 0; k < kernels.size(); ++k) {
+    std::vector<double> medians;
+    for (std::size_t k = 0; k < columns.size(); ++k) {
       std::vector<double> v;
       for (const Sample& s : samples[c][k]) v.push_back(s.ns_per_pair);
       const double m = median(v);
+      medians.push_back(m);
       if (c == 0) base[k] = m;
+      const double against = columns[k].evicted ? medians[k - kernels] : base[k];
       const auto [mn, mx] = std::minmax_element(v.begin(), v.end());
       md << " " << num(m, 2) << " (" << num(*mn, 2) << "–" << num(*mx, 2) << ") | "
-         << num(m / base[k], 2) << " |";
-      row[dem::pair_kernel_name(kernels[k])] = v;
+         << num(m / against, 2) << " |";
+      row[columns[k].name()] = v;
     }
     md << "\n";
     raw["rows"].push_back(row);
   }
   if (o.copies.front() != 1) md << "\n(\"against 1 copy\": against the first copy count given.)\n";
-  if (kernels.size() > 1)
-    md << "\nFinal positions the same to the bit with every kernel: " << (same ? "yes" : "**no**")
+  if (columns.size() > 1)
+    md << "\nFinal positions the same to the bit in every column: " << (same ? "yes" : "**no**")
        << ".\n";
-  raw["same_with_every_kernel"] = same;
+  raw["same_in_every_column"] = same;
   publish(o, "footprint.md", md.str());
   if (!o.out.empty()) write_file(out_path(o, "footprint.json"), raw.dump(1) + "\n");
 }
@@ -150,20 +204,23 @@ int run_footprint(const BenchOptions& o) {
   const double shift = hi - lo + kGapD * scene.d_max;
   dem::SystemSettings set = dem::system_settings(scene);
   set.g = 0.0;  // a bed falling as a whole would rebuild its lists for nothing
-  Samples samples(o.copies.size(), std::vector<std::vector<Sample>>(kernels.size()));
+  const std::vector<Column> columns = columns_of(kernels, o.evict_mb > 0);
+  std::vector<double> evict(static_cast<std::size_t>(o.evict_mb) << 17, 0.0);  // 2^17 doubles a MB
+  std::vector<double> none;
+  Samples samples(o.copies.size(), std::vector<std::vector<Sample>>(columns.size()));
   bool same = true;
   for (int r = 0; r < o.repeat; ++r)
     for (std::size_t c = 0; c < o.copies.size(); ++c)
-      for (std::size_t k = 0; k < kernels.size(); ++k) {
-        Sample s =
-            time_copies(bed, last_id, set, shift, o.copies[c], o.steps, scene.dt, kernels[k]);
+      for (std::size_t k = 0; k < columns.size(); ++k) {
+        Sample s = time_copies(bed, last_id, set, shift, o.copies[c], o.steps, scene.dt,
+                               columns[k].kernel, columns[k].evicted ? evict : none);
         if (k > 0) same = same && s.x == samples[c][0].back().x;
         samples[c][k].push_back(std::move(s));
       }
   dem::set_pair_kernel(as_run);
 
-  publish_tables(o, bed.size(), kernels, samples, same);
-  if (!same) std::fprintf(stderr, "bench footprint: the kernels' final positions differ\n");
+  publish_tables(o, bed.size(), columns, samples, same);
+  if (!same) std::fprintf(stderr, "bench footprint: the columns' final positions differ\n");
   return same ? 0 : 1;
 }
 

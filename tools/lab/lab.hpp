@@ -21,6 +21,7 @@ struct BenchOptions {
   std::vector<std::string> kernels;  // scaling, footprint: 3D pair kernels side by side; empty:
                                      // the default
   std::vector<int> copies{1, 2, 3, 4, 5};  // footprint: copies of the bed side by side
+  int evict_mb = 0;  // footprint: a buffer swept before every step, MB (0: none)
   bool quick = false;
 };
 
