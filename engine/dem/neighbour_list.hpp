@@ -155,10 +155,15 @@ void cell_list_pairs(const Particles<Dim>& p, double cohesion_range, double skin
   };
   // The neighbour cells of a row along x are consecutive in cell order, so each of the 3 (2D) or
   // 9 (3D) rows around a cell is one range of candidates. Each candidate is kept or not with no
-  // branch (which half of them come later by index no predictor can learn), by within().
+  // branch (which half of them come later by index no predictor can learn), by within(), into a
+  // buffer sized once for all the rows (growing it row by row, which wrote every new element,
+  // cost 45 % more: docs/performance.md, "Kept: the search's buffer sized once").
   auto search = [&](std::size_t first, std::size_t last, std::vector<int>& near,
                     std::vector<Pair<Dim>>& found) {
     found.clear();
+    const int* const sorted_at = sorted.data();
+    const Vec<Dim>* const x_at = x_sorted.data();
+    const double* const r_at = r_sorted.data();
     for (std::size_t i = first; i < last; ++i) {
       if (!finite[i]) continue;
       std::int64_t c[3] = {0, 0, 0};
@@ -166,28 +171,36 @@ void cell_list_pairs(const Particles<Dim>& p, double cohesion_range, double skin
       const std::int64_t zr = Dim == 3 ? 1 : 0;
       const std::int64_t x0 = std::max<std::int64_t>(c[0] - 1, 0);
       const std::int64_t x1 = std::min<std::int64_t>(c[0] + 1, dims[0] - 1);
-      const Vec<Dim> xi = p.x[i];
-      const double ri = p.radius[i];
-      const int self = static_cast<int>(i);
-      std::size_t kept = 0;
+      std::size_t row_lo[9], row_hi[9];  // the rows' candidates, in cell order
+      int rows = 0;
+      std::size_t candidates = 0;
       for (std::int64_t z = std::max<std::int64_t>(c[2] - zr, 0);
            z <= std::min<std::int64_t>(c[2] + zr, dims[2] - 1); ++z)
         for (std::int64_t y = std::max<std::int64_t>(c[1] - 1, 0);
              y <= std::min<std::int64_t>(c[1] + 1, dims[1] - 1); ++y) {
           const std::int64_t lo_cell[3] = {x0, y, z}, hi_cell[3] = {x1, y, z};
-          const int s0 = start[static_cast<std::size_t>(index(lo_cell))];
-          const int s1 = start[static_cast<std::size_t>(index(hi_cell)) + 1];
-          near.resize(kept + static_cast<std::size_t>(s1 - s0));
-          for (auto s = static_cast<std::size_t>(s0); s < static_cast<std::size_t>(s1); ++s) {
-            const bool later = sorted[s] > self;
-            const bool close = within<Dim>(xi, ri, x_sorted[s], r_sorted[s], cohesion_range, skin);
-            near[kept] = sorted[s];
-            kept += static_cast<std::size_t>(later & close);
-          }
+          row_lo[rows] = static_cast<std::size_t>(start[static_cast<std::size_t>(index(lo_cell))]);
+          row_hi[rows] =
+              static_cast<std::size_t>(start[static_cast<std::size_t>(index(hi_cell)) + 1]);
+          candidates += row_hi[rows] - row_lo[rows];
+          ++rows;
         }
-      near.resize(kept);
-      std::sort(near.begin(), near.end());
-      for (int j : near) found.push_back({self, j, Vec<Dim>::Zero()});
+      if (near.size() < candidates) near.resize(2 * candidates);
+      int* const kept_at = near.data();
+      const Vec<Dim> xi = p.x[i];
+      const double ri = p.radius[i];
+      const int self = static_cast<int>(i);
+      std::size_t kept = 0;
+      for (int row = 0; row < rows; ++row)
+        for (std::size_t s = row_lo[row]; s < row_hi[row]; ++s) {
+          const int j = sorted_at[s];
+          const bool later = j > self;
+          const bool close = within<Dim>(xi, ri, x_at[s], r_at[s], cohesion_range, skin);
+          kept_at[kept] = j;
+          kept += static_cast<std::size_t>(later & close);
+        }
+      std::sort(kept_at, kept_at + kept);
+      for (std::size_t q = 0; q < kept; ++q) found.push_back({self, kept_at[q], Vec<Dim>::Zero()});
     }
   };
 #pragma omp parallel for num_threads(T) if (T > 1) schedule(static, 1)
