@@ -156,8 +156,8 @@ void cell_list_pairs(const Particles<Dim>& p, double cohesion_range, double skin
   // The neighbour cells of a row along x are consecutive in cell order, so each of the 3 (2D) or
   // 9 (3D) rows around a cell is one range of candidates. Each candidate is kept or not with no
   // branch (which half of them come later by index no predictor can learn), by within(), into a
-  // buffer sized once for all the rows (growing it row by row, which wrote every new element,
-  // cost 45 % more: docs/performance.md, "Kept: the search's buffer sized once").
+  // buffer sized for all the rows at once (growing it row by row, which wrote every new element,
+  // cost 47 % more: docs/performance.md, "Kept: the search's buffer sized once").
   auto search = [&](std::size_t first, std::size_t last, std::vector<int>& near,
                     std::vector<Pair<Dim>>& found) {
     found.clear();
@@ -185,7 +185,7 @@ void cell_list_pairs(const Particles<Dim>& p, double cohesion_range, double skin
           candidates += row_hi[rows] - row_lo[rows];
           ++rows;
         }
-      if (near.size() < candidates) near.resize(2 * candidates);
+      if (near.size() < candidates) near.resize(2 * candidates);  // doubled: it rarely grows again
       int* const kept_at = near.data();
       const Vec<Dim> xi = p.x[i];
       const double ri = p.radius[i];
@@ -207,8 +207,8 @@ void cell_list_pairs(const Particles<Dim>& p, double cohesion_range, double skin
   for (int t = 0; t < T; ++t) {
     const std::size_t u = static_cast<std::size_t>(t);
     const auto start = std::chrono::steady_clock::now();
-    // The search writes its two vectors' headers at every row and pair, so it works on vectors
-    // on this thread's stack, their buffers moved in and back out (capacity kept). Side by side
+    // The search writes `found`'s header at every pair (and `near`'s when it grows), so it works
+    // on vectors on this thread's stack, their buffers moved in and back out (capacity kept). Side by side
     // in scratch, the threads' headers share cache lines, which two cores writing them would pass
     // back and forth: on a 10^5-particle bed the search then took longer on two threads than on
     // one (docs/performance.md, "The rebuild on two threads").

@@ -74,7 +74,7 @@ TEST_CASE("bench profile prints the pairs' index distance of the filled bed", "[
 // bench footprint lays copies of one bed side by side without joining them: every copy count has
 // the bed's pairs per particle (a copy touching or overlapping another would add pairs), and the
 // kernels' final positions agree to the bit (the lanes where this processor has them), with the
-// caches evicted before every step as without.
+// caches evicted before every step as without; the load-latency chase visits every line.
 TEST_CASE("bench footprint keeps the bed's pairs at every copy count", "[cli][bench]") {
   const std::filesystem::path dir = scratch_dir() / "footprint";
   const std::string kernels =
@@ -95,5 +95,13 @@ TEST_CASE("bench footprint keeps the bed's pairs at every copy count", "[cli][be
   CHECK(rows[1]["within_reach_per_particle"] == rows[0]["within_reach_per_particle"]);
   CHECK(rows[1]["scalar"].size() == 1);
   CHECK(rows[1]["scalar_evicted"].size() == 1);
+  CHECK(rows[1]["step_data_mb"].get<double>() > rows[0]["step_data_mb"].get<double>());
+  // The latency chase goes once through every line of each buffer, and its loads take time.
+  const nlohmann::json& latency = doc["load_latency"];
+  REQUIRE(latency.size() == 6);
+  for (const nlohmann::json& l : latency) {
+    CHECK(l["lines_one_lap_visits"] == l["lines"]);
+    CHECK(l["ns"].get<double>() > 0.0);
+  }
   std::filesystem::remove_all(dir);
 }

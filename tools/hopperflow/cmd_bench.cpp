@@ -71,7 +71,7 @@ void add_footprint_command(CLI::App& bench, Action& action) {
       "footprint",
       "A pair's cost against the memory a step goes through: one settled 3D bed and copies of it "
       "side by side (the same pairs in the same order), the pair pass timed for each copy count "
-      "and kernel (2.5 min: 2 min of fill)");
+      "and kernel (2.5 min: 2 min of fill; 3.3 min with --evict 64)");
   add_common(fp);
   fp->add_option("--copies", o.copies, "Copy counts, each timed (default 1 2 3 4 5)")
       ->check(CLI::Range(1, 64));

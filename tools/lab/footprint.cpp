@@ -6,8 +6,11 @@
 // is timed again with the buffer swept before every step, outside the pair pass's clock, so that
 // each step starts with the bed's data out of the caches.
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <numeric>
+#include <random>
 #include <sstream>
 #include <thread>
 
@@ -92,6 +95,7 @@ std::vector<dem::PairKernel> kernels_of(const BenchOptions& o) {
 struct Column {
   dem::PairKernel kernel;
   bool evicted;
+  std::size_t as_is;  // the column of this kernel without eviction
   std::string name() const {
     return std::string(dem::pair_kernel_name(kernel)) + (evicted ? "_evicted" : "");
   }
@@ -101,10 +105,66 @@ struct Column {
 std::vector<Column> columns_of(const std::vector<dem::PairKernel>& kernels, bool evict) {
   std::vector<Column> c;
   c.reserve(2 * kernels.size());
-  for (dem::PairKernel k : kernels) c.push_back({k, false});
+  for (std::size_t k = 0; k < kernels.size(); ++k) c.push_back({kernels[k], false, k});
   if (evict)
-    for (dem::PairKernel k : kernels) c.push_back({k, true});
+    for (std::size_t k = 0; k < kernels.size(); ++k) c.push_back({kernels[k], true, k});
   return c;
+}
+
+// The bytes a step goes through a particle: the seven arrays of 3-vectors it reads or writes
+// (positions, half-step and predicted velocities, spins, forces, torques, positions at the last
+// rebuild), the three of doubles (radii, inverse masses and inertias), and the pair records.
+double step_bytes_per_particle(double entries) {
+  return 7.0 * sizeof(dem::Vec<3>) + 3.0 * sizeof(double) +
+         entries * static_cast<double>(sizeof(dem::Pair<3>));
+}
+
+// The machine's load latency for data of one size: one dependent load at a time over a buffer's
+// cache lines in random order, a single cycle through all of them (Sattolo's shuffle), after one
+// lap that warms the buffer and counts the lines the cycle visits.
+struct Latency {
+  double mb = 0.0, ns = 0.0;
+  std::size_t lines = 0, cycle = 0;  // the buffer's lines, and those one lap visits
+};
+Latency load_latency(double mb) {
+  struct alignas(64) Line {
+    std::size_t next;
+  };
+  Latency out;
+  out.mb = mb;
+  out.lines = static_cast<std::size_t>(mb * 1048576.0) / sizeof(Line);
+  std::vector<std::size_t> order(out.lines);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::mt19937_64 rng(1);
+  for (std::size_t k = out.lines - 1; k > 0; --k)
+    std::swap(order[k], order[std::uniform_int_distribution<std::size_t>(0, k - 1)(rng)]);
+  std::vector<Line> buffer(out.lines);
+  for (std::size_t k = 0; k < out.lines; ++k) buffer[k].next = order[k];
+  std::size_t q = 0;
+  do {
+    q = buffer[q].next;
+    ++out.cycle;
+  } while (q != 0 && out.cycle <= out.lines);
+  const std::size_t hops = std::max<std::size_t>(2000000, 2 * out.lines);
+  const auto start = std::chrono::steady_clock::now();
+  for (std::size_t h = 0; h < hops; ++h) q = buffer[q].next;
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  volatile std::size_t kept = q;  // the chase is not optimised away
+  static_cast<void>(kept);
+  out.ns = seconds / static_cast<double>(hops) * 1e9;
+  return out;
+}
+
+// The latencies as a table, for footprint.md.
+std::string latency_table(const std::vector<Latency>& latencies) {
+  std::ostringstream md;
+  md << "\n### The machine's load latency\n\nOne dependent load at a time over a buffer's "
+     << "cache lines in random order (one cycle through all of them), after a lap that warms it: "
+     << "where the caches end, against the memory a step of each copy count goes through.\n\n"
+     << "| buffer, MB | ns a load |\n|---|---|\n";
+  for (const Latency& l : latencies) md << "| " << num(l.mb, 3) << " | " << num(l.ns, 3) << " |\n";
+  return md.str();
 }
 
 // samples[copy count][column]: the rounds' samples.
@@ -126,18 +186,19 @@ std::string table_head(const BenchOptions& o, std::size_t per_copy,
     md << " \"Evicted\": a buffer of " << o.evict_mb << " MB read and written before every "
        << "step, outside the pair pass's clock, so that each step starts with the bed's data out "
        << "of the caches; \"against as is\": against the same kernel and copy count without it.";
-  md << "\n\n| copies | N | entries / within reach, per particle |";
+  md << "\n\n| copies | N | entries / within reach, per particle | a step's data, MB |";
   for (const Column& c : columns)
     md << " " << dem::pair_kernel_name(c.kernel) << (c.evicted ? " evicted" : "")
        << ", ns / pair | against " << (c.evicted ? "as is" : "1 copy") << " |";
-  md << "\n|---|---|---|";
+  md << "\n|---|---|---|---|";
   for (std::size_t k = 0; k < columns.size(); ++k) md << "---|---|";
   md << "\n";
   return md.str();
 }
 
 // The table (stdout, and DIR/footprint.md) and the raw numbers (DIR/footprint.json).
-void publish_tables(const BenchOptions& o, std::size_t per_copy, const std::vector<Column>& columns,
+void publish_tables(const BenchOptions& o, std::size_t per_copy,
+                    const std::vector<Latency>& latencies, const std::vector<Column>& columns,
                     const Samples& samples, bool same) {
   std::ostringstream md;
   md << table_head(o, per_copy, columns);
@@ -145,13 +206,16 @@ void publish_tables(const BenchOptions& o, std::size_t per_copy, const std::vect
               {"steps", o.steps},
               {"evict_mb", o.evict_mb},
               {"rows", json::array()}};
-  const std::size_t kernels = o.evict_mb > 0 ? columns.size() / 2 : columns.size();
   std::vector<double> base(columns.size(), 0.0);
   for (std::size_t c = 0; c < o.copies.size(); ++c) {
     const Sample& first = samples[c][0].front();
     md << "| " << o.copies[c] << " | " << o.copies[c] * static_cast<long>(per_copy) << " | "
        << fixed(first.entries, 2) << " / " << fixed(first.within, 2) << " |";
+    const double step_mb = static_cast<double>(o.copies[c]) * static_cast<double>(per_copy) *
+                           step_bytes_per_particle(first.entries) / 1048576.0;
+    md << " " << fixed(step_mb, 1) << " |";
     json row = {{"copies", o.copies[c]},
+                {"step_data_mb", step_mb},
                 {"entries_per_particle", first.entries},
                 {"within_reach_per_particle", first.within}};
     std::vector<double> medians;
@@ -161,7 +225,7 @@ void publish_tables(const BenchOptions& o, std::size_t per_copy, const std::vect
       const double m = median(v);
       medians.push_back(m);
       if (c == 0) base[k] = m;
-      const double against = columns[k].evicted ? medians[k - kernels] : base[k];
+      const double against = columns[k].evicted ? medians[columns[k].as_is] : base[k];
       const auto [mn, mx] = std::minmax_element(v.begin(), v.end());
       md << " " << num(m, 2) << " (" << num(*mn, 2) << "–" << num(*mx, 2) << ") | "
          << num(m / against, 2) << " |";
@@ -175,6 +239,11 @@ void publish_tables(const BenchOptions& o, std::size_t per_copy, const std::vect
     md << "\nFinal positions the same to the bit in every column: " << (same ? "yes" : "**no**")
        << ".\n";
   raw["same_in_every_column"] = same;
+  md << latency_table(latencies);
+  raw["load_latency"] = json::array();
+  for (const Latency& l : latencies)
+    raw["load_latency"].push_back(
+        {{"mb", l.mb}, {"ns", l.ns}, {"lines", l.lines}, {"lines_one_lap_visits", l.cycle}});
   publish(o, "footprint.md", md.str());
   if (!o.out.empty()) write_file(out_path(o, "footprint.json"), raw.dump(1) + "\n");
 }
@@ -219,9 +288,16 @@ int run_footprint(const BenchOptions& o) {
       }
   dem::set_pair_kernel(as_run);
 
-  publish_tables(o, bed.size(), columns, samples, same);
+  std::vector<Latency> latencies;
+  bool cycles = true;  // every lap through every line once
+  for (double mb : {0.25, 1.0, 4.0, 16.0, 32.0, 64.0}) {
+    latencies.push_back(load_latency(mb));
+    cycles = cycles && latencies.back().cycle == latencies.back().lines;
+  }
+  publish_tables(o, bed.size(), latencies, columns, samples, same);
+  if (!cycles) std::fprintf(stderr, "bench footprint: a latency chase missed lines\n");
   if (!same) std::fprintf(stderr, "bench footprint: the columns' final positions differ\n");
-  return same ? 0 : 1;
+  return same && cycles ? 0 : 1;
 }
 
 }  // namespace hopperflow::bench
