@@ -208,10 +208,10 @@ void cell_list_pairs(const Particles<Dim>& p, double cohesion_range, double skin
     const std::size_t u = static_cast<std::size_t>(t);
     const auto start = std::chrono::steady_clock::now();
     // The search writes `found`'s header at every pair (and `near`'s when it grows), so it works
-    // on vectors on this thread's stack, their buffers moved in and back out (capacity kept). Side by side
-    // in scratch, the threads' headers share cache lines, which two cores writing them would pass
-    // back and forth: on a 10^5-particle bed the search then took longer on two threads than on
-    // one (docs/performance.md, "The rebuild on two threads").
+    // on vectors on this thread's stack, their buffers moved in and back out (capacity kept). Side
+    // by side in scratch, the threads' headers share cache lines, which two cores writing them
+    // would pass back and forth: on a 10^5-particle bed the search then took longer on two threads
+    // than on one (docs/performance.md, "The rebuild on two threads").
     std::vector<int> near = std::move(scratch.near[u]);
     std::vector<Pair<Dim>> found = std::move(found_by(u));
     search(first[u], first[u + 1], near, found);
