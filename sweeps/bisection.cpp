@@ -46,14 +46,15 @@ std::string FcritResult::text(double f_max) const {
       break;
   }
   if (slow_f) out.append(", c").append(hz(*slow_f));
+  if (partial_low) out.append(" (partial at ").append(hz(lo)).append(")");
   if (non_monotonic) out.append(" (non-monotonic)");
   if (unstable) out.append(" (unstable)");
   return out;
 }
 
 int max_probes(const FcritSettings& s) {
-  int n = 2;
-  for (double width = s.f_max; width > s.tolerance; width /= 2) ++n;
+  int n = 2;  // f = 0 and f_max, then two bisections (to the total run, then to the none below)
+  for (double width = s.f_max; width > s.tolerance; width /= 2) n += 2;
   return n + (s.check_above ? 1 : 0);
 }
 
@@ -61,6 +62,21 @@ const Probe* BisectionSearch::find(double f) const {
   for (const Probe& p : probes_)
     if (p.f == f) return &p;
   return nullptr;
+}
+
+// Bisects (lo, hi) on the tolerance grid: a probe for which `upper` holds moves hi down,
+// any other moves lo up. Returns the frequency to probe next, if the bracket is not yet narrow.
+std::optional<double> BisectionSearch::narrow(double& lo, double& hi,
+                                              bool (*upper)(FlowClass)) const {
+  while (hi - lo > s_.tolerance * (1.0 + 1e-9)) {
+    double mid = std::round(0.5 * (lo + hi) / s_.tolerance) * s_.tolerance;
+    if (mid <= lo || mid >= hi) mid = 0.5 * (lo + hi);  // off the grid only if it must be
+    if (mid <= lo || mid >= hi) break;                  // no double left between them
+    const Probe* p = find(mid);
+    if (!p) return mid;
+    (upper(p->flow) ? hi : lo) = mid;
+  }
+  return std::nullopt;
 }
 
 BisectionSearch::State BisectionSearch::replay() const {
@@ -79,18 +95,25 @@ BisectionSearch::State BisectionSearch::replay() const {
   const Probe* top = find(s_.f_max);
   if (!top) return ask(s_.f_max);
   if (top->flow != FlowClass::total) return end(FcritResult::infinite);
-  double lo = 0.0, hi = s_.f_max;
-  while (hi - lo > s_.tolerance * (1.0 + 1e-9)) {
-    double mid = std::round(0.5 * (lo + hi) / s_.tolerance) * s_.tolerance;
-    if (mid <= lo || mid >= hi) mid = 0.5 * (lo + hi);  // off the grid only if it must be
-    if (mid <= lo || mid >= hi) break;                  // no double left between them
-    const Probe* p = find(mid);
-    if (!p) return ask(mid);
-    (p->flow == FlowClass::total ? hi : lo) = mid;
+  // First the lowest total: between the last run that was not total and the first that was.
+  double below = 0.0, hi = s_.f_max;
+  if (const auto f = narrow(below, hi, [](FlowClass c) { return c == FlowClass::total; }))
+    return ask(*f);
+  // The bracket's lower end is a run with no significant discharge (paper, Table 4: "lowest
+  // value had no significant discharge"). Where the run below the total one was partial, bisect
+  // again between the highest such run below it and the nearest run that discharged something.
+  double lo = 0.0;
+  if (find(below)->flow != FlowClass::none && p0->flow == FlowClass::none) {
+    double some = below;
+    if (const auto f = narrow(lo, some, [](FlowClass c) { return c != FlowClass::none; }))
+      return ask(*f);
+  } else if (find(below)->flow == FlowClass::none) {
+    lo = below;
   }
   st.kind = FcritResult::bracket;
   st.lo = lo;
   st.hi = hi;
+  st.partial_low = p0->flow != FlowClass::none && find(lo)->flow != FlowClass::none;
   if (s_.check_above && hi + s_.tolerance < s_.f_max && !find(hi + s_.tolerance))
     st.next = hi + s_.tolerance;
   return st;
@@ -110,16 +133,15 @@ FcritResult BisectionSearch::result() const {
   r.kind = st.kind;
   r.lo = st.lo;
   r.hi = st.hi;
+  r.partial_low = st.partial_low;
   r.probes = probes_;
   for (const Probe& p : r.probes) r.unstable = r.unstable || p.unstable;
-  // Monotonicity: nothing at or below lo may be total, nothing at or above hi may fail. By
-  // construction of the bisection only the probe above the bracket can break this.
-  const double lo =
-      r.kind == FcritResult::zero ? -1.0 : (r.kind == FcritResult::infinite ? s.f_max : r.lo);
+  // Monotonicity: nothing below hi may be total, nothing at or above hi may fail. The probe
+  // above the bracket can break this, and so can a total run met by the bisection below it.
   const double hi =
       r.kind == FcritResult::zero ? 0.0 : (r.kind == FcritResult::infinite ? 1e300 : r.hi);
   for (const Probe& p : r.probes) {
-    if (p.f <= lo && p.flow == FlowClass::total) r.non_monotonic = true;
+    if (p.f < hi && p.flow == FlowClass::total) r.non_monotonic = true;
     if (p.f >= hi && p.flow != FlowClass::total) r.non_monotonic = true;
   }
   // "c": a total discharge much slower than the fastest total probe of the cell (Table 4).

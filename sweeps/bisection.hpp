@@ -1,8 +1,10 @@
 // The search for the critical frequency of a cell (SPEC section 4, paper Table 4): probe f = 0; if
 // the discharge is total, f_crit = 0. Probe f_max; if it is not total, f_crit = infinity(f_max).
 // Otherwise bisect between the last "not total" and the first "total" probe, on a grid of the
-// tolerance, until the bracket is no wider than the tolerance. A probe just above the bracket
-// checks monotonicity. Pure logic over a probe function, so it is tested on fake models.
+// tolerance, until the bracket is no wider than the tolerance; if the probe below it discharged
+// partly, bisect below it to the highest run with no significant discharge (class none), the
+// bracket's lower end. A probe just above the bracket checks monotonicity. Pure logic over a
+// probe function, so it is tested on fake models.
 #pragma once
 
 #include <functional>
@@ -38,9 +40,10 @@ struct FcritSettings {
 
 struct FcritResult {
   enum Kind { zero, bracket, infinite } kind = zero;
-  double lo = 0.0, hi = 0.0;             // Hz: not total at lo, total at hi (kind == bracket)
+  double lo = 0.0, hi = 0.0;             // Hz: class none at lo, total at hi (kind == bracket)
+  bool partial_low = false;              // no run was of class none: lo = 0 discharged partly
   std::optional<double> slow_f;          // lowest total probe discharging "significantly slower"
-  bool non_monotonic = false;            // the probe above the bracket was not total
+  bool non_monotonic = false;            // a run at or above hi not total, or one below it total
   bool unstable = false;                 // some probe of the cell ended unstable
   std::vector<Probe> probes;             // in the order they were made
   std::string text(double f_max) const;  // the paper's notation: 0, 60-70, 60-70 c65, inf(150)
@@ -61,8 +64,10 @@ class BisectionSearch {
     std::optional<double> next;
     FcritResult::Kind kind = FcritResult::zero;
     double lo = 0.0, hi = 0.0;
+    bool partial_low = false;
   };
   State replay() const;  // the search's path through the probes made so far
+  std::optional<double> narrow(double& lo, double& hi, bool (*upper)(FlowClass)) const;
   const Probe* find(double f) const;
   FcritSettings s_;
   double t_vib_ = 0.0;         // s
@@ -73,8 +78,8 @@ class BisectionSearch {
 FcritResult find_fcrit(const FcritSettings& s, double t_vib,
                        const std::function<Probe(double)>& probe);
 
-// The frequencies find_fcrit would probe if every probe said "not total" below hi: an upper bound
-// of the probes a cell needs (for progress estimates).
+// An upper bound of the probes a cell needs (for progress estimates): f = 0, f_max, both
+// bisections to the tolerance and the probe above the bracket.
 int max_probes(const FcritSettings& s);
 
 }  // namespace hopperflow::sweeps

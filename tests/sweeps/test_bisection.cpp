@@ -1,4 +1,5 @@
 // The f_crit search of SPEC section 4 on fake models with known answers.
+#include <array>
 #include <catch2/catch.hpp>
 #include <cmath>
 
@@ -105,4 +106,57 @@ TEST_CASE("classification thresholds split none, partial and total", "[sweeps][b
   CHECK(classify(0.10, t) == FlowClass::partial);
   CHECK(classify(0.89, t) == FlowClass::partial);
   CHECK(classify(0.90, t) == FlowClass::total);
+}
+
+namespace {
+// A model with three classes: none below `partial_from`, partial up to `total_from`, total above.
+std::function<Probe(double)> three_classes(double partial_from, double total_from, int* calls) {
+  return [=](double f) {
+    ++*calls;
+    const FlowClass c = f >= total_from     ? FlowClass::total
+                        : f >= partial_from ? FlowClass::partial
+                                            : FlowClass::none;
+    const double fraction = c == FlowClass::total ? 1.0 : (c == FlowClass::partial ? 0.5 : 0.0);
+    return Probe{f, fraction, c == FlowClass::total ? std::optional<double>(0.2) : std::nullopt, c};
+  };
+}
+}  // namespace
+
+TEST_CASE("the bracket's lower end is a run with no significant discharge, not a partial one",
+          "[sweeps][bisection]") {
+  // Partial from 32 Hz, total from 63 Hz: the total edge is 60-65 and the run at 60 Hz is
+  // partial, so the search bisects on below it to the last run of class none (30 Hz).
+  const std::array<std::array<double, 4>, 4> cases{
+      {{32, 63, 30, 65}, {61, 63, 60, 65}, {3, 63, 0, 65}, {1, 149, 0, 150}}};
+  for (const auto& [partial_from, total_from, lo, hi] : cases) {
+    int calls = 0;
+    const FcritResult r =
+        find_fcrit(FcritSettings{}, 0.1, three_classes(partial_from, total_from, &calls));
+    INFO("partial from " << partial_from << ", total from " << total_from);
+    REQUIRE(r.kind == FcritResult::bracket);
+    CHECK(r.lo == lo);
+    CHECK(r.hi == hi);
+    const auto at = [&](double f) {
+      for (const Probe& p : r.probes)
+        if (p.f == f) return p.flow;
+      FAIL("no probe at " << f);
+      return FlowClass::partial;
+    };
+    CHECK(at(r.lo) == FlowClass::none);
+    CHECK(at(r.hi) == FlowClass::total);
+    CHECK_FALSE(r.partial_low);
+    CHECK_FALSE(r.non_monotonic);
+    CHECK(calls <= max_probes(FcritSettings{}));
+  }
+}
+
+TEST_CASE("a cell that discharges partly unvibrated has no run of class none: said in the text",
+          "[sweeps][bisection]") {
+  int calls = 0;
+  const FcritResult r = find_fcrit(FcritSettings{}, 0.1, three_classes(0, 63, &calls));
+  REQUIRE(r.kind == FcritResult::bracket);
+  CHECK(r.lo == 0.0);
+  CHECK(r.hi == 65.0);
+  CHECK(r.partial_low);
+  CHECK(r.text(150) == "0\u201365 (partial at 0)");
 }
