@@ -177,12 +177,12 @@ json stored_definition(const json& doc, const json& scene, const SweepSpec& s) {
 // the runs: the resolved settings and every cell's resolved scene (so a changed default of this
 // program is another sweep); names, notes, the table layout, the paper's values and the
 // stress-arc settings can change without invalidating a database.
-std::string runs_hash(const SweepSpec& s) {
+std::string runs_hash(const SweepSpec& s, int physics_version) {
   const std::vector<Cell> cells = expand(s);
   json runs_part = s.definition;
   for (const char* k : {"name", "description", "table", "arc", "paper", "scene"})
     runs_part.erase(k);
-  std::string text = "physics " + std::to_string(dem::kPhysicsVersion) + "\n";
+  std::string text = "physics " + std::to_string(physics_version) + "\n";
   text.append(runs_part.dump());
   for (const Cell& c : cells) {
     text.push_back('\n');
@@ -219,8 +219,24 @@ SweepSpec sweep_from_json(const json& doc, const std::string& source, const std:
   for (const auto& [row, cols] : paper.items())
     for (const auto& [col, text] : cols.items()) s.paper[row][col] = text.get<std::string>();
   s.definition = stored_definition(doc, scene, s);
-  s.hash = runs_hash(s);  // validates every cell
+  s.hash = runs_hash(s, dem::kPhysicsVersion);  // validates every cell
   return s;
+}
+
+int physics_version_of(const SweepSpec& spec, const std::string& hash) {
+  for (int v = dem::kPhysicsVersion; v >= 1; --v)
+    if (runs_hash(spec, v) == hash) return v;
+  return 0;
+}
+
+std::string hash_mismatch(const SweepSpec& spec, const std::string& held) {
+  if (held == spec.hash) return "";
+  if (const int v = physics_version_of(spec, held); v > 0)
+    return "holds this sweep as physics version " + std::to_string(v) +
+           " of the engine ran it; this engine is version " + std::to_string(dem::kPhysicsVersion) +
+           " and computes its runs differently (docs/dem.md: a rerun makes other runs)";
+  return "holds another sweep (hash " + held + "; this sweep's is " + spec.hash +
+         "), a changed definition";
 }
 
 std::vector<Cell> expand(const SweepSpec& s) {

@@ -72,6 +72,15 @@ struct Cell {
 // "table4.json:/axes/B/2: ...". Every cell's scene is validated too, so a bad sweep fails before
 // anything runs or any database is touched.
 SweepSpec load_sweep(const std::string& path);
+
+// The physics version (dem::kPhysicsVersion or an earlier one) under which this sweep's runs
+// have the hash `hash`; 0 if none: another sweep. A database made by an earlier engine holds
+// the same definition, but its runs are not what this engine computes.
+int physics_version_of(const SweepSpec& spec, const std::string& hash);
+
+// Why a database holding the hash `held` is not this sweep as this engine runs it ("" if it is):
+// made by an earlier physics version, or another definition.
+std::string hash_mismatch(const SweepSpec& spec, const std::string& held);
 SweepSpec sweep_from_json(const nlohmann::json& doc, const std::string& source,
                           const std::string& base_dir);
 

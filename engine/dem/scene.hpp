@@ -94,9 +94,11 @@ struct Scene {
 };
 
 // What the engine computes, numbered: a sweep's hash includes it, so a database written by an
-// earlier engine is recognised as another sweep. 2: the dashpot at the velocity of the force
-// time, vibrators touching only inside the hopper, the protocol in seconds, escapes counted.
-inline constexpr int kPhysicsVersion = 2;
+// earlier engine is recognised as made by it (sweeps::physics_version_of) and not resumed.
+// 2: the dashpot at the velocity of the force time, vibrators touching only inside the hopper,
+// the protocol in seconds, escapes counted. 3: a vibrator's flat faces at rest and its corners
+// sliding, instead of dilating with the disc (vibrated runs only; unvibrated runs are the same).
+inline constexpr int kPhysicsVersion = 3;
 
 // From this many particles a 3D scene that leaves the skin unset gets the small one (0.05 D).
 inline constexpr int kSmallSkinFromN = 10000;

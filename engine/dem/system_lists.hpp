@@ -293,9 +293,9 @@ void System<Dim>::wall_pass(Self& self, const std::vector<V>& v_force, Law&& law
   for (std::size_t k = 0; k < self.vibrators_.size(); ++k) {
     const Vibrator& v = self.vibrators_[k];
     const VibratorBody body(v, radius(v, self.time));
-    // The disc dilates: its point p moves at (dr/dt / r)(p - centre), dr/dt on the arc.
-    // (a radius of 0, reached when A = R_vib, is a point that does not dilate)
-    const double rate = body.radius() > 0.0 ? radial_velocity(v, self.time) / body.radius() : 0.0;
+    // The surface moves along its normal only: dr/dt on the arc, at rest on the flat faces
+    // (VibratorBody::surface_velocity).
+    const double rdot = radial_velocity(v, self.time);
     over(self.wall_lists_[self.vibrator_index_[k]], [&](auto& c, Mark& m) {
       const std::size_t i = static_cast<std::size_t>(c.i);
       const Vec2 q(p.x[i][0], p.x[i][S::up]);
@@ -308,7 +308,7 @@ void System<Dim>::wall_pass(Self& self, const std::vector<V>& v_force, Law&& law
       g.n = lift(b.normal);
       g.delta = p.radius[i] - b.distance;
       g.r_c = 0.0;
-      wall_motion(i, g, lift(rate * (b.point - body.centre())));
+      wall_motion(i, g, lift(body.surface_velocity(b, rdot)));
       handle(c, g, m);
     });
   }

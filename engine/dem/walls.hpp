@@ -82,9 +82,15 @@ inline bool inside_hopper(const Vibrator& v, const Vec2& q) {
 // outward normal there (unit, pointing towards the point when outside) and the body's point
 // that is nearest (outside) or where the point leaves it fastest (inside).
 struct BodyDistance {
+  // The part of the body's boundary the point is nearest: the arc, a flat face (on the wall line
+  // or the orifice level), the corner where the arc meets a face, or the corner of the two faces.
+  enum class Feature { arc, face, arc_corner, face_corner };
   double distance = 0.0;  // m
   Vec2 normal = Vec2::Zero();
   Vec2 point = Vec2::Zero();
+  Feature feature = Feature::arc;
+  int cut = 0;               // the face, or the arc corner's face: 0 the wall line, 1 the orifice
+  double corner_sign = 0.0;  // arc corner: +1 at the chord's upper end along the face, -1 lower
 };
 
 // What particles touch of a vibrator of radius R (SPEC section 3): its disc cut by the hopper's
@@ -94,6 +100,8 @@ struct BodyDistance {
 // no contact switches on deep inside a growing circle.
 class VibratorBody {
  public:
+  using Feature = BodyDistance::Feature;
+
   VibratorBody(const Vibrator& v, double R) : c_(v.centre), R_(R) {
     cuts_[0] = {v.wall_point, v.inward};
     cuts_[1] = {Vec2(0.0, 0.0), Vec2(0.0, 1.0)};  // the orifice level
@@ -118,6 +126,8 @@ class VibratorBody {
         b.normal = dc > 0.0 ? Vec2(d / dc) : Vec2(cuts_[0].normal);
       } else {
         b.normal = -cuts_[k - 1].normal;
+        b.feature = Feature::face;
+        b.cut = k - 1;
       }
       b.point = q + depth[k] * b.normal;
       return b;
@@ -125,25 +135,63 @@ class VibratorBody {
     // Outside: the nearest of the nearest points of the arc and of the two flat faces.
     BodyDistance best;
     best.distance = std::numeric_limits<double>::infinity();
-    auto consider = [&](const Vec2& p) {
+    auto consider = [&](const Vec2& p, Feature feature, int cut, double corner_sign) {
       const double dist = (q - p).norm();
-      if (dist < best.distance) best.distance = dist, best.point = p;
+      if (dist < best.distance) {
+        best.distance = dist, best.point = p;
+        best.feature = feature, best.cut = cut, best.corner_sign = corner_sign;
+      }
     };
     if (dc > 0.0) {
       const Vec2 p = c_ + (R_ / dc) * d;
-      if (side(cuts_[0], p) >= 0.0 && side(cuts_[1], p) >= 0.0) consider(p);
+      if (side(cuts_[0], p) >= 0.0 && side(cuts_[1], p) >= 0.0) consider(p, Feature::arc, 0, 0.0);
     }
     for (int k = 0; k < 2; ++k) {
       const Chord& ch = chords_[k];
       if (!ch.exists) continue;
       const Vec2 u = tangent(cuts_[k]);
       const double s = std::clamp((q - cuts_[k].point).dot(u), ch.lo, ch.hi);
-      consider(cuts_[k].point + s * u);
+      Feature feature = Feature::face;
+      double sign = 0.0;
+      if (s == ch.lo || s == ch.hi) {  // an end of the face: a corner
+        const bool upper = s == ch.hi;
+        feature =
+            (upper ? ch.hi_on_arc : ch.lo_on_arc) ? Feature::arc_corner : Feature::face_corner;
+        sign = upper ? 1.0 : -1.0;
+      }
+      consider(cuts_[k].point + s * u, feature, k, sign);
     }
     if (!std::isfinite(best.distance)) return best;  // an empty body (a circle inside its wall)
     best.normal =
         best.distance > 0.0 ? Vec2((q - best.point) / best.distance) : Vec2(cuts_[0].normal);
     return best;
+  }
+
+  // The velocity (m/s) of the body's surface at b.point, seen along b.normal, when the radius
+  // changes at dr/dt = rdot (m/s). The boundary moves only along its own normal, at the rate it
+  // moves there, so the speed along b.normal is -d(distance)/dt at a fixed point, and the
+  // surface has no tangential motion:
+  // - the arc dilates: its point p moves at (rdot / r)(p - centre), rdot along the normal;
+  // - the flat faces are the static wall line and orifice level: at rest;
+  // - where the arc meets a face, the corner slides along the face at
+  //   V = (r rdot / half chord) along it (it stays on the circle and on the line), and a contact
+  //   there moves at (V . n) n: rdot n at the arc's normal, 0 at the face's, so the velocity is
+  //   continuous around the corner; the corner of the two faces is at rest.
+  Vec2 surface_velocity(const BodyDistance& b, double rdot) const {
+    switch (b.feature) {
+      case Feature::arc:
+        return R_ > 0.0 ? Vec2((rdot / R_) * (b.point - c_)) : Vec2(Vec2::Zero());
+      case Feature::face:
+      case Feature::face_corner:
+        return Vec2::Zero();
+      case Feature::arc_corner: {
+        const Chord& ch = chords_[b.cut];
+        if (!(ch.half > 0.0)) return Vec2::Zero();
+        const Vec2 slide = (b.corner_sign * R_ * rdot / ch.half) * tangent(cuts_[b.cut]);
+        return slide.dot(b.normal) * b.normal;
+      }
+    }
+    return Vec2::Zero();
   }
 
  private:
@@ -154,6 +202,8 @@ class VibratorBody {
   struct Chord {  // the part of a cut line that bounds the body: point + s tangent, s in [lo, hi]
     bool exists = false;
     double lo = 0.0, hi = 0.0;
+    double half = 0.0;                        // half the disc's chord on the line, m
+    bool lo_on_arc = true, hi_on_arc = true;  // the end is where the arc meets the line
   };
 
   static double side(const HalfPlane& h, const Vec2& q) { return (q - h.point).dot(h.normal); }
@@ -165,17 +215,21 @@ class VibratorBody {
     const double off = side(cut, c_);
     if (std::abs(off) >= R_) return ch;
     const Vec2 u = tangent(cut);
-    const double mid = (c_ - cut.point).dot(u), half = std::sqrt(R_ * R_ - off * off);
-    ch.lo = mid - half;
-    ch.hi = mid + half;
+    const double mid = (c_ - cut.point).dot(u);
+    ch.half = std::sqrt(R_ * R_ - off * off);
+    ch.lo = mid - ch.half;
+    ch.hi = mid + ch.half;
     // Along the line, side(other, point + s u) = a + s b >= 0.
     const double a = side(other, cut.point), b = u.dot(other.normal);
-    if (b > 0.0)
-      ch.lo = std::max(ch.lo, -a / b);
-    else if (b < 0.0)
-      ch.hi = std::min(ch.hi, -a / b);
-    else if (a < 0.0)
+    if (b > 0.0 && -a / b > ch.lo) {
+      ch.lo = -a / b;
+      ch.lo_on_arc = false;
+    } else if (b < 0.0 && -a / b < ch.hi) {
+      ch.hi = -a / b;
+      ch.hi_on_arc = false;
+    } else if (b == 0.0 && a < 0.0) {
       return ch;
+    }
     ch.exists = ch.lo <= ch.hi;
     return ch;
   }

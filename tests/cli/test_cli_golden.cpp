@@ -32,11 +32,14 @@ TEST_CASE("every committed results table regenerates byte for byte from its data
   CHECK(compared >= 9);
 }
 
-TEST_CASE("every committed results database resumes under its sweep file: the hashes agree",
-          "[cli][golden][hash]") {
+TEST_CASE(
+    "every committed results database holds its sweep file's sweep, at the physics version that "
+    "made it",
+    "[cli][golden][hash]") {
   // tools/reproduce reruns a database whose stored hash differs from its sweep file's, so a
   // change that alters how unchanged scenes resolve (a new field written at its default, a moved
-  // default) would silently cost the whole study.
+  // default) would silently cost the whole study. A database of an earlier physics version is
+  // still its sweep's (the hash under that version agrees), and is named so.
   const fs::path root(HOPPERFLOW_SOURCE_DIR);
   int checked = 0;
   for (const auto& entry : fs::directory_iterator(root / "results")) {
@@ -44,11 +47,11 @@ TEST_CASE("every committed results database resumes under its sweep file: the ha
     const std::string name = entry.path().stem().string();
     const fs::path sweep = root / "sweeps" / (name + ".json");
     if (!fs::exists(sweep)) continue;
-    const CommandResult plan = run_hopperflow("sweep " + sweep.string() + " --plan");
+    const CommandResult plan =
+        run_hopperflow("sweep " + sweep.string() + " --plan --db " + entry.path().string());
     REQUIRE(plan.status == 0);
-    const std::string stored = db_scalar(entry.path().string(), "SELECT hash FROM sweep");
-    INFO(name << ": stored " << stored << "\n" << plan.out.substr(0, plan.out.find('\n')));
-    CHECK_THAT(plan.out, Catch::Contains("(hash " + stored + ")"));
+    INFO(name << "\n" << plan.out.substr(plan.out.rfind("database")));
+    CHECK_THAT(plan.out, Catch::Contains(": holds this sweep"));
     ++checked;
   }
   CHECK(checked >= 22);

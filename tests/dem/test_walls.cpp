@@ -1,4 +1,5 @@
 // Wall motion and the hopper's walls.
+#include <array>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <numbers>
@@ -195,6 +196,139 @@ TEST_CASE(
   }
   CHECK(lowest == Approx(10.0 * 0.05 * kD).epsilon(1e-6));
   CHECK(highest == Approx(10.0 * 0.05 * kD).epsilon(1e-6));
+}
+
+namespace {
+
+// The body of `v` at time t and the surface speed along the normal at q: analytic, from
+// VibratorBody::surface_velocity, and numeric, -d(distance)/dt at the fixed point q.
+struct SurfaceRate {
+  BodyDistance at;
+  Vec2 velocity;   // m/s
+  double numeric;  // m/s
+};
+SurfaceRate surface_rate(const Vibrator& v, const Vec2& q, double t) {
+  const double h = 1e-9;
+  const VibratorBody body(v, radius(v, t));
+  SurfaceRate s;
+  s.at = body.distance(q);
+  s.velocity = body.surface_velocity(s.at, radial_velocity(v, t));
+  s.numeric = -(VibratorBody(v, radius(v, t + h)).distance(q).distance -
+                VibratorBody(v, radius(v, t - h)).distance(q).distance) /
+              (2 * h);
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE(
+    "a vibrator's surface moves along its normal at the rate its boundary moves there: the arc "
+    "dilates, the flat faces and their corner stay, the arc's corners slide",
+    "[dem][walls]") {
+  // Every point within 0.6 D of the body, on a grid, at four phases of the swing: the velocity's
+  // part along the contact normal is -d(distance)/dt (the overlap's true rate, which the dashpot
+  // needs) and it has no part across it. A dilation field on the flat faces fails the first check
+  // there (their line does not move), and at the corners it fails both.
+  for (const double h : {0.0, 6e-4}) {
+    Scene s = low_vibrators();
+    s.h = h;
+    s.t_vib = 0.0;
+    const Vibrator v = vibrators_of(s)[1];
+    std::array<int, 4> seen{};  // points nearest each feature
+    for (const double phase : {0.1, 0.3, 0.6, 0.85}) {
+      const double t = phase / s.f;
+      const double rdot = radial_velocity(v, t);
+      REQUIRE(std::abs(rdot) > 0.1 * 2.0 * std::numbers::pi * s.f * s.A);
+      for (int a = 0; a <= 60; ++a)
+        for (int b = 0; b <= 60; ++b) {
+          const Vec2 q = v.centre + kD * Vec2(-2.0 + 4.0 * a / 60.0, -2.0 + 4.0 * b / 60.0);
+          const SurfaceRate r = surface_rate(v, q, t);
+          if (!(r.at.distance > 0.01 * kD && r.at.distance < 0.6 * kD)) continue;
+          ++seen[static_cast<std::size_t>(r.at.feature)];
+          INFO("h " << h << " t " << t << " q " << q.transpose() << " feature "
+                    << static_cast<int>(r.at.feature));
+          CHECK(r.velocity.dot(r.at.normal) == Approx(r.numeric).margin(1e-6 * std::abs(rdot)));
+          CHECK(std::abs(r.velocity.x() * r.at.normal.y() - r.velocity.y() * r.at.normal.x()) <
+                1e-12 * std::abs(rdot));
+          if (r.at.feature == BodyDistance::Feature::face ||
+              r.at.feature == BodyDistance::Feature::face_corner)
+            CHECK(r.velocity.norm() == 0.0);
+        }
+    }
+    // The grid reached the arc and its corners at both heights, the faces at h = 0.
+    CHECK(seen[0] > 100);
+    CHECK(seen[2] > 20);
+    if (h == 0.0) {
+      CHECK(seen[1] > 20);
+      CHECK(seen[3] > 5);
+    }
+  }
+}
+
+TEST_CASE(
+    "around the corner where a vibrator meets its wall the surface velocity turns continuously "
+    "from the arc's dr/dt to the wall's rest",
+    "[dem][walls]") {
+  Scene s;
+  s.B = 12e-4;
+  s.h = 6e-4;
+  s.t_vib = 0.0;
+  const Vibrator v = vibrators_of(s)[1];
+  const double t = 0.1 / s.f, rdot = radial_velocity(v, t), r = radius(v, t);
+  REQUIRE(rdot > 0.0);
+  // The upper corner: along the wall (tangent u, pointing up) from the foot of the centre.
+  Vec2 u(v.inward.y(), -v.inward.x());
+  if (u.y() < 0.0) u = -u;
+  const Vec2 foot = v.centre + (s.R_vib - s.A) * v.inward;
+  const double half = std::sqrt(r * r - (s.R_vib - s.A) * (s.R_vib - s.A));
+  const Vec2 corner = foot + half * u;
+  const Vec2 arc_normal = (corner - v.centre) / r, face_normal = -v.inward;
+  const VibratorBody body(v, r);
+  // From the arc's normal round the outside of the corner (through the wall's direction u) to the
+  // face's normal; every point on the way is nearest the corner (required below).
+  const double from = std::atan2(arc_normal.y(), arc_normal.x());
+  double to = std::atan2(face_normal.y(), face_normal.x());
+  while (to > from) to -= 2.0 * std::numbers::pi;
+  Vec2 last = rdot * arc_normal;
+  double largest_step = 0.0;
+  for (int k = 0; k <= 400; ++k) {
+    const double a = from + (to - from) * k / 400.0;
+    const BodyDistance b = body.distance(corner + 0.3 * kD * Vec2(std::cos(a), std::sin(a)));
+    REQUIRE((b.point - corner).norm() < 1e-12);
+    const Vec2 w = body.surface_velocity(b, rdot);
+    largest_step = std::max(largest_step, (w - last).norm());
+    last = w;
+  }
+  CHECK(largest_step < 0.02 * rdot);
+  CHECK(last.norm() < 1e-3 * rdot);  // at the wall's normal: at rest
+  // Along the wall, above the corner: the corner's own speed r dr/dt / half-chord, faster than
+  // the arc's dr/dt (a dilation field would give dr/dt half-chord / r there, slower).
+  const BodyDistance mid = body.distance(corner + 0.3 * kD * u);
+  REQUIRE(mid.feature == BodyDistance::Feature::arc_corner);
+  const Vec2 slide = (r * rdot / half) * u;
+  CHECK(slide.norm() > rdot);
+  CHECK(body.surface_velocity(mid, rdot).dot(mid.normal) ==
+        Approx(slide.dot(mid.normal)).epsilon(1e-12));
+}
+
+TEST_CASE(
+    "a particle below the orifice face of a vibrator at h = 0 feels its spring and no dashpot "
+    "while "
+    "the vibrator grows",
+    "[dem][walls]") {
+  // The flat face on the orifice level does not move along its normal: a particle at rest against
+  // it from below feels k_n delta, whatever the radius does.
+  Scene s = low_vibrators();
+  s.t_vib = 0.0;
+  const Vibrator v = vibrators_of(s)[1];
+  const double t = 0.1 / s.f;
+  REQUIRE(radial_velocity(v, t) > 0.0);
+  const VibratorBody body(v, radius(v, t));
+  const Vec2 q(v.wall_point.x() - 0.15 * kD, -(kR - 0.05 * kD));
+  REQUIRE(body.distance(q).feature == BodyDistance::Feature::face);
+  const Vec2 f = vibrator_force(s, q, t);
+  CHECK(f.x() == 0.0);
+  CHECK(f.y() == Approx(-10.0 * 0.05 * kD).epsilon(1e-9));
 }
 
 TEST_CASE(

@@ -19,6 +19,8 @@
 
 #include "command.hpp"
 #include "common/input_error.hpp"
+#include "dem/scene.hpp"
+#include "sweep_lock.hpp"
 #include "sweeps/merge.hpp"
 #include "sweeps/scheduler.hpp"
 #include "sweeps/shard.hpp"
@@ -48,32 +50,6 @@ struct SweepOptions {
   bool plan = false;
   Format plan_format = Format::md;  // of --plan: md (text lines) or json
   sweeps::Journal journal = sweeps::Journal::wal;
-};
-
-// One sweep process per database: an exclusive flock on DB.lock for the whole sweep, released
-// by the kernel when the process ends, however it ends. A second sweep on the same file would run
-// the same pending cells again; it is refused instead.
-class SweepLock {
- public:
-  explicit SweepLock(const std::string& db) : path_(sweeps::sweep_lock_path(db)) {
-    fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0)
-      throw InputError("--db",
-                       "cannot create the lock file '" + path_ + "': " + std::strerror(errno));
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      ::close(fd_);
-      throw InputError("--db", "another `hopperflow sweep` is running on '" + db + "' (it holds '" +
-                                   path_ +
-                                   "'): wait for it to end, or stop it and run this command again");
-    }
-  }
-  ~SweepLock() { ::close(fd_); }
-  SweepLock(const SweepLock&) = delete;
-  SweepLock& operator=(const SweepLock&) = delete;
-
- private:
-  std::string path_;
-  int fd_ = -1;
 };
 
 std::string duration(double s) {
@@ -120,14 +96,25 @@ int print_plan(const sweeps::SweepSpec& spec, const sweeps::Shard& shard,
   return 0;
 }
 
-// Another definition's file is refused before it is opened for writing (which would upgrade an
-// older file in place).
+// Another definition's file, or one an earlier engine made, is refused before it is opened for
+// writing (which would upgrade an older file in place).
 void refuse_another_sweep(const std::string& db, const sweeps::SweepSpec& spec) {
   if (!std::filesystem::exists(db)) return;
-  if (const std::string held = sweeps::stored_sweep_hash(db); !held.empty() && held != spec.hash)
-    throw InputError("--db", "'" + db + "' holds another sweep (hash " + held +
-                                 "; this sweep's is " + spec.hash +
-                                 "): use a new database file for a changed definition");
+  const std::string held = sweeps::stored_sweep_hash(db);
+  if (const std::string why = sweeps::hash_mismatch(spec, held); !held.empty() && !why.empty())
+    throw InputError("--db", "'" + db + "' " + why + ": use a new database file");
+}
+
+// --plan --db: whether the database holds this sweep, and made by which physics version.
+void print_database_match(const std::string& db, const sweeps::SweepSpec& spec) {
+  if (!std::filesystem::exists(db)) throw InputError("--db", "'" + db + "' does not exist");
+  const std::string held = sweeps::stored_sweep_hash(db), why = sweeps::hash_mismatch(spec, held);
+  std::cout << "database " << db << ": "
+            << (held.empty() ? "holds no sweep yet"
+                : why.empty()
+                    ? "holds this sweep, physics version " + std::to_string(dem::kPhysicsVersion)
+                    : why)
+            << "\n";
 }
 
 // The progress line on stderr: runs done, rate and ETA, cells settled; at most once a second
@@ -195,7 +182,11 @@ int sweep(const SweepOptions& o) {
   if (o.threads_given && o.threads < 1) throw InputError("--threads", "must be >= 1");
   if (!(o.early_stop == 0.0 || o.early_stop >= 1.0))
     throw InputError("--early-stop", "must be 0 (off) or a margin >= 1");
-  if (o.plan) return print_plan(spec, shard, all, cells, o.plan_format);
+  if (o.plan) {
+    const int status = print_plan(spec, shard, all, cells, o.plan_format);
+    if (!o.db.empty() && o.plan_format == Format::md) print_database_match(o.db, spec);
+    return status;
+  }
   if (o.plan_format != Format::md) throw InputError("--format", "is for --plan");
   if (o.db.empty()) throw InputError("--db", "is required (unless --plan)");
   require_folder_of(o.db, "--db");
@@ -401,7 +392,8 @@ void add_sweep_command(CLI::App& app, Action& action) {
   sw->add_flag("--quiet", sweep_options.quiet, "No progress line");
   sw->add_flag("--plan", sweep_options.plan,
                "Validate the sweep and list its cells (with --shard, the shard's) without running\n"
-               "anything or touching a database");
+               "anything or writing a database; with --db, also whether that database holds this\n"
+               "sweep and which physics version of the engine made it");
   sw->add_option(
         "--format", sweep_options.plan_format,
         "With --plan: text (default: a line for the sweep, one per cell) or json (name,\n"
