@@ -2,6 +2,8 @@
 # record, Table 4 export.
 add_library(hopperflow_sweeps STATIC
   bisection.cpp
+  collapse.cpp
+  collapse_study.cpp
   statistical.cpp
   synthetic.cpp
   sweep_spec.cpp

@@ -29,6 +29,7 @@ add_executable(hopperflow_tests
   cli/test_cli_report.cpp
   cli/test_cli_bench.cpp
   sweeps/test_bisection.cpp
+  sweeps/test_collapse.cpp
   sweeps/test_sweep_spec.cpp
   sweeps/test_store.cpp
   sweeps/test_shard.cpp

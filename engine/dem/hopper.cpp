@@ -399,6 +399,10 @@ RunResult HopperRun<Dim>::result() const {
   r.curve.push_back({sys_.time, r.discharged / N_, sys_.kinetic_energy()});
   r.steps = step_;
   r.t_stop = sys_.time;
+  const VibrationMeasures vibration = vibration_measures(scene_, sys_.time);
+  r.gamma = vibration.gamma;
+  r.peak_speed = vibration.peak_speed;
+  r.cycles = vibration.cycles;
   r.discharged_fraction = r.discharged / N_;
   r.max_overlap_ratio = sys_.max_overlap_ratio();
   r.kinetic_energy = sys_.kinetic_energy();

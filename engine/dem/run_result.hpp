@@ -38,7 +38,12 @@ struct RunResult {
   double discharged_fraction = 0.0;
   std::optional<double> t10, t50, t90;  // s, absolute simulation time
   double max_overlap_ratio = 0.0;       // largest overlap / radius seen (paper's ContactMax)
-  double t_stop = 0.0;         // s: t_end, or earlier if everything left, unstable or stopped early
+  double t_stop = 0.0;  // s: t_end, or earlier if everything left, unstable or stopped early
+  // The vibration (SPEC section 7; all 0 when f or A is 0): intensity Gamma = A (2 pi f)^2 / g,
+  // the surface's peak speed 2 pi A f (m/s), and the cycles run, f (t_stop - t_vib) from t_vib on.
+  double gamma = 0.0;
+  double peak_speed = 0.0;
+  double cycles = 0.0;
   bool stopped_early = false;  // total discharge ruled out (HopperRun::set_early_stop)
   long steps = 0;
   double particle_steps = 0.0;

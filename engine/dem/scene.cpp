@@ -171,4 +171,14 @@ void validate(const Scene& s) {
                 "set force_dt to run anyway");
 }
 
+VibrationMeasures vibration_measures(const Scene& s, double t_stop) {
+  VibrationMeasures m;
+  if (!(s.f > 0.0 && s.A > 0.0)) return m;
+  const double w = 2.0 * std::numbers::pi * s.f;
+  m.gamma = s.A * w * w / s.g;
+  m.peak_speed = s.A * w;
+  m.cycles = s.f * std::max(0.0, t_stop - s.t_vib);
+  return m;
+}
+
 }  // namespace hopperflow::dem

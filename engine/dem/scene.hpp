@@ -103,6 +103,14 @@ inline constexpr int kPhysicsVersion = 3;
 // From this many particles a 3D scene that leaves the skin unset gets the small one (0.05 D).
 inline constexpr int kSmallSkinFromN = 10000;
 
+// What a run of this scene carries of its vibration, stopped at t_stop (s): Gamma = A (2 pi f)^2 /
+// g, the peak surface speed 2 pi A f (m/s) and the cycles f (t_stop - t_vib) (none before t_vib);
+// all 0 when f or A is 0 (the vibrators at rest).
+struct VibrationMeasures {
+  double gamma = 0.0, peak_speed = 0.0, cycles = 0.0;
+};
+VibrationMeasures vibration_measures(const Scene& scene, double t_stop);
+
 // Throws InputError (field and rule) unless the scene is physically meaningful.
 void validate(const Scene& scene);
 

@@ -70,3 +70,30 @@ TEST_CASE("the agreement with the paper is counted cell by cell as the rule says
              Catch::Contains("| 18 | yes |  |  |  |  |\n| 14 | no | yes | yes | yes |  |\n"
                              "| 12 | no | no | no | no | yes |\n| 10 | no | no | no | yes |  |\n"));
 }
+
+TEST_CASE("the collapse study's tables regenerate byte for byte from its three databases",
+          "[cli][golden][collapse]") {
+  const fs::path results = fs::path(HOPPERFLOW_SOURCE_DIR) / "results";
+  std::string dbs;
+  for (const char* a : {"0.15", "0.3", "0.6"})
+    dbs += " " + (results / ("collapse-2d-a" + std::string(a) + ".sqlite")).string();
+  const CommandResult study = run_hopperflow("study collapse" + dbs);
+  INFO(study.err);
+  REQUIRE(study.status == 0);
+  std::ifstream in(results / "collapse-2d.md");
+  std::stringstream committed;
+  committed << in.rdbuf();
+  CHECK(study.out == committed.str());
+  // It read all three amplitudes at every cell (the columns of the matched tables).
+  CHECK_THAT(study.out, Catch::Contains("| Γ | A = 0.15 D | A = 0.3 D | A = 0.6 D |"));
+}
+
+TEST_CASE("the collapse study refuses a database that is not a probability sweep",
+          "[cli][collapse]") {
+  const fs::path results = fs::path(HOPPERFLOW_SOURCE_DIR) / "results";
+  const CommandResult wrong =
+      run_hopperflow("study collapse " + (results / "table4-2d.sqlite").string());
+  CHECK(wrong.status == 2);
+  CHECK_THAT(wrong.err, Catch::Contains("is not a probability sweep"));
+  CHECK(wrong.out.empty());
+}

@@ -21,6 +21,11 @@ TEST_CASE("run prints one JSON object with the result fields", "[cli][run]") {
   CHECK(j["steps"].get<long>() > 30000);  // past t_open; it may stop early once all have left
   CHECK(j["steps"].get<long>() <= 50000);
   CHECK(j["N"] == 60);
+  // The vibration it ran (f = 70 Hz, A = 0.3 D from t_vib = 0.04 s to its stop).
+  const double w = 2.0 * 3.141592653589793 * 70.0;
+  CHECK(j["gamma"].get<double>() == Approx(0.3e-4 * w * w / 9.81));
+  CHECK(j["peak_speed"].get<double>() == Approx(0.3e-4 * w));
+  CHECK(j["cycles"].get<double>() == Approx(70.0 * (j["t_stop"].get<double>() - 0.04)));
 }
 
 TEST_CASE("run --out writes the discharge curve, snapshots as PNG and VTK, and the result",

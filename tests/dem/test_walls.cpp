@@ -390,3 +390,20 @@ TEST_CASE(
   const auto a = run(true), b = run(false);
   for (std::size_t i = 0; i < a.size(); ++i) CHECK((a[i] - b[i]).norm() < 1e-12);
 }
+
+TEST_CASE("a run's vibration measures: Gamma, the peak surface speed and the cycles run",
+          "[dem][walls]") {
+  Scene s;  // A = 0.3 D, f = 70 Hz, t_vib = 0.1 s
+  const double w = 2.0 * std::numbers::pi * 70.0;
+  const VibrationMeasures m = vibration_measures(s, 0.35);
+  CHECK(m.gamma == Approx(0.3e-4 * w * w / 9.81));  // 0.59: the paper's working point
+  CHECK(m.gamma == Approx(0.5917).epsilon(1e-3));
+  CHECK(m.peak_speed == Approx(0.3e-4 * w));
+  CHECK(m.cycles == Approx(70.0 * 0.25));
+  CHECK(vibration_measures(s, 0.05).cycles == 0.0);  // stopped before the vibration started
+  s.f = 0.0;
+  const VibrationMeasures rest = vibration_measures(s, 0.4);
+  CHECK(rest.gamma == 0.0);
+  CHECK(rest.peak_speed == 0.0);
+  CHECK(rest.cycles == 0.0);
+}

@@ -30,6 +30,7 @@ add_executable(hopperflow
   cmd_run.cpp
   cmd_sweep.cpp
   cmd_report.cpp
+  cmd_study.cpp
   cmd_bench.cpp
   cmd_bench_fcrit.cpp
   cmd_bench_early_stop.cpp

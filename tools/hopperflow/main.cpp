@@ -30,6 +30,7 @@ int run(int argc, char** argv) {
   hopperflow::cli::add_run_command(app, action);
   hopperflow::cli::add_sweep_commands(app, action);
   hopperflow::cli::add_report_command(app, action);
+  hopperflow::cli::add_study_command(app, action);
   hopperflow::cli::add_bench_command(app, action);
   try {
     app.parse(argc, argv);
