@@ -169,6 +169,7 @@ void score_table(std::ostringstream& md, const CollapseStudy& study) {
   for (const StudyCell& c : study.cells) {
     const std::vector<Trial> t = trials_of(c);
     std::vector<CollapseScore> s;
+    s.reserve(vars.size());
     for (const CollapseVariable& v : vars) s.push_back(cross_validated(t, v));
     std::size_t best = 0;
     for (std::size_t k = 1; k < s.size(); ++k)
@@ -214,6 +215,7 @@ void exponent_table(std::ostringstream& md, const CollapseStudy& study) {
   for (const StudyCell& c : study.cells) {
     const std::vector<Trial> t = trials_of(c);
     std::vector<CollapseScore> score;
+    score.reserve(betas.size() + 1);
     for (double b : betas) score.push_back(cross_validated(t, CollapseVariable{"", 1.0, b}));
     score.push_back(cross_validated(t, CollapseVariable{"", 0.0, 1.0}));
     std::vector<double> loss;

@@ -92,6 +92,7 @@ TEST_CASE("the collapse score names the variable synthetic cells were drawn from
     for (int rep = 0; rep < 20; ++rep) {
       const std::vector<Trial> trials = synthetic_study(vars[truth], onset, rng);
       std::vector<CollapseScore> s;
+      s.reserve(vars.size());
       for (const CollapseVariable& v : vars) s.push_back(cross_validated(trials, v));
       std::size_t best = 0;
       for (std::size_t k = 1; k < s.size(); ++k)
