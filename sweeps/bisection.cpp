@@ -102,18 +102,17 @@ BisectionSearch::State BisectionSearch::replay() const {
   // The bracket's lower end is a run with no significant discharge (paper, Table 4: "lowest
   // value had no significant discharge"). Where the run below the total one was partial, bisect
   // again between the highest such run below it and the nearest run that discharged something.
-  double lo = 0.0;
-  if (find(below)->flow != FlowClass::none && p0->flow == FlowClass::none) {
+  // Without a run of class none below (the unvibrated one partial), lo stays at 0.
+  double lo = find(below)->flow == FlowClass::none ? below : 0.0;
+  if (lo != below && p0->flow == FlowClass::none) {
     double some = below;
     if (const auto f = narrow(lo, some, [](FlowClass c) { return c != FlowClass::none; }))
       return ask(*f);
-  } else if (find(below)->flow == FlowClass::none) {
-    lo = below;
   }
   st.kind = FcritResult::bracket;
   st.lo = lo;
   st.hi = hi;
-  st.partial_low = p0->flow != FlowClass::none && find(lo)->flow != FlowClass::none;
+  st.partial_low = find(lo)->flow != FlowClass::none;
   if (s_.check_above && hi + s_.tolerance < s_.f_max && !find(hi + s_.tolerance))
     st.next = hi + s_.tolerance;
   return st;

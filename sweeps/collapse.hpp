@@ -8,7 +8,6 @@
 // out, and its standard error over them (results/REPRODUCTION.md, section 11).
 #pragma once
 
-#include <functional>
 #include <optional>
 #include <string>
 #include <vector>

@@ -43,7 +43,6 @@ CollapseStudy read_collapse_study(const std::vector<std::string>& dbs) {
     versions.insert(physics_version_of(spec, store.hash()));
     study.D = spec.base_scene.value("d_max", study.D);
     const std::vector<Cell> expanded = expand(spec);
-    const std::vector<StoredCell> stored = store.cells();
     std::map<int, const Cell*> by_index;
     for (const Cell& c : expanded) by_index[c.index] = &c;
     for (const StoredRun& r : store.runs()) {
@@ -84,10 +83,6 @@ CollapseStudy read_collapse_study(const std::vector<std::string>& dbs) {
 }
 
 namespace {
-
-std::string num(double v, int digits) {
-  return fixed(v, digits);
-}
 
 // Groups a cell's runs by amplitude, then by a matched value of `x` (ln x rounded to 0.01, so
 // values a rounding of the grid apart meet): (total, n) and the runs' times to total discharge.
@@ -135,15 +130,15 @@ std::string median_text(const std::vector<std::pair<double, bool>>& durations) {
   std::string lo = "–", hi = "…";
   for (std::size_t i = 0; i < km.t.size(); ++i)
     if (km.lo[i] <= 0.5) {
-      lo = num(km.t[i], 3);
+      lo = fixed(km.t[i], 3);
       break;
     }
   for (std::size_t i = 0; i < km.t.size(); ++i)
     if (km.hi[i] <= 0.5) {
-      hi = num(km.t[i], 3);
+      hi = fixed(km.t[i], 3);
       break;
     }
-  return num(*km.median, 3) + " [" + lo + "–" + hi + "]";
+  return fixed(*km.median, 3) + " [" + lo + "–" + hi + "]";
 }
 
 std::vector<Trial> trials_of(const StudyCell& c) {
@@ -176,7 +171,7 @@ void score_table(std::ostringstream& md, const CollapseStudy& study) {
       if (s[k].delta < s[best].delta) best = k;
     md << "| " << format_number(c.B) << ", " << format_number(c.h) << " | " << t.size() << " |";
     for (std::size_t k = 0; k < s.size(); ++k) {
-      const std::string cell = num(s[k].delta, 3) + " ± " + num(s[k].delta_se, 3);
+      const std::string cell = fixed(s[k].delta, 3) + " ± " + fixed(s[k].delta_se, 3);
       md << " " << (k == best ? "**" + cell + "**" : cell) << " |";
       sum[k] += s[k].delta * s[k].trials;
       var[k] += std::pow(s[k].delta_se * s[k].trials, 2);
@@ -186,8 +181,8 @@ void score_table(std::ostringstream& md, const CollapseStudy& study) {
   }
   md << "| all | " << runs << " |";
   for (std::size_t k = 0; k < vars.size(); ++k)
-    md << " " << num(sum[k] / std::max(runs, 1), 3) << " ± "
-       << num(std::sqrt(var[k]) / std::max(runs, 1), 3) << " |";
+    md << " " << fixed(sum[k] / std::max(runs, 1), 3) << " ± "
+       << fixed(std::sqrt(var[k]) / std::max(runs, 1), 3) << " |";
   md << "\n\n";
 }
 
@@ -209,7 +204,7 @@ void exponent_table(std::ostringstream& md, const CollapseStudy& study) {
         static_cast<std::size_t>(std::min_element(loss.begin(), loss.end()) - loss.begin());
     md << "| " << name << " |";
     for (std::size_t k = 0; k < loss.size(); ++k)
-      md << " " << (k == best ? "**" + num(loss[k], 3) + "**" : num(loss[k], 3)) << " |";
+      md << " " << (k == best ? "**" + fixed(loss[k], 3) + "**" : fixed(loss[k], 3)) << " |";
     md << "\n";
   };
   for (const StudyCell& c : study.cells) {
@@ -230,7 +225,7 @@ void exponent_table(std::ostringstream& md, const CollapseStudy& study) {
   for (double& v : sum) v /= std::max(runs, 1);
   row("all", sum);
   md << "| ± (all) |";
-  for (double v : var) md << " " << num(std::sqrt(v) / std::max(runs, 1), 3) << " |";
+  for (double v : var) md << " " << fixed(std::sqrt(v) / std::max(runs, 1), 3) << " |";
   md << "\n\nThe loss depends on β only through the order of the runs on x, which changes where "
         "two "
         "amplitudes' grid points swap: at β = 2/k and 4/k (k = 1, 2, ...), so β is resolved to "
@@ -246,7 +241,7 @@ void matched_tables(std::ostringstream& md, const CollapseStudy& study) {
     for (std::size_t k = 0; k < as.size(); ++k) md << "---|";
     md << "\n";
     for (const auto& [key, by_a] : matched(c, x)) {
-      md << "| " << num(by_a.begin()->second.x, digits) << " |";
+      md << "| " << fixed(by_a.begin()->second.x, digits) << " |";
       for (double a : as) {
         const auto g = by_a.find(a);
         if (g == by_a.end()) {

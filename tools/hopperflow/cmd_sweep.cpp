@@ -1,16 +1,11 @@
 // hopperflow sweep | merge | table | status: batches of DEM runs into SQLite (whole or by shard),
 // merging shard databases, and the tables from them.
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
-#include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
