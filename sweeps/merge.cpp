@@ -48,9 +48,10 @@ struct Source {
 // The columns that carry a run's physics: two stored runs of one (cell, f) must agree on these.
 // Wall time, code version and timestamps may differ between identical reruns.
 const std::vector<std::string> kRunResult{
-    "params",       "status", "diagnostic", "flow",         "discharged_fraction",
-    "t10",          "t50",    "t90",        "max_overlap",  "N",
-    "fill_settled", "steps",  "escaped",    "stopped_early"};
+    "params",       "status", "diagnostic", "flow",          "discharged_fraction",
+    "t10",          "t50",    "t90",        "max_overlap",   "N",
+    "fill_settled", "steps",  "escaped",    "stopped_early", "gamma",
+    "peak_speed",   "cycles"};
 const std::vector<std::string> kCellResult{
     "kind",      "f_lo",     "f_hi",       "f_crit",      "slow_f",       "non_monotonic",
     "method",    "estimate", "ci_lo",      "ci_hi",       "p_edge",       "p_edge_lo",

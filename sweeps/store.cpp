@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <ctime>
+#include <map>
 #include <stdexcept>
 
 #include "common/input_error.hpp"
@@ -98,6 +99,9 @@ std::string runs_table(const std::string& name) {
   finished_at   TEXT NOT NULL,
   escaped       INTEGER NOT NULL DEFAULT 0,
   stopped_early INTEGER NOT NULL DEFAULT 0,
+  gamma         REAL NOT NULL DEFAULT 0,
+  peak_speed    REAL NOT NULL DEFAULT 0,
+  cycles        REAL NOT NULL DEFAULT 0,
   UNIQUE (cell_id, f, seed)
 );
 )sql";
@@ -173,8 +177,11 @@ void Store::upgrade(int from) {
     upgrade_to_2();  // builds the runs table of the current schema
   } else {
     if (from < 3) exec("ALTER TABLE runs ADD COLUMN escaped INTEGER NOT NULL DEFAULT 0");
-    exec("ALTER TABLE runs ADD COLUMN stopped_early INTEGER NOT NULL DEFAULT 0");  // 3 -> 4
+    if (from < 4) exec("ALTER TABLE runs ADD COLUMN stopped_early INTEGER NOT NULL DEFAULT 0");
+    for (const char* column : {"gamma", "peak_speed", "cycles"})  // 4 -> 5
+      exec(std::string("ALTER TABLE runs ADD COLUMN ") + column + " REAL NOT NULL DEFAULT 0");
   }
+  fill_vibration_measures();
   exec("PRAGMA user_version = " + std::to_string(kSchemaVersion) + ";");
   tx.commit();
 }
@@ -214,6 +221,38 @@ void Store::upgrade_to_2() {
     copy.step();
   }
   exec("DROP TABLE runs; ALTER TABLE runs_v2 RENAME TO runs;");
+}
+
+// Schema 4 -> 5: each run's Gamma, peak surface speed and cycles, from its cell's scene at its f
+// and the time it stopped (the last point of its discharge curve, which every run stores).
+void Store::fill_vibration_measures() {
+  const json def = definition();
+  if (!def.is_object()) return;
+  std::map<int, dem::Scene> scenes;
+  try {
+    for (const Cell& c : expand(sweep_from_json(def, path_ + ": stored definition:", ".")))
+      scenes[c.index] = c.scene;
+  } catch (const InputError& e) {
+    throw InputError("--db", "'" + path_ +
+                                 "': cannot read its stored definition to derive each run's "
+                                 "vibration (Gamma, peak speed, cycles): " +
+                                 e.what());
+  }
+  Statement runs(db_,
+                 "SELECT r.run_id, r.cell_id, r.f, (SELECT MAX(t) FROM curves c WHERE c.run_id = "
+                 "r.run_id) FROM runs r");
+  Statement set(db_, "UPDATE runs SET gamma = ?, peak_speed = ?, cycles = ? WHERE run_id = ?");
+  while (runs.step()) {
+    const auto it = scenes.find(runs.integer(1));
+    if (it == scenes.end()) continue;
+    dem::Scene s = it->second;
+    s.f = runs.real(2);
+    const dem::VibrationMeasures m = dem::vibration_measures(s, runs.opt(3).value_or(s.t_end));
+    set.reset();
+    set.bind(1, m.gamma).bind(2, m.peak_speed).bind(3, m.cycles);
+    set.bind(4, static_cast<long>(sqlite3_column_int64(runs.raw(), 0)));
+    set.step();
+  }
 }
 
 Store::~Store() {
@@ -273,18 +312,19 @@ void Store::attach(const SweepSpec& spec, const std::vector<Cell>& cells,
 void Store::add_run(int cell, double f, std::uint64_t seed, const json& params,
                     const dem::RunResult& r, FlowClass flow, const std::string& code_version) {
   Transaction tx(db_);
-  Statement s(db_,
-              "INSERT OR IGNORE INTO runs (cell_id, f, seed, params, status, diagnostic, flow, "
-              "discharged_fraction, t10, t50, t90, max_overlap, N, fill_settled, steps, "
-              "wall_seconds, code_version, finished_at, escaped, stopped_early) "
-              "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  Statement s(
+      db_,
+      "INSERT OR IGNORE INTO runs (cell_id, f, seed, params, status, diagnostic, flow, "
+      "discharged_fraction, t10, t50, t90, max_overlap, N, fill_settled, steps, "
+      "wall_seconds, code_version, finished_at, escaped, stopped_early, gamma, peak_speed, "
+      "cycles) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   s.bind(1, cell).bind(2, f).bind(3, static_cast<long>(seed)).bind(4, params.dump());
   s.bind(5, std::string(dem::to_string(r.status))).bind(6, r.diagnostic);
   s.bind(7, std::string(to_string(flow))).bind(8, r.discharged_fraction);
   s.bind(9, r.t10).bind(10, r.t50).bind(11, r.t90).bind(12, r.max_overlap_ratio);
   s.bind(13, r.N).bind(14, r.fill_settled ? 1 : 0).bind(15, r.steps).bind(16, r.wall_seconds);
   s.bind(17, code_version).bind(18, now_utc()).bind(19, r.escaped);
-  s.bind(20, r.stopped_early ? 1 : 0);
+  s.bind(20, r.stopped_early ? 1 : 0).bind(21, r.gamma).bind(22, r.peak_speed).bind(23, r.cycles);
   s.step();
   if (sqlite3_changes(db_) == 1) {
     const long run_id = static_cast<long>(sqlite3_last_insert_rowid(db_));

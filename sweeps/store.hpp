@@ -34,6 +34,9 @@ struct StoredRun {
   int N = 0;                   // particles filled
   bool stopped_early = false;  // its total discharge was ruled out (dem/early_stop.hpp)
   std::string finished_at;     // UTC, ISO 8601
+  // Its vibration (dem::vibration_measures; 0 unvibrated): Gamma, the peak surface speed (m/s)
+  // and the cycles run from t_vib to its stop.
+  double gamma = 0.0, peak_speed = 0.0, cycles = 0.0;
 };
 
 // A run's discharge curve: simulation time (s) and the fraction discharged by then.
@@ -95,10 +98,9 @@ enum class Journal { wal, rollback };
 
 // The layout version of the database file (PRAGMA user_version). Files of an older schema (1: no
 // user_version, before seeds were recorded; 2: before escaped particles were counted; 3: before
-// runs could stop early) are
-// upgraded in place by any command that writes, and refused by read-only ones with the command
-// to run.
-inline constexpr int kSchemaVersion = 4;
+// runs could stop early; 4: before runs stored their Gamma, peak speed and cycles) are upgraded
+// in place by any command that writes, and refused by read-only ones with the command to run.
+inline constexpr int kSchemaVersion = 5;
 
 // The lock file a running `hopperflow sweep` holds (flock, exclusive) beside its database: one
 // sweep per file, and how `report` tells that a sweep is writing it.
@@ -160,6 +162,7 @@ class Store {
   void exec(const std::string& sql) const;
   void upgrade(int from);  // schema `from` -> kSchemaVersion, in one transaction
   void upgrade_to_2();
+  void fill_vibration_measures();
   sqlite3* db_ = nullptr;
   std::string path_;
   int upgraded_from_ = 0;

@@ -194,11 +194,14 @@ StoredRun read_run(const Statement& st) {
   r.N = st.integer(12);
   r.finished_at = st.text(13);
   r.stopped_early = st.integer(14) != 0;
+  r.gamma = st.real(15);
+  r.peak_speed = st.real(16);
+  r.cycles = st.real(17);
   return r;
 }
 constexpr const char* kRunColumns =
     "SELECT cell_id, f, discharged_fraction, t50, t90, status, flow, max_overlap, wall_seconds, "
-    "seed, run_id, t10, N, finished_at, stopped_early FROM runs";
+    "seed, run_id, t10, N, finished_at, stopped_early, gamma, peak_speed, cycles FROM runs";
 }  // namespace
 
 std::vector<StoredRun> Store::runs() const {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <numbers>
 
 #include "common/input_error.hpp"
 #include "io/scene_json.hpp"
@@ -78,11 +79,32 @@ std::vector<Axis> read_axes(const json& axes, Mode mode, const std::string& sour
       if (n > 100000) throw InputError(where, "more than 100000 values");
       for (long k = 0; k < n; ++k) a.values.push_back(from + k * step);
     }
-    if (mode == Mode::fcrit && name == "f")
-      throw InputError(where, "f is searched by bisection in fcrit mode; use mode grid to list it");
+    if (mode == Mode::fcrit && is_frequency_axis(name))
+      throw InputError(where, name +
+                                  " sets f, which fcrit mode searches; use mode grid or "
+                                  "probability to list it");
+    if (is_frequency_axis(name))
+      for (const Axis& other : out)
+        if (is_frequency_axis(other.name))
+          throw InputError(where, "sets f, as axis " + other.name + " does: give one of f, " +
+                                      kGammaAxis + " and " + kSpeedAxis);
+    if (name == kGammaAxis || name == kSpeedAxis)
+      for (std::size_t k = 0; k < a.values.size(); ++k)
+        if (!(a.values[k].is_number() && a.values[k].get<double>() >= 0.0))
+          throw InputError(where + "/" + std::to_string(k), "must be a number >= 0");
     out.push_back(std::move(a));
   }
   return out;
+}
+
+// A Gamma or v axis's value turned into the scene's f (Hz), at the scene's A and g.
+double frequency_of(const std::string& axis, double value, const dem::Scene& s,
+                    const std::string& where) {
+  if (!(s.vibrators && s.A > 0.0))
+    throw InputError(where + "/A", "must be > 0 (with vibrators) for an axis " + axis +
+                                       ", which sets f from the amplitude");
+  const double w = axis == kGammaAxis ? std::sqrt(value * s.g / s.A) : value / s.A;
+  return w / (2.0 * std::numbers::pi);
 }
 
 // "fcrit": the method and its settings, each method refusing the other's.
@@ -255,10 +277,14 @@ std::vector<Cell> expand(const SweepSpec& s) {
       pick[a] = rest % s.axes[a].values.size();
       rest /= s.axes[a].values.size();
     }
+    std::string frequency_axis;
     for (std::size_t a = 0; a < s.axes.size(); ++a) {
       const json& v = s.axes[a].values[pick[a]];
       c.params[s.axes[a].name] = v;
-      scene[s.axes[a].name] = v;
+      if (s.axes[a].name == kGammaAxis || s.axes[a].name == kSpeedAxis)
+        frequency_axis = s.axes[a].name;
+      else
+        scene[s.axes[a].name] = v;
     }
     if (s.mode == Mode::fcrit) scene["f"] = s.fcrit.f_max;  // validate at the highest frequency
     std::string where = "cell";
@@ -270,6 +296,11 @@ std::vector<Cell> expand(const SweepSpec& s) {
       throw InputError(source + "/t_vib",
                        "must be below t_end in fcrit mode: vibration must start");
     try {
+      if (!frequency_axis.empty()) {
+        const dem::Scene at = io::scene_from_json(scene, source);
+        scene["f"] =
+            frequency_of(frequency_axis, c.params[frequency_axis].get<double>(), at, source);
+      }
       c.scene = io::scene_from_json(scene, source);
       // Past the total threshold (and t90) the run's class and its table entry cannot change.
       c.scene.stop_fraction = std::max(0.9, s.thresholds.total);

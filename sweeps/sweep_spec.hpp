@@ -28,6 +28,15 @@ struct ProbabilitySettings {
 enum class FcritMethod { bisection, statistical };
 const char* to_string(FcritMethod m);
 
+// Axes that set the vibration frequency f in grid and probability modes: f itself, the
+// intensity Gamma = A (2 pi f)^2 / g, or the peak surface speed v = 2 pi A f (m/s), each at the
+// cell's A and g. A sweep has at most one of them.
+inline constexpr const char* kGammaAxis = "Gamma";
+inline constexpr const char* kSpeedAxis = "v";
+inline bool is_frequency_axis(const std::string& name) {
+  return name == "f" || name == kGammaAxis || name == kSpeedAxis;
+}
+
 struct Axis {
   std::string name;
   std::vector<nlohmann::json> values;  // in scene units (lengths in D)

@@ -2,12 +2,14 @@
 // stress-arc prediction of every cell, the paper's values and the agreement with them.
 #include "sweeps/table.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <numbers>
 
 #include "arc/dem_mapping.hpp"
+#include "common/format.hpp"
 #include "common/input_error.hpp"
 
 namespace hopperflow::sweeps {
@@ -163,7 +165,8 @@ Matrix blank_matrix(const std::string& group, const std::vector<std::string>& ro
   m.rows = row_keys;
   m.columns = col_keys;
   const std::vector<std::string> blank(col_keys.size());
-  m.dem = m.paper = m.agree = std::vector<std::vector<std::string>>(row_keys.size(), blank);
+  m.dem = m.paper = m.agree = m.vibration =
+      std::vector<std::vector<std::string>>(row_keys.size(), blank);
   m.arc.assign(row_keys.size(), std::vector<ArcPrediction>(col_keys.size(), ArcPrediction::none));
   m.kind.assign(row_keys.size(), std::vector<CellKind>(col_keys.size(), CellKind::none));
   m.stored.assign(row_keys.size(), std::vector<StoredCell>(col_keys.size()));
@@ -209,6 +212,66 @@ void fill_dem(Matrix& m, std::size_t r, std::size_t c, const Cell& cell, const S
   } else {
     m.dem[r][c] = fraction_text(rec.runs_of(cell.index).last_fraction);
     m.kind[r][c] = CellKind::grid;
+  }
+}
+
+// The vibration of a cell's scene at f (Hz) over the whole window: Gamma, v and f (t_end - t_vib).
+dem::VibrationMeasures vibration_at(const dem::Scene& s, double f) {
+  dem::Scene at = s;
+  at.f = std::max(0.0, f);
+  return dem::vibration_measures(at, s.t_end);
+}
+
+std::string three(double v) {
+  return format_number(v, 3);
+}
+
+// The cell's frequency as Gamma, v (mm/s) and cycles in the window: at f ("Γ 0.59; v 12.2 mm/s;
+// 30 cycles"), with an interval [lo–hi], as a bracket lo–hi, or above f (an infinite cell).
+enum class Span { point, interval, bracket, above };
+std::string vibration_text(const dem::Scene& s, Span span, double f, double lo = 0.0,
+                           double hi = 0.0) {
+  if (!(s.vibrators && s.A > 0.0)) return "no vibrators";
+  if (span == Span::point && !(f > 0.0)) return "unvibrated";
+  const dem::VibrationMeasures m = vibration_at(s, f), l = vibration_at(s, lo),
+                               h = vibration_at(s, hi);
+  auto part = [&](const char* name, double dem::VibrationMeasures::*field, double scale,
+                  const char* unit) {
+    const std::string x = three(m.*field * scale), a = three(l.*field * scale),
+                      b = three(h.*field * scale);
+    const std::string value = span == Span::point      ? x
+                              : span == Span::interval ? x + " [" + a + "\u2013" + b + "]"
+                              : span == Span::bracket  ? a + "\u2013" + b
+                                                       : "> " + x;
+    return std::string(name) + value + unit;
+  };
+  return part("\u0393 ", &dem::VibrationMeasures::gamma, 1.0, "") + "; " +
+         part("v ", &dem::VibrationMeasures::peak_speed, 1e3, " mm/s") + "; " +
+         part("", &dem::VibrationMeasures::cycles, 1.0, " cycles");
+}
+
+// The vibration entry of a cell: at its frequency (grid, probability), or at its f_crit.
+std::string cell_vibration(const Cell& cell, const StoredCell* settled, const Records& rec,
+                           double f_max) {
+  const dem::Scene& s = cell.scene;
+  if (rec.spec.mode != Mode::fcrit) return vibration_text(s, Span::point, s.f);
+  if (!settled) return "...";
+  switch (settled->kind) {
+    case CellKind::zero:
+      return "unvibrated";
+    case CellKind::infinite:
+      return vibration_text(s, Span::above, f_max);
+    case CellKind::estimate:
+      if (settled->estimate && settled->ci_lo && settled->ci_hi)
+        return vibration_text(s, Span::interval, *settled->estimate, *settled->ci_lo,
+                              *settled->ci_hi);
+      return "";
+    case CellKind::bracket:
+      if (settled->lo && settled->hi)
+        return vibration_text(s, Span::bracket, 0.0, *settled->lo, *settled->hi);
+      return "";
+    default:
+      return "";
   }
 }
 
@@ -264,6 +327,7 @@ Tables build_tables(const Store& store) {
     const auto it = rec.cells.find(cell.index);
     const StoredCell* settled = it != rec.cells.end() && it->second.done ? &it->second : nullptr;
     fill_dem(m, r, c, cell, settled, rec, t);
+    m.vibration[r][c] = cell_vibration(cell, settled, rec, t.f_max);
     m.arc[r][c] = arc_prediction(cell.scene, spec.arc);
     m.paper[r][c] = paper_value(spec, rk, ck);
     if (t.statistical && settled) {

@@ -27,6 +27,8 @@ struct Matrix {
   std::vector<std::vector<std::string>> dem;  // [row][column]; "" where no cell, "..." pending
   std::vector<std::vector<ArcPrediction>> arc;
   std::vector<std::vector<std::string>> paper;  // "" where the paper has no value
+  // The cell's frequency as Gamma, v and cycles in the window (at f_crit in fcrit mode)
+  std::vector<std::vector<std::string>> vibration;
   std::vector<std::vector<std::string>>
       agree;                                // statistical: "yes" | "no" against the paper, or ""
   std::vector<std::vector<CellKind>> kind;  // CellKind::none where no cell

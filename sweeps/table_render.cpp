@@ -76,7 +76,7 @@ std::string statistical_csv(const Tables& t) {
   std::ostringstream o;
   o << "group," << t.row_axis << "," << t.column_axis
     << ",kind,f_crit,ci_lo,ci_hi,p_edge,p_edge_lo,p_edge_hi,mean_p,runs,unstable,non_monotonic,"
-       "monotonic_p,design_effect,slow_f,text,stress_arc,paper\n";
+       "monotonic_p,design_effect,slow_f,text,vibration,stress_arc,paper\n";
   auto num = [](const std::optional<double>& v) { return v ? format_number(*v) : std::string(); };
   for (const Matrix& m : t.matrices)
     for (std::size_t r = m.rows.size(); r-- > 0;)
@@ -94,8 +94,8 @@ std::string statistical_csv(const Tables& t) {
           << (m.kind[r][c] == CellKind::pending ? std::string()
                                                 : std::to_string(sc.non_monotonic ? 1 : 0))
           << "," << num(sc.monotonic_p) << "," << num(sc.design_effect) << "," << num(sc.slow_f)
-          << "," << csv_quote(m.dem[r][c]) << "," << to_string(m.arc[r][c]) << ","
-          << csv_quote(m.paper[r][c]) << "\n";
+          << "," << csv_quote(m.dem[r][c]) << "," << csv_quote(m.vibration[r][c]) << ","
+          << to_string(m.arc[r][c]) << "," << csv_quote(m.paper[r][c]) << "\n";
       }
   return o.str();
 }
@@ -103,14 +103,14 @@ std::string statistical_csv(const Tables& t) {
 // CSV of the other sweeps: the DEM's entry, the stress-arc prediction and the paper's value.
 std::string plain_csv(const Tables& t) {
   std::ostringstream o;
-  o << "group," << t.row_axis << "," << t.column_axis << ",dem,stress_arc,paper\n";
+  o << "group," << t.row_axis << "," << t.column_axis << ",dem,vibration,stress_arc,paper\n";
   for (const Matrix& m : t.matrices)
     for (std::size_t r = m.rows.size(); r-- > 0;)
       for (std::size_t c = 0; c < m.columns.size(); ++c)
         if (m.kind[r][c] != CellKind::none)
           o << csv_quote(m.group) << "," << m.rows[r] << "," << m.columns[c] << ","
-            << csv_quote(m.dem[r][c]) << "," << to_string(m.arc[r][c]) << ","
-            << csv_quote(m.paper[r][c]) << "\n";
+            << csv_quote(m.dem[r][c]) << "," << csv_quote(m.vibration[r][c]) << ","
+            << to_string(m.arc[r][c]) << "," << csv_quote(m.paper[r][c]) << "\n";
   return o.str();
 }
 
@@ -151,6 +151,14 @@ std::string dem_title(const Tables& t) {
                    format_number(t.settings.level) + ", [" +
                    format_number(100.0 * t.settings.confidence) + " % interval]"
              : "DEM (this database): critical frequency f_crit, Hz";
+}
+
+// The title of a matrix's vibration entries in Markdown.
+std::string vibration_title(const Tables& t) {
+  return std::string(t.grid || t.probability ? "Vibration at the cell's f"
+                                             : "Vibration at f_crit (and its interval)") +
+         ": \u0393 = A (2\u03c0f)\u00b2 / g, peak surface speed v = 2\u03c0Af, cycles f (t_end "
+         "\u2212 t_vib) in the window";
 }
 
 // The paragraph under the Markdown tables: the agreement count, the notation, the stress-arc note.
@@ -207,6 +215,7 @@ std::string markdown(const Tables& t) {
       for (const ArcPrediction p : row) arc.back().push_back(to_string(p));
     }
     md_matrix(o, t, m, arc, "Stress-arc model");
+    md_matrix(o, t, m, m.vibration, vibration_title(t));
     if (any(m.paper)) md_matrix(o, t, m, m.paper, "Paper (Table 4)");
     if (any(m.agree)) md_matrix(o, t, m, m.agree, "Agreement with the paper");
   }

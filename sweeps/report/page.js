@@ -255,10 +255,11 @@
   }
 
   function runsTable(cell) {
-    const head = el('tr', {}, ['f (Hz)', 'seed', 'class', 'fraction', 't10 (s)', 't50 (s)', 't90 (s)', 'overlap',
+    const head = el('tr', {}, ['f (Hz)', '\u0393', 'v (mm/s)', 'cycles', 'seed', 'class', 'fraction', 't10 (s)', 't50 (s)', 't90 (s)', 'overlap',
       'N', 'status', 'run time', 'files'].map((h) => el('th', { scope: 'col' }, h)));
     const rows = cell.runs.map((r) => el('tr', { class: 'run', 'data-run': r.id, 'data-flow': r.flow },
-      el('td', {}, r.f), el('td', {}, r.seed),
+      el('td', {}, r.f), el('td', {}, num(r.gamma, 3)), el('td', {}, num(r.speed, 3)),
+      el('td', {}, num(r.cycles, 1)), el('td', {}, r.seed),
       el('td', { class: 'flow', style: 'color:' + FLOW_COLOUR[r.status === 'ok' ? r.flow : 'left out'] }, r.flow),
       el('td', {}, num(r.fraction, 3)), el('td', {}, num(r.t10, 3)), el('td', {}, num(r.t50, 3)),
       el('td', {}, num(r.t90, 3)), el('td', {}, num(r.overlap, 3)), el('td', {}, r.N), el('td', {}, r.status),

@@ -88,3 +88,56 @@ TEST_CASE("a probability sweep gives identical results on one and on two threads
   CHECK(runs_of(a) == runs_of(b));
   CHECK(run_hopperflow("table --db " + a).out == run_hopperflow("table --db " + b).out);
 }
+
+TEST_CASE("every run stores its Gamma, peak speed and cycles, and an upgrade derives them again",
+          "[cli][probability][vibration]") {
+  const std::string db = fresh_temp_db("prob_gamma");
+  const std::string sweep = std::string(HOPPERFLOW_TEST_DATA) + "/sweeps/tiny-gamma.json";
+  REQUIRE(run_hopperflow("sweep " + sweep + " --db " + db + " --quiet").status == 0);
+  CHECK(db_scalar(db, "SELECT COUNT(*) FROM runs") == "12");
+  // The axis's Gamma is the run's, at the f it set: f = sqrt(Gamma g / A) / (2 pi), A = 0.3 D.
+  const std::string A = "(0.3 * 1e-4)", w = "(2 * 3.141592653589793 * r.f)";
+  CHECK(db_scalar(db,
+                  "SELECT COUNT(*) FROM runs r JOIN cells c USING (cell_id) WHERE abs(r.gamma - "
+                  "json_extract(c.params, '$.Gamma')) > 1e-9 OR abs(r.gamma - " +
+                      A + " * " + w + " * " + w + " / 9.81) > 1e-9 OR abs(r.peak_speed - " + A +
+                      " * " + w + ") > 1e-12") == "0");
+  // Cycles: f (t_stop - t_vib), t_stop the last point of the run's curve; 0 unvibrated.
+  CHECK(db_scalar(db,
+                  "SELECT COUNT(*) FROM runs r WHERE abs(r.cycles - r.f * ((SELECT MAX(t) FROM "
+                  "curves c WHERE c.run_id = r.run_id) - 0.035)) > 1e-9") == "0");
+  CHECK(db_scalar(db, "SELECT COUNT(*) FROM runs WHERE f > 0 AND cycles <= 0") == "0");
+  CHECK(
+      db_scalar(db, "SELECT COUNT(*) FROM runs WHERE f = 0 AND gamma + peak_speed + cycles != 0") ==
+      "0");
+  const std::string md = run_hopperflow("table --db " + db).out;
+  CHECK_THAT(md, Catch::Contains("Vibration at the cell's f") &&
+                     Catch::Contains("\u0393 0.5; v ") && Catch::Contains("| 2 |") &&
+                     Catch::Contains("unvibrated"));
+
+  // The same file at schema 4, without the columns: the upgrade derives every run's values again.
+  const std::string stored = db_scalar(
+      db,
+      "SELECT group_concat(gamma || ',' || peak_speed || ',' || cycles, '|') FROM (SELECT * "
+      "FROM runs ORDER BY run_id)");
+  const std::string old = fresh_temp_db("prob_gamma_v4");
+  fs::copy_file(db, old, fs::copy_options::overwrite_existing);
+  {
+    sqlite3* raw = nullptr;
+    REQUIRE(sqlite3_open(old.c_str(), &raw) == SQLITE_OK);
+    CHECK(sqlite3_exec(raw,
+                       "ALTER TABLE runs DROP COLUMN gamma; ALTER TABLE runs DROP COLUMN "
+                       "peak_speed; ALTER TABLE runs DROP COLUMN cycles; PRAGMA user_version = 4;",
+                       nullptr, nullptr, nullptr) == SQLITE_OK);
+    sqlite3_close(raw);
+  }
+  const CommandResult refused = run_hopperflow("table --db " + old);
+  CHECK(refused.status == 2);
+  CHECK_THAT(refused.err, Catch::Contains("hopperflow upgrade --db"));
+  REQUIRE(run_hopperflow("upgrade --db " + old).status == 0);
+  CHECK(db_scalar(old, "PRAGMA user_version") == "5");
+  CHECK(db_scalar(old,
+                  "SELECT group_concat(gamma || ',' || peak_speed || ',' || cycles, '|') FROM "
+                  "(SELECT * FROM runs ORDER BY run_id)") == stored);
+  CHECK(run_hopperflow("table --db " + old).out == md);
+}

@@ -1,5 +1,6 @@
 // Sweep files: expansion of the axes into cells, overrides, ranges.
 #include <catch2/catch.hpp>
+#include <numbers>
 
 #include "common/input_error.hpp"
 #include "sweeps/sweep_spec.hpp"
@@ -87,4 +88,51 @@ TEST_CASE("the sweep hash covers the resolved scene and settings, not the file's
   CHECK(plain.definition["fcrit"]["method"] == "statistical");
   CHECK(plain.definition["fcrit"]["replicates"] == 8);
   CHECK(plain.definition["thresholds"]["total"] == 0.9);
+}
+
+TEST_CASE("a Gamma or v axis sets each cell's f at its amplitude", "[sweeps][spec][axes]") {
+  json doc = base();
+  doc["mode"] = "probability";
+  doc["axes"] = json::parse(R"({"A": [0.15, 0.6], "Gamma": [0.25, 1]})");
+  doc["table"] = json::parse(R"({"rows": "Gamma", "columns": "A"})");
+  const std::vector<Cell> g = expand(sweep_from_json(doc, "t:", "."));
+  REQUIRE(g.size() == 4);
+  for (const Cell& c : g) {
+    const double w = 2.0 * std::numbers::pi * c.scene.f;
+    CHECK(c.scene.A * w * w / c.scene.g == Approx(c.params["Gamma"].get<double>()).epsilon(1e-12));
+  }
+  // Quartering A at a fixed Gamma doubles f.
+  CHECK(g[0].scene.f == Approx(2.0 * g[2].scene.f).epsilon(1e-12));
+  CHECK(g[0].params == json({{"A", 0.15}, {"Gamma", 0.25}}));
+  doc["axes"] = json::parse(R"({"A": [0.15, 0.3], "v": [0.012]})");
+  doc["table"] = json::parse(R"({"rows": "v", "columns": "A"})");
+  const std::vector<Cell> v = expand(sweep_from_json(doc, "t:", "."));
+  REQUIRE(v.size() == 2);
+  for (const Cell& c : v)
+    CHECK(2.0 * std::numbers::pi * c.scene.A * c.scene.f == Approx(0.012).epsilon(1e-12));
+  CHECK(v[0].scene.f == Approx(2.0 * v[1].scene.f).epsilon(1e-12));  // half A: twice f
+}
+
+TEST_CASE("a frequency axis is refused where f is not the sweep's to set", "[sweeps][spec][axes]") {
+  json doc = base();
+  doc["axes"]["Gamma"] = json::array({0.5});
+  CHECK_THROWS_WITH(sweep_from_json(doc, "t:", "."),
+                    Catch::Contains("/axes/Gamma") && Catch::Contains("fcrit mode searches"));
+  doc = base();
+  doc["mode"] = "grid";
+  doc["axes"]["f"] = json::array({10});
+  doc["axes"]["v"] = json::array({0.01});
+  CHECK_THROWS_WITH(sweep_from_json(doc, "t:", "."),
+                    Catch::Contains("/axes/v") && Catch::Contains("as axis f does"));
+  doc = base();
+  doc["mode"] = "grid";
+  doc["axes"]["Gamma"] = json::array({-1});
+  CHECK_THROWS_WITH(sweep_from_json(doc, "t:", "."),
+                    Catch::Contains("/axes/Gamma/0") && Catch::Contains(">= 0"));
+  doc = base();
+  doc["mode"] = "grid";
+  doc["set"]["A"] = 0;
+  doc["axes"]["Gamma"] = json::array({1});
+  CHECK_THROWS_WITH(expand(sweep_from_json(doc, "t:", ".")),
+                    Catch::Contains("/A") && Catch::Contains("an axis Gamma"));
 }
