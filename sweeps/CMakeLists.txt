@@ -4,6 +4,7 @@ add_library(hopperflow_sweeps STATIC
   bisection.cpp
   collapse.cpp
   collapse_study.cpp
+  arch_study.cpp
   statistical.cpp
   synthetic.cpp
   sweep_spec.cpp

@@ -41,6 +41,7 @@ add_executable(hopperflow_tests
   dem/test_dynamics.cpp
   dem/test_hopper.cpp
   dem/test_stress_state.cpp
+  dem/test_arch.cpp
   dem/test_stress.cpp
   dem/test_pair_lanes.cpp
   dem/test_threads.cpp

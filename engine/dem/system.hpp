@@ -47,12 +47,20 @@ struct WallContact {
   Vec<Dim> delta_t = Vec<Dim>::Zero();
 };
 
-// A force for the pictures: the contact point and the force without cohesion (paper Figs 5-13
-// draw elastic + friction + damping).
+// What a contact record's particle touches: another particle, a straight wall (a wedge wall or
+// the gate), a vibrator, or a front or back wall (3D).
+enum class ContactBody { particle, segment, vibrator, plane };
+
+// A force for the pictures and the arch (dem/arch.hpp): the contact point and the force without
+// cohesion (paper Figs 5-13 draw elastic + friction + damping), the body touched, and the index of
+// the particle the force acts on (i of a pair).
 template <int Dim>
 struct ContactRecord {
   Vec<Dim> point;
   Vec<Dim> force;  // on the particle (or on i of a pair), N
+  ContactBody body = ContactBody::particle;
+  int i = -1;     // the particle's index in the arrays
+  int wall = -1;  // the wall of its kind: 0 left, 1 right (segments: then the gate), else -1
 };
 
 // What a System needs to know of its scene. No defaults of its own: dem::system_settings(Scene)
@@ -257,7 +265,9 @@ class System {
       double arm_i, arm_j;
       if (!pair_geometry(pr.i, pr.j, v_force, g, arm_i, arm_j)) continue;
       const ContactForce<Dim> f = contact_force<false>(set_.particle_law, g, 0.0, h);
-      if (g.delta > 0.0) out.push_back({V(p.x[pr.i] - p.radius[pr.i] * g.n), f.without_cohesion()});
+      if (g.delta > 0.0)
+        out.push_back({V(p.x[pr.i] - p.radius[pr.i] * g.n), f.without_cohesion(),
+                       ContactBody::particle, pr.i});
     }
     auto law = [&](std::size_t, const ContactGeometry<Dim>& g, const Vec<Dim>& hist) {
       Vec<Dim> h = hist;

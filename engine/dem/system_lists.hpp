@@ -199,6 +199,9 @@ void System<Dim>::wall_pass(Self& self, const std::vector<V>& v_force, Law&& law
     int i = -1;
   };
   Mark pass;  // the whole pass's
+  // The wall the records of the current loop are of (records only: never split over threads).
+  ContactBody body_kind = ContactBody::segment;
+  int body_index = -1;
   auto handle = [&](auto& c, const ContactGeometry<Dim>& g, Mark& m) {
     const std::size_t i = static_cast<std::size_t>(c.i);
     if constexpr (Apply) {
@@ -210,7 +213,8 @@ void System<Dim>::wall_pass(Self& self, const std::vector<V>& v_force, Law&& law
     } else {
       if (g.delta <= 0.0) return;
       const ContactForce<Dim> f = law(i, g, c.delta_t);
-      out->push_back({V(p.x[i] - p.radius[i] * g.n), f.without_cohesion()});
+      out->push_back(
+          {V(p.x[i] - p.radius[i] * g.n), f.without_cohesion(), body_kind, c.i, body_index});
     }
   };
   // Runs body(c, mark) over a wall's contacts: in one stretch, or in the owners' stretches at
@@ -271,6 +275,8 @@ void System<Dim>::wall_pass(Self& self, const std::vector<V>& v_force, Law&& law
   };
   for (std::size_t s = 0; s < self.segments_.size(); ++s) {
     const bool exists = self.time < self.segment_until_[s];
+    body_kind = ContactBody::segment;
+    body_index = static_cast<int>(s);
     over(self.wall_lists_[self.segment_index_[s]], [&](auto& c, Mark& m) {
       const std::size_t i = static_cast<std::size_t>(c.i);
       const Vec2 q(p.x[i][0], p.x[i][S::up]);
@@ -296,6 +302,8 @@ void System<Dim>::wall_pass(Self& self, const std::vector<V>& v_force, Law&& law
     // The surface moves along its normal only: dr/dt on the arc, at rest on the flat faces
     // (VibratorBody::surface_velocity).
     const double rdot = radial_velocity(v, self.time);
+    body_kind = ContactBody::vibrator;
+    body_index = static_cast<int>(k);
     over(self.wall_lists_[self.vibrator_index_[k]], [&](auto& c, Mark& m) {
       const std::size_t i = static_cast<std::size_t>(c.i);
       const Vec2 q(p.x[i][0], p.x[i][S::up]);
@@ -316,6 +324,8 @@ void System<Dim>::wall_pass(Self& self, const std::vector<V>& v_force, Law&& law
   if constexpr (Dim == 3)
     for (std::size_t k = 0; k < self.planes_.size(); ++k) {
       const PlaneWallY& pl = self.planes_[k];
+      body_kind = ContactBody::plane;
+      body_index = static_cast<int>(k);
       over(self.wall_lists_[self.plane_index_[k]], [&](auto& c, Mark& m) {
         const std::size_t i = static_cast<std::size_t>(c.i);
         const double gap = pl.facing * (p.x[i][1] - pl.position);

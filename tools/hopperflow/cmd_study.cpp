@@ -1,9 +1,11 @@
 // hopperflow study: the analyses that read several sweep databases together
 // (results/REPRODUCTION.md). `study collapse`: which vibration variable P(total) and the time to
 // discharge follow, over probability sweeps at several amplitudes (sweeps/collapse_study.hpp).
+// `study arch`: where the blocked arch stands when vibration starts (sweeps/arch_study.hpp).
 #include <iostream>
 
 #include "command.hpp"
+#include "sweeps/arch_study.hpp"
 #include "sweeps/collapse_study.hpp"
 
 namespace hopperflow::cli {
@@ -22,6 +24,25 @@ int study_collapse(const CollapseOptions& o) {
   else
     write_file(o.out, md);
   sweeps::collapse_figures(study, o.figures);
+  return 0;
+}
+
+struct ArchOptions {
+  std::vector<std::string> sweeps;
+  std::string out;
+  int threads = 1;
+  int strong = 20;
+  double f = 0.0;
+};
+
+int study_arch(const ArchOptions& o) {
+  const std::vector<sweeps::ArchCell> cells =
+      sweeps::run_arch_study(o.sweeps, o.threads, o.strong, o.f);
+  const std::string md = sweeps::arch_markdown(cells, o.strong, o.f);
+  if (o.out.empty())
+    std::cout << md;
+  else
+    write_file(o.out, md);
   return 0;
 }
 
@@ -48,6 +69,28 @@ void add_study_command(CLI::App& app, Action& action) {
                 "Folder for the PNG figures: per cell P(total) against Gamma, v and cycles, a "
                 "line per amplitude with its 90 % band; the loss against the exponent");
   c->callback([&action] { action = [] { return study_collapse(o); }; });
+  static ArchOptions a;
+  CLI::App* arch = study->add_subcommand(
+      "arch",
+      "Where the arch stands when vibration starts: every cell of probability sweeps (cells\n"
+      "differing only in f are one) run to t_vib for each replicate seed, and the blocked bed\n"
+      "read off its contacts: the share of its weight the vibrators and the walls carry, the\n"
+      "height of the strongest contacts and how many touch a vibrator, the height of the\n"
+      "arch's free lower surface at the centre and at the feet (mean and standard error over\n"
+      "the replicates whose bed held; Markdown on stdout or --out)");
+  arch->add_option("SWEEP", a.sweeps, "probability sweep files, e.g. sweeps/collapse-2d-a0.3.json")
+      ->required()
+      ->check(CLI::ExistingFile);
+  arch->add_option("--out", a.out, "Write the table to this file instead of stdout");
+  arch->add_option("--threads", a.threads, "Runs in parallel (the same numbers at any count)")
+      ->check(CLI::Range(1, 1024));
+  arch->add_option("--strong", a.strong, "How many of the strongest contacts to rank")
+      ->check(CLI::Range(1, 100000));
+  arch->add_option("--f", a.f,
+                   "Also vibrate each replicate at this frequency (Hz) to t_end and read the beds "
+                   "that still held there: where the arch stands after vibration")
+      ->check(CLI::Range(0.0, 1e6));
+  arch->callback([&action] { action = [] { return study_arch(a); }; });
 }
 
 }  // namespace hopperflow::cli
