@@ -141,3 +141,26 @@ TEST_CASE("every run stores its Gamma, peak speed and cycles, and an upgrade der
                   "(SELECT * FROM runs ORDER BY run_id)") == stored);
   CHECK(run_hopperflow("table --db " + old).out == md);
 }
+
+TEST_CASE("study arch reads every replicate's bed, the same on one and on two threads",
+          "[cli][probability][arch]") {
+  const CommandResult one = run_hopperflow("study arch " + tiny_prob + " --threads 1 --f 40");
+  REQUIRE(one.status == 0);
+  const CommandResult two = run_hopperflow("study arch " + tiny_prob + " --threads 2 --f 40");
+  REQUIRE(two.status == 0);
+  CHECK(one.out == two.out);
+  // Four cells (B x k_na), each a row before vibration and one after, with its replicates.
+  for (const char* cell : {"| B=4 k_na=0 |", "| B=4 k_na=0.25 |", "| B=9 k_na=0 |",
+                           "| B=9 k_na=0.25 |"}) {
+    INFO(cell << "\n" << one.out);
+    const std::size_t first = one.out.find(cell);
+    REQUIRE(first != std::string::npos);
+    CHECK(one.out.find(cell, first + 1) != std::string::npos);
+  }
+  CHECK_THAT(one.out, Catch::Contains("after vibration at 40 Hz"));
+  // Not a probability sweep: refused, naming the file.
+  const std::string fcrit = std::string(HOPPERFLOW_TEST_DATA) + "/sweeps/tiny-stat.json";
+  const CommandResult bad = run_hopperflow("study arch " + fcrit);
+  CHECK(bad.status == 2);
+  CHECK_THAT(bad.err, Catch::Contains("tiny-stat.json") && Catch::Contains("probability"));
+}
