@@ -150,8 +150,8 @@ TEST_CASE("study arch reads every replicate's bed, the same on one and on two th
   REQUIRE(two.status == 0);
   CHECK(one.out == two.out);
   // Four cells (B x k_na), each a row before vibration and one after, with its replicates.
-  for (const char* cell : {"| B=4 k_na=0 |", "| B=4 k_na=0.25 |", "| B=9 k_na=0 |",
-                           "| B=9 k_na=0.25 |"}) {
+  for (const char* cell :
+       {"| B=4 k_na=0 |", "| B=4 k_na=0.25 |", "| B=9 k_na=0 |", "| B=9 k_na=0.25 |"}) {
     INFO(cell << "\n" << one.out);
     const std::size_t first = one.out.find(cell);
     REQUIRE(first != std::string::npos);

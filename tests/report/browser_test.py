@@ -210,14 +210,24 @@ def check_click(browser, section, index, db, cell_id):
     while browser.evaluate("document.getElementById('detail-%d').dataset.cell" % index) != str(cell_id):
         check(time.time() < deadline, "%s: a click on cell %d opened no panel" % (db, cell_id))
         time.sleep(0.05)
-    rows = browser.evaluate(
-        "[...document.querySelectorAll('#detail-%d tr.run')].map(tr => [...tr.children].slice(0, 3).map(td => td.textContent))"
+    # The columns f, Gamma, v (mm/s), cycles, seed, class.
+    cols = browser.evaluate(
+        "[...document.querySelectorAll('#detail-%d tr.run')].map(tr => [...tr.children].slice(0, 6).map(td => td.textContent))"
         % index)
+    rows = [[c[0], c[4], c[5]] for c in cols]
     con = sqlite3.connect(db)
-    stored = [["%g" % f, str(seed), flow] for f, seed, flow in con.execute(
-        "SELECT f, seed, flow FROM runs WHERE cell_id = ? ORDER BY f, seed", (cell_id,))]
+    records = list(con.execute(
+        "SELECT f, seed, flow, gamma, peak_speed, cycles FROM runs WHERE cell_id = ? ORDER BY f, seed",
+        (cell_id,)))
+    stored = [["%g" % f, str(seed), flow] for f, seed, flow, _, _, _ in records]
     check(rows == stored, "%s: cell %d's panel lists %d runs %s..., the database %d %s..."
           % (db, cell_id, len(rows), rows[:3], len(stored), stored[:3]))
+    for c, (_, _, _, gamma, speed, cycles) in zip(cols, records):
+        shown = [float(c[1]), float(c[2]), float(c[3])]
+        check(abs(shown[0] - gamma) < 6e-4 and abs(shown[1] - 1e3 * speed) < 6e-4
+              and abs(shown[2] - cycles) < 0.06,
+              "%s: cell %d's panel shows Gamma, v, cycles %s, the database %s"
+              % (db, cell_id, c[1:4], (gamma, 1e3 * speed, cycles)))
     if stored:
         drawn = browser.evaluate(
             "[...document.querySelectorAll('#detail-%d canvas')].map(c => { const ch = Chart.getChart(c);"
