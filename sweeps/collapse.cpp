@@ -6,6 +6,8 @@
 #include <numbers>
 #include <set>
 
+#include "common/format.hpp"
+
 namespace hopperflow::sweeps {
 
 double IsotonicFit::at(double q) const {
@@ -169,6 +171,24 @@ SurvivalCurve kaplan_meier(const std::vector<std::pair<double, bool>>& durations
     risk -= d + censored;
   }
   return c;
+}
+
+std::string km_median_text(const std::vector<std::pair<double, bool>>& durations,
+                           double confidence) {
+  const SurvivalCurve km = kaplan_meier(durations, confidence);
+  if (!km.median) return "\u2013";
+  std::string lo = "\u2013", hi = "\u2026";
+  for (std::size_t i = 0; i < km.t.size(); ++i)
+    if (km.lo[i] <= 0.5) {
+      lo = fixed(km.t[i], 3);
+      break;
+    }
+  for (std::size_t i = 0; i < km.t.size(); ++i)
+    if (km.hi[i] <= 0.5) {
+      hi = fixed(km.t[i], 3);
+      break;
+    }
+  return fixed(*km.median, 3) + " [" + lo + "\u2013" + hi + "]";
 }
 
 }  // namespace hopperflow::sweeps

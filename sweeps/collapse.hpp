@@ -69,4 +69,10 @@ struct SurvivalCurve {
 SurvivalCurve kaplan_meier(const std::vector<std::pair<double, bool>>& durations,
                            double confidence = 0.9);
 
+// The median of the durations' Kaplan-Meier curve with its interval, where the band's edges cross
+// 1/2: "0.012 [0.008–0.020]" (s, 3 decimals); "–" without a median (S stays above 1/2), "…" for an
+// upper end the band does not reach within the runs.
+std::string km_median_text(const std::vector<std::pair<double, bool>>& durations,
+                           double confidence = 0.9);
+
 }  // namespace hopperflow::sweeps

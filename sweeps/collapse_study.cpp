@@ -122,25 +122,6 @@ std::vector<double> amplitudes(const CollapseStudy& study) {
   return {a.begin(), a.end()};
 }
 
-std::string median_text(const std::vector<std::pair<double, bool>>& durations) {
-  const SurvivalCurve km = kaplan_meier(durations);
-  if (!km.median) return "–";
-  // The median's interval: where the band's edges cross 1/2 (… where the upper edge does not
-  // within the run).
-  std::string lo = "–", hi = "…";
-  for (std::size_t i = 0; i < km.t.size(); ++i)
-    if (km.lo[i] <= 0.5) {
-      lo = fixed(km.t[i], 3);
-      break;
-    }
-  for (std::size_t i = 0; i < km.t.size(); ++i)
-    if (km.hi[i] <= 0.5) {
-      hi = fixed(km.t[i], 3);
-      break;
-    }
-  return fixed(*km.median, 3) + " [" + lo + "–" + hi + "]";
-}
-
 std::vector<Trial> trials_of(const StudyCell& c) {
   std::vector<Trial> t;
   for (const StudyRun& r : c.runs) t.push_back(r.trial);
@@ -248,8 +229,8 @@ void matched_tables(std::ostringstream& md, const CollapseStudy& study) {
           md << " |";
           continue;
         }
-        md << " " << g->second.k << "/" << g->second.n << "; " << median_text(g->second.durations)
-           << " |";
+        md << " " << g->second.k << "/" << g->second.n << "; "
+           << km_median_text(g->second.durations) << " |";
       }
       md << "\n";
     }

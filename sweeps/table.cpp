@@ -11,6 +11,7 @@
 #include "arc/dem_mapping.hpp"
 #include "common/format.hpp"
 #include "common/input_error.hpp"
+#include "sweeps/collapse.hpp"
 
 namespace hopperflow::sweeps {
 namespace {
@@ -92,9 +93,19 @@ struct RunTally {
   // (unstable or escaped); the discharged fractions of the counted runs summed.
   int counted = 0, total = 0, left_out = 0;
   double fraction_sum = 0.0;
+  // The counted runs' times from t_vib to the first break (t10, 10 % discharged; 0 if before
+  // t_vib), s, or to their end when they did not break (censored).
+  std::vector<std::pair<double, bool>> breaks;
 };
 
-std::map<int, RunTally> tally_runs(const Store& store) {
+// A run's time from t_vib to its first break, or to its end (t_vib + cycles / f; unvibrated runs
+// run to t_end unless they empty, when they have broken).
+std::pair<double, bool> first_break(const StoredRun& r, const dem::Scene& s) {
+  if (r.t10) return {std::max(0.0, *r.t10 - s.t_vib), true};
+  return {r.f > 0.0 ? r.cycles / r.f : s.t_end - s.t_vib, false};
+}
+
+std::map<int, RunTally> tally_runs(const Store& store, const std::map<int, const Cell*>& cells) {
   std::map<int, RunTally> tally;
   for (const StoredRun& r : store.runs()) {
     RunTally& t = tally[r.cell];
@@ -105,8 +116,21 @@ std::map<int, RunTally> tally_runs(const Store& store) {
     }
     ++t.counted, t.total += r.flow == "total" ? 1 : 0;
     t.fraction_sum += r.fraction;
+    if (const auto it = cells.find(r.cell); it != cells.end())
+      t.breaks.push_back(first_break(r, it->second->scene));
   }
   return tally;
+}
+
+// A probability cell's first break: the Kaplan-Meier median time from t_vib with its interval,
+// and how many of its runs broke.
+std::string break_text(const RunTally& runs, double confidence) {
+  if (runs.breaks.empty()) return "";
+  int broke = 0;
+  for (const auto& [t, event] : runs.breaks) broke += event ? 1 : 0;
+  const std::string median = km_median_text(runs.breaks, confidence);
+  return median + (median == "\u2013" ? "; " : " s; ") + std::to_string(broke) + "/" +
+         std::to_string(runs.breaks.size()) + " broke";
 }
 
 // What the table's cells are filled from: the sweep, its database and the records read from it.
@@ -165,7 +189,7 @@ Matrix blank_matrix(const std::string& group, const std::vector<std::string>& ro
   m.rows = row_keys;
   m.columns = col_keys;
   const std::vector<std::string> blank(col_keys.size());
-  m.dem = m.paper = m.agree = m.vibration =
+  m.dem = m.paper = m.agree = m.vibration = m.first_break =
       std::vector<std::vector<std::string>>(row_keys.size(), blank);
   m.arc.assign(row_keys.size(), std::vector<ArcPrediction>(col_keys.size(), ArcPrediction::none));
   m.kind.assign(row_keys.size(), std::vector<CellKind>(col_keys.size(), CellKind::none));
@@ -209,6 +233,7 @@ void fill_dem(Matrix& m, std::size_t r, std::size_t c, const Cell& cell, const S
     m.mean_p[r][c] = e.p;
     m.kind[r][c] = CellKind::probability;
     m.dem[r][c] = probability_text(e, runs);
+    m.first_break[r][c] = break_text(runs, rec.spec.probability.confidence);
   } else {
     m.dem[r][c] = fraction_text(rec.runs_of(cell.index).last_fraction);
     m.kind[r][c] = CellKind::grid;
@@ -311,7 +336,9 @@ Tables build_tables(const Store& store) {
                                  col_keys = axis_keys(spec, spec.columns);
   Records rec{spec, store, {}, {}};
   for (StoredCell& c : store.cells()) rec.cells[c.cell] = c;
-  rec.runs = tally_runs(store);
+  std::map<int, const Cell*> by_index;
+  for (const Cell& c : cells) by_index[c.index] = &c;
+  rec.runs = tally_runs(store, by_index);
   std::map<std::string, std::size_t> groups;  // matrix of each group
   for (const Cell& cell : cells) {
     const std::string group = group_of(cell, spec);

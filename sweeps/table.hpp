@@ -29,6 +29,9 @@ struct Matrix {
   std::vector<std::vector<std::string>> paper;  // "" where the paper has no value
   // The cell's frequency as Gamma, v and cycles in the window (at f_crit in fcrit mode)
   std::vector<std::vector<std::string>> vibration;
+  // probability: the Kaplan-Meier median time from t_vib to the first break (10 % discharged)
+  // with its interval, and how many runs broke
+  std::vector<std::vector<std::string>> first_break;
   std::vector<std::vector<std::string>>
       agree;                                // statistical: "yes" | "no" against the paper, or ""
   std::vector<std::vector<CellKind>> kind;  // CellKind::none where no cell

@@ -103,14 +103,16 @@ std::string statistical_csv(const Tables& t) {
 // CSV of the other sweeps: the DEM's entry, the stress-arc prediction and the paper's value.
 std::string plain_csv(const Tables& t) {
   std::ostringstream o;
-  o << "group," << t.row_axis << "," << t.column_axis << ",dem,vibration,stress_arc,paper\n";
+  o << "group," << t.row_axis << "," << t.column_axis
+    << ",dem,vibration,first_break,stress_arc,paper\n";
   for (const Matrix& m : t.matrices)
     for (std::size_t r = m.rows.size(); r-- > 0;)
       for (std::size_t c = 0; c < m.columns.size(); ++c)
         if (m.kind[r][c] != CellKind::none)
           o << csv_quote(m.group) << "," << m.rows[r] << "," << m.columns[c] << ","
             << csv_quote(m.dem[r][c]) << "," << csv_quote(m.vibration[r][c]) << ","
-            << to_string(m.arc[r][c]) << "," << csv_quote(m.paper[r][c]) << "\n";
+            << csv_quote(m.first_break[r][c]) << "," << to_string(m.arc[r][c]) << ","
+            << csv_quote(m.paper[r][c]) << "\n";
   return o.str();
 }
 
@@ -159,6 +161,13 @@ std::string vibration_title(const Tables& t) {
                                              : "Vibration at f_crit (and its interval)") +
          ": \u0393 = A (2\u03c0f)\u00b2 / g, peak surface speed v = 2\u03c0Af, cycles f (t_end "
          "\u2212 t_vib) in the window";
+}
+
+// The title of a probability matrix's first breaks in Markdown.
+std::string break_title(const Tables& t) {
+  return "Time from t_vib to the first break (10 % discharged): Kaplan\u2013Meier median [" +
+         format_number(100.0 * t.probability_settings.confidence) +
+         " % interval], runs that did not break censored at their end; runs that broke";
 }
 
 // The paragraph under the Markdown tables: the agreement count, the notation, the stress-arc note.
@@ -216,6 +225,7 @@ std::string markdown(const Tables& t) {
     }
     md_matrix(o, t, m, arc, "Stress-arc model");
     md_matrix(o, t, m, m.vibration, vibration_title(t));
+    if (t.probability) md_matrix(o, t, m, m.first_break, break_title(t));
     if (any(m.paper)) md_matrix(o, t, m, m.paper, "Paper (Table 4)");
     if (any(m.agree)) md_matrix(o, t, m, m.agree, "Agreement with the paper");
   }

@@ -164,3 +164,29 @@ TEST_CASE("study arch reads every replicate's bed, the same on one and on two th
   CHECK(bad.status == 2);
   CHECK_THAT(bad.err, Catch::Contains("tiny-stat.json") && Catch::Contains("probability"));
 }
+
+TEST_CASE("a probability table gives each cell's first break as a Kaplan-Meier median",
+          "[cli][probability][survival]") {
+  const std::string db = fresh_temp_db("prob_break");
+  const std::string sweep = std::string(HOPPERFLOW_TEST_DATA) + "/sweeps/tiny-gamma.json";
+  REQUIRE(run_hopperflow("sweep " + sweep + " --db " + db + " --quiet").status == 0);
+  const std::string md = run_hopperflow("table --db " + db).out;
+  const std::size_t title = md.find("Time from t_vib to the first break");
+  REQUIRE(title != std::string::npos);
+  // The row Gamma = 2: at each h the runs that broke, and with every run broken (no censoring)
+  // the median is the ceil(n/2)-th smallest t10 - t_vib: with 2 runs, the smaller.
+  const std::size_t row = md.find("\n| 2 |", title);
+  REQUIRE(row != std::string::npos);
+  const std::string line = md.substr(row + 1, md.find('\n', row + 1) - row - 1);
+  INFO(line);
+  for (const char* h : {"0", "3"}) {
+    const std::string where =
+        "FROM runs r JOIN cells c USING (cell_id) WHERE json_extract(c.params, '$.Gamma') = 2 AND "
+        "json_extract(c.params, '$.h') = " +
+        std::string(h);
+    const std::string broke = db_scalar(db, "SELECT COUNT(t10) " + where);
+    const std::string median = db_scalar(db, "SELECT printf('%.3f', MIN(t10) - 0.035) " + where);
+    CHECK(broke == "2");
+    CHECK_THAT(line, Catch::Contains("| " + median + " [") && Catch::Contains("s; 2/2 broke"));
+  }
+}
