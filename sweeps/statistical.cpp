@@ -7,6 +7,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "common/median.hpp"
 #include "dem/random.hpp"
 
 namespace hopperflow::sweeps {
@@ -268,12 +269,6 @@ double monotonicity_p_value(const std::vector<FrequencyCount>& data_in) {
 
 double clipped_width(double lo, double hi, double f_max) {
   return std::max(0.0, std::min(hi, f_max) - std::max(lo, 0.0));
-}
-
-double median_of(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
 int max_runs_of(const StatisticalSettings& s) {

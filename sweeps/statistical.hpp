@@ -163,9 +163,6 @@ class StatisticalSearch {
 // Width of the interval [lo, hi] within [0, f_max], Hz: what `ci_width` is compared with.
 double clipped_width(double lo, double hi, double f_max);
 
-// The median of the values (0 for none).
-double median_of(std::vector<double> values);
-
 // The largest number of runs a cell can take (for progress estimates).
 int max_runs_of(const StatisticalSettings& s);
 

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <map>
 
+#include "common/median.hpp"
+
 namespace hopperflow::sweeps {
 namespace {
 

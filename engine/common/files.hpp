@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <string>
 
 #include "common/input_error.hpp"
@@ -30,6 +31,15 @@ inline void write_file(const std::string& path, const std::string& text,
   f << text;
   f.close();
   if (!f) throw InputError(option, "could not finish writing '" + path + "' (disk full?)");
+}
+
+// Writes `text` to the file `path`, or to standard output when `path` is empty (the commands'
+// `--out`).
+inline void print_or_write(const std::string& path, const std::string& text) {
+  if (path.empty())
+    std::cout << text;
+  else
+    write_file(path, text);
 }
 
 // Writes `text` to a temporary file beside `path` and renames it over `path`: a reader sees the

@@ -9,6 +9,7 @@
 #include <limits>
 #include <vector>
 
+#include "common/median.hpp"
 #include "dem/hopper.hpp"
 #include "dem/system.hpp"
 #include "dem/walls.hpp"
@@ -92,11 +93,7 @@ ArchState measure_arch(const System<Dim>& sys, const Scene& scene, int strong = 
     heights.push_back(c->point[up]);
     if (c->body == ContactBody::vibrator) ++a.strong_on_vibrators;
   }
-  if (!heights.empty()) {
-    std::sort(heights.begin(), heights.end());
-    const std::size_t n = heights.size();
-    a.strong_median_height = n % 2 ? heights[n / 2] : 0.5 * (heights[n / 2 - 1] + heights[n / 2]);
-  }
+  a.strong_median_height = median_of(std::move(heights));
   return a;
 }
 

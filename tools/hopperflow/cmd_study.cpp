@@ -2,8 +2,6 @@
 // (results/REPRODUCTION.md). `study collapse`: which vibration variable P(total) and the time to
 // discharge follow, over probability sweeps at several amplitudes (sweeps/collapse_study.hpp).
 // `study arch`: where the blocked arch stands when vibration starts (sweeps/arch_study.hpp).
-#include <iostream>
-
 #include "command.hpp"
 #include "sweeps/arch_study.hpp"
 #include "sweeps/collapse_study.hpp"
@@ -18,11 +16,7 @@ struct CollapseOptions {
 
 int study_collapse(const CollapseOptions& o) {
   const sweeps::CollapseStudy study = sweeps::read_collapse_study(o.dbs);
-  const std::string md = sweeps::collapse_markdown(study);
-  if (o.out.empty())
-    std::cout << md;
-  else
-    write_file(o.out, md);
+  print_or_write(o.out, sweeps::collapse_markdown(study));
   sweeps::collapse_figures(study, o.figures);
   return 0;
 }
@@ -38,11 +32,7 @@ struct ArchOptions {
 int study_arch(const ArchOptions& o) {
   const std::vector<sweeps::ArchCell> cells =
       sweeps::run_arch_study(o.sweeps, o.threads, o.strong, o.f);
-  const std::string md = sweeps::arch_markdown(cells, o.strong, o.f);
-  if (o.out.empty())
-    std::cout << md;
-  else
-    write_file(o.out, md);
+  print_or_write(o.out, sweeps::arch_markdown(cells, o.strong, o.f));
   return 0;
 }
 

@@ -221,12 +221,7 @@ int table(const std::string& db, sweeps::TableFormat format, const std::string& 
   if (!std::filesystem::exists(db)) throw InputError("--db", "no database '" + db + "'");
   const sweeps::Store store(db, true);
   const sweeps::Tables t = sweeps::build_tables(store);
-  const std::string text = sweeps::render(t, format);
-  if (out.empty()) {
-    std::cout << text;
-  } else {
-    write_file(out, text);
-  }
+  print_or_write(out, sweeps::render(t, format));
   if (!curves.empty()) {
     const int n = sweeps::write_curves(store, t, curves);
     std::fprintf(stderr, "table: %d %s picture%s in %s\n", n,

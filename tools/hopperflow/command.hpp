@@ -29,6 +29,7 @@ void add_format_option(CLI::App& cmd, Format& format, const std::string& allowed
 // Output folders and files, and numbers for tables (engine/common): the same for every command.
 using hopperflow::fixed;
 using hopperflow::make_out_dir;
+using hopperflow::print_or_write;
 using hopperflow::write_file;
 
 }  // namespace hopperflow::cli
