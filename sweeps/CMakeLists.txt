@@ -5,6 +5,8 @@ add_library(hopperflow_sweeps STATIC
   collapse.cpp
   collapse_study.cpp
   arch_study.cpp
+  onset.cpp
+  protocol.cpp
   statistical.cpp
   synthetic.cpp
   sweep_spec.cpp

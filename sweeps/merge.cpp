@@ -53,9 +53,12 @@ const std::vector<std::string> kRunResult{
     "fill_settled", "steps",  "escaped",    "stopped_early", "gamma",
     "peak_speed",   "cycles"};
 const std::vector<std::string> kCellResult{
-    "kind",      "f_lo",     "f_hi",       "f_crit",      "slow_f",       "non_monotonic",
-    "method",    "estimate", "ci_lo",      "ci_hi",       "p_edge",       "p_edge_lo",
-    "p_edge_hi", "n_runs",   "n_unstable", "monotonic_p", "design_effect"};
+    "kind",      "f_lo",         "f_hi",         "f_crit",      "slow_f",        "non_monotonic",
+    "method",    "estimate",     "ci_lo",        "ci_hi",       "p_edge",        "p_edge_lo",
+    "p_edge_hi", "n_runs",       "n_unstable",   "monotonic_p", "design_effect", "p0",
+    "p0_lo",     "p0_hi",        "p_max",        "p_max_lo",    "p_max_hi",      "f_on",
+    "f_on_lo",   "f_on_hi",      "p_zero",       "p_infinite",  "p_effect",      "rho",
+    "fit_p",     "onset_gap_lo", "onset_gap_hi", "decide",      "onset"};
 
 Value column(const Statement& st, int c) {
   switch (sqlite3_column_type(st.raw(), c)) {

@@ -126,8 +126,10 @@ json matrix_json(const Matrix& m, bool probability) {
       }
       json cell = {{"id", m.cell_id[r][c]},           {"text", m.dem[r][c]},
                    {"kind", to_string(m.kind[r][c])}, {"arc", to_string(m.arc[r][c])},
-                   {"paper", m.paper[r][c]},          {"agree", m.agree[r][c]}};
-      cell["p"] = number_or_null(m.mean_p[r][c], 3);
+                   {"paper", m.paper[r][c]},          {"onset", m.onset[r][c]}};
+      // The colour: P(total) of a probability cell, the plateau P_max of a statistical one.
+      const std::optional<Estimate>& p_max = m.stored[r][c].p_max;
+      cell["p"] = number_or_null(p_max ? p_max->median : m.mean_p[r][c], 3);
       if (probability) {
         cell["p_lo"] = number_or_null(m.p_total[r][c].lo, 3);
         cell["p_hi"] = number_or_null(m.p_total[r][c].hi, 3);

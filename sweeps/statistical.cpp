@@ -52,26 +52,6 @@ BinomialEstimate clopper_pearson(int k, int n, double confidence) {
 
 namespace {
 
-constexpr int kGridFc = 241;  // f_c nodes over [-f_max/2, 3 f_max/2]: 0.83 % of f_max apart
-constexpr int kGridS = 25;    // log s nodes over [f_max/300, f_max/2]
-
-// log sigma(z) and log(1 - sigma(z)) = log sigma(-z), without overflow.
-double log_sigmoid(double z) {
-  return z > 0 ? -std::log1p(std::exp(-z)) : z - std::log1p(std::exp(z));
-}
-double sigmoid(double z) {
-  return z >= 0 ? 1.0 / (1.0 + std::exp(-z)) : std::exp(z) / (1.0 + std::exp(z));
-}
-
-// Weighted quantile of sorted values: the first value whose cumulative weight reaches q.
-double weighted_quantile(const std::vector<double>& values, const std::vector<double>& cum,
-                         double q) {
-  const double target = q * cum.back();
-  const auto it = std::lower_bound(cum.begin(), cum.end(), target);
-  return values[static_cast<std::size_t>(
-      std::min<std::ptrdiff_t>(it - cum.begin(), static_cast<std::ptrdiff_t>(values.size()) - 1))];
-}
-
 std::string number(double v, double f_max) {
   char buf[32];
   std::snprintf(buf, sizeof buf, f_max >= 20 ? "%.0f" : "%.1f", v);
@@ -84,128 +64,87 @@ std::string prob(double p) {
   return buf;
 }
 
+std::string prob_interval(const Estimate& e) {
+  return prob(e.median) + " [" + prob(e.lo) + "\u2013" + prob(e.hi) + "]";
+}
+
+// A frequency on f_crit's line: kFcritZero as 0, infinity as f_max with a "+".
+std::string fcrit_bound(double v, double f_max) {
+  if (v == kFcritZero) return "0";
+  if (std::isinf(v)) return number(f_max, f_max) + "+";
+  return number(v, f_max);
+}
+
+// z with P(Z > z) = tail for a standard normal Z, by bisection on erfc.
+double normal_upper(double tail) {
+  double lo = 0.0, hi = 10.0;
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (0.5 * std::erfc(mid / std::sqrt(2.0)) > tail ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+// How many more seeds at a frequency with k total of n would put its P clear of the level at the
+// confidence (normal approximation at the observed rate), in blocks of `replicates`; "" when no
+// number of seeds would (the rate is at the level).
+std::string more_seeds(int k, int n, double level, double confidence, int replicates, double f,
+                       double f_max) {
+  const double p = (k + 0.5) / (n + 1.0);
+  const std::string at = " at " + number(f, f_max) + " Hz";
+  if (std::abs(p - level) < 0.02)
+    return "P" + at + " is at the level (" + std::to_string(k) + "/" + std::to_string(n) + ")";
+  const double z = normal_upper(0.5 * (1.0 - confidence));
+  const double needed = std::ceil(z * z * p * (1.0 - p) / ((p - level) * (p - level)));
+  int more = std::max(replicates, static_cast<int>(needed) - n);
+  more = (more + replicates - 1) / replicates * replicates;
+  return std::to_string(more) + " more seeds" + at;
+}
+
+// Probed frequencies (every requested run, counted or not), ascending and unique.
+std::vector<double> probed_of(const std::vector<RunOutcome>& runs, bool counted_only) {
+  std::vector<double> f;
+  for (const RunOutcome& r : runs)
+    if (!counted_only || !r.unstable) f.push_back(r.request.f);
+  std::sort(f.begin(), f.end());
+  f.erase(std::unique(f.begin(), f.end()), f.end());
+  return f;
+}
+
+// The widest part of [lo, hi] inside a gap between probed frequencies wider than `step`: its
+// gap (a, b) and the overlap's middle; none if every gap there is at most `step`.
+struct Gap {
+  double a = 0.0, b = 0.0, middle = 0.0, overlap = 0.0;
+};
+std::optional<Gap> widest_gap(const std::vector<double>& probed, double lo, double hi,
+                              double step) {
+  std::optional<Gap> best;
+  for (std::size_t i = 1; i < probed.size(); ++i) {
+    const double a = probed[i - 1], b = probed[i];
+    if (b - a <= step + 1e-9) continue;
+    const double from = std::max(a, lo), to = std::min(b, hi);
+    if (to < from) continue;
+    if (!best || to - from > best->overlap) best = Gap{a, b, 0.5 * (from + to), to - from};
+  }
+  return best;
+}
+
+double finite_part(double v, double f_max) {
+  return v == kFcritZero ? 0.0 : std::min(v, f_max);
+}
+
 }  // namespace
 
-namespace {
-std::vector<double> normalised(const std::vector<double>& log_weight) {
-  const double top = *std::max_element(log_weight.begin(), log_weight.end());
-  std::vector<double> w(log_weight.size());
-  double sum = 0.0;
-  for (std::size_t j = 0; j < w.size(); ++j) sum += w[j] = std::exp(log_weight[j] - top);
-  for (double& x : w) x /= sum;
-  return w;
-}
-}  // namespace
-
-LogisticPosterior::LogisticPosterior(double f_max, double level) : f_max_(f_max) {
-  if (!(f_max > 0.0)) throw std::invalid_argument("f_max must be positive");
-  if (!(level > 0.0 && level < 1.0)) throw std::invalid_argument("level must be in (0, 1)");
-  const double logit = std::log(level / (1.0 - level));
-  const double s_lo = std::log(f_max / 300.0), s_hi = std::log(f_max / 2.0);
-  nodes_.reserve(static_cast<std::size_t>(kGridFc) * kGridS);
-  for (int i = 0; i < kGridFc; ++i) {
-    const double f_c = -0.5 * f_max + 2.0 * f_max * i / (kGridFc - 1);
-    for (int j = 0; j < kGridS; ++j) {
-      const double s = std::exp(s_lo + (s_hi - s_lo) * j / (kGridS - 1));
-      nodes_.push_back({f_c, s, f_c + s * logit});
-    }
+const char* to_string(Target t) {
+  switch (t) {
+    case Target::f_on:
+      return "f_on";
+    case Target::f_crit:
+      return "f_crit";
+    case Target::p_max:
+      return "P_max";
   }
-  std::stable_sort(nodes_.begin(), nodes_.end(),
-                   [](const Node& a, const Node& b) { return a.f_crit < b.f_crit; });
-  log_weight_.assign(nodes_.size(), 0.0);
-  weight_ = normalised(log_weight_);
-}
-
-void LogisticPosterior::set_data(const std::vector<FrequencyCount>& data, double design_effect) {
-  design_effect_ = std::max(1.0, design_effect);
-  const double scale = 1.0 / design_effect_;
-  for (std::size_t j = 0; j < nodes_.size(); ++j) {
-    double ll = 0.0;
-    for (const FrequencyCount& c : data) {
-      const double z = (c.f - nodes_[j].f_c) / nodes_[j].s;
-      ll += c.k * log_sigmoid(z) + (c.n - c.k) * log_sigmoid(-z);  // binomial likelihood
-    }
-    log_weight_[j] = scale * ll;
-  }
-  weight_ = normalised(log_weight_);
-}
-
-LogisticPosterior::Interval LogisticPosterior::quantiles(const std::vector<double>& weight,
-                                                         double confidence) const {
-  std::vector<double> values(nodes_.size()), cum(nodes_.size());
-  double c = 0.0;
-  for (std::size_t j = 0; j < nodes_.size(); ++j) {
-    values[j] = nodes_[j].f_crit;
-    cum[j] = c += weight[j];
-  }
-  return {weighted_quantile(values, cum, 0.5),
-          weighted_quantile(values, cum, 0.5 * (1.0 - confidence)),
-          weighted_quantile(values, cum, 0.5 * (1.0 + confidence))};
-}
-
-LogisticPosterior::Interval LogisticPosterior::fcrit(double confidence) const {
-  return quantiles(weight_, confidence);
-}
-
-LogisticPosterior::Interval LogisticPosterior::probability(double f, double confidence) const {
-  // Quantiles of P(total | f) over the posterior from a histogram of 4000 bins; each bin stands
-  // for the weighted mean of the P values that fall in it (so 0 and 1 come out as themselves).
-  constexpr int kBins = 4000;
-  std::vector<double> cum(kBins, 0.0), values(kBins, 0.0);
-  for (std::size_t j = 0; j < nodes_.size(); ++j) {
-    const double p = sigmoid((f - nodes_[j].f_c) / nodes_[j].s);
-    const auto b = static_cast<std::size_t>(std::min(kBins - 1, static_cast<int>(p * kBins)));
-    cum[b] += weight_[j];
-    values[b] += weight_[j] * p;
-  }
-  double c = 0.0;
-  for (std::size_t b = 0; b < cum.size(); ++b) {
-    values[b] = cum[b] > 0.0 ? values[b] / cum[b] : (b + 0.5) / kBins;
-    cum[b] = c += cum[b];
-  }
-  return {weighted_quantile(values, cum, 0.5),
-          weighted_quantile(values, cum, 0.5 * (1.0 - confidence)),
-          weighted_quantile(values, cum, 0.5 * (1.0 + confidence))};
-}
-
-double LogisticPosterior::expected_width(double f, int n, double confidence) const {
-  const std::vector<double>& w = weight_;
-  // Nodes that carry weight, in f_crit order (the rest cannot move a quantile visibly).
-  std::vector<std::size_t> live;
-  for (std::size_t j = 0; j < w.size(); ++j)
-    if (w[j] > 1e-12) live.push_back(j);
-  std::vector<double> lp(live.size()), lq(live.size());
-  for (std::size_t i = 0; i < live.size(); ++i) {
-    const double z = (f - nodes_[live[i]].f_c) / nodes_[live[i]].s;
-    lp[i] = log_sigmoid(z) / design_effect_;
-    lq[i] = log_sigmoid(-z) / design_effect_;
-  }
-  const double q_lo = 0.5 * (1.0 - confidence), q_hi = 0.5 * (1.0 + confidence);
-  double expected = 0.0;
-  std::vector<double> cum(live.size()), predictive, widths;
-  for (int k = 0; k <= n; ++k) {
-    // Posterior after k totals of n: w (p^k (1 - p)^(n - k))^(1 / design effect), the new runs
-    // tempered as the old ones. Its sum times C(n, k) is P(k) (exactly so at design effect 1;
-    // otherwise the predictive weights are renormalised below).
-    double c = 0.0;
-    for (std::size_t i = 0; i < live.size(); ++i)
-      cum[i] = c += w[live[i]] * std::exp(k * lp[i] + (n - k) * lq[i]);
-    if (!(c > 0.0)) continue;
-    double choose = 1.0;
-    for (int m = 1; m <= k; ++m) choose = choose * (n - k + m) / m;
-    predictive.push_back(choose * c);
-    auto at = [&](double q) {
-      const auto it = std::lower_bound(cum.begin(), cum.end(), q * c);
-      const std::size_t i =
-          std::min<std::size_t>(static_cast<std::size_t>(it - cum.begin()), live.size() - 1);
-      return nodes_[live[i]].f_crit;
-    };
-    widths.push_back(clipped_width(at(q_lo), at(q_hi), f_max_));
-  }
-  double total = 0.0;
-  for (std::size_t m = 0; m < widths.size(); ++m)
-    expected += predictive[m] * widths[m], total += predictive[m];
-  return total > 0.0 ? expected / total : 0.0;
+  return "?";
 }
 
 double monotonicity_p_value(const std::vector<FrequencyCount>& data_in) {
@@ -277,7 +216,11 @@ int max_runs_of(const StatisticalSettings& s) {
 
 StatisticalSearch::StatisticalSearch(const StatisticalSettings& s, double f_max, double step,
                                      double slow_factor)
-    : s_(s), f_max_(f_max), step_(step), slow_factor_(slow_factor) {
+    : s_(s),
+      f_max_(f_max),
+      step_(step),
+      slow_factor_(slow_factor),
+      model_(f_max, s.level, s.confidence, OnsetModel::Grid::for_step(f_max, step)) {
   if (s.replicates < 1 || !(step > 0.0) || s.max_runs < 2 * s.replicates)
     throw std::invalid_argument("statistical search: bad settings");
 }
@@ -297,45 +240,58 @@ std::vector<FrequencyCount> counts_of(const std::vector<RunOutcome>& runs) {
   return out;
 }
 
-LogisticPosterior fit_runs(const std::vector<RunOutcome>& runs_in, double f_max, double level,
-                           double* design_effect) {
-  // In a fixed order, so that the sums below do not depend on the order the runs finished in.
-  std::vector<RunOutcome> runs = runs_in;
-  std::sort(runs.begin(), runs.end(), [](const RunOutcome& a, const RunOutcome& b) {
-    return a.request.replicate != b.request.replicate ? a.request.replicate < b.request.replicate
-                                                      : a.request.f < b.request.f;
-  });
-  const std::vector<FrequencyCount> data = counts_of(runs);
-  LogisticPosterior post(f_max, level);
-  post.set_data(data);
-  // Deviations from the frequency's own mean, so that a packing effect is measured and not the
-  // misfit of the curve.
-  std::map<double, double> mean_at;
-  for (const FrequencyCount& c : data)
-    if (c.n > 0) mean_at[c.f] = static_cast<double>(c.k) / c.n;
-  std::map<int, std::vector<double>> residuals;
-  for (const RunOutcome& a : runs)
-    if (!a.unstable)
-      residuals[a.request.replicate].push_back((a.total ? 1.0 : 0.0) - mean_at[a.request.f]);
-  double cross = 0.0, pairs = 0.0, square = 0.0, counted = 0.0, m2 = 0.0;
-  for (const auto& [r, e] : residuals) {
-    const double sum = std::accumulate(e.begin(), e.end(), 0.0);
-    double sq = 0.0;
-    for (double x : e) sq += x * x;
-    cross += sum * sum - sq;  // sum over ordered pairs i != j of e_i e_j
-    pairs += static_cast<double>(e.size()) * (e.size() - 1.0);
-    square += sq;
-    counted += static_cast<double>(e.size());
-    m2 += static_cast<double>(e.size()) * e.size();
+std::optional<double> StatisticalSearch::next_frequency(const OnsetFit& fit) const {
+  const double conf = s_.confidence, doubt = 1.0 - conf;
+  const std::vector<double> probed = probed_of(answers_, false);
+  std::vector<double> grid;
+  for (int i = 0; i * step_ < f_max_ - 1e-9; ++i) grid.push_back(i * step_);
+  grid.push_back(f_max_);
+  auto nearest_grid = [&](double f) {
+    return *std::min_element(grid.begin(), grid.end(), [&](double a, double b) {
+      return std::abs(a - f) < std::abs(b - f) - 1e-9;
+    });
+  };
+  auto runs_at = [&](double f) {
+    return std::count_if(answers_.begin(), answers_.end(),
+                         [&](const RunOutcome& a) { return a.request.f == f; });
+  };
+  // An interval of a frequency: bisect the widest unprobed gap inside it, else replicate the
+  // probed frequency in it nearest its median with the fewest runs; none once it is narrow.
+  auto locate = [&](double lo, double median, double hi) -> std::optional<double> {
+    if (const auto gap = widest_gap(probed, lo, hi, step_)) {
+      const double f = nearest_grid(gap->middle);
+      if (f > gap->a && f < gap->b) return f;
+    }
+    if (hi - lo <= s_.ci_width) return std::nullopt;
+    std::optional<double> best;
+    for (const double f : probed) {
+      if (f < lo - step_ || f > hi + step_) continue;
+      if (!best || runs_at(f) < runs_at(*best) ||
+          (runs_at(f) == runs_at(*best) && std::abs(f - median) < std::abs(*best - median)))
+        best = f;
+    }
+    return best ? best : std::optional<double>(nearest_grid(median));
+  };
+  switch (s_.target) {
+    case Target::f_on:
+      if (fit.p_effect <= doubt) return std::nullopt;  // vibration does nothing: decided
+      if (fit.p_zero >= conf) return std::nullopt;     // flows unvibrated: no onset to find
+      if (fit.p_effect < conf) return f_max_;          // is there an effect? the plateau says
+      return locate(fit.f_on.lo, fit.f_on.median, fit.f_on.hi);
+    case Target::f_crit: {
+      if (std::max({fit.p_zero, fit.p_finite, fit.p_infinite}) < conf)
+        return fit.p_zero >= doubt ? 0.0 : f_max_;
+      if (fit.p_finite < conf) return std::nullopt;  // 0 or infinite, decided
+      return locate(finite_part(fit.f_crit.lo, f_max_), finite_part(fit.f_crit.median, f_max_),
+                    finite_part(fit.f_crit.hi, f_max_));
+    }
+    case Target::p_max:
+      // The plateau is measured by new packings: blocks of new seeds at f_max, which lies on it
+      // by definition (runs of the same packings at other frequencies add little).
+      if (fit.p_max.hi - fit.p_max.lo <= s_.p_width) return std::nullopt;
+      return f_max_;
   }
-  double de = 1.0;
-  if (pairs > 0.0 && square > 0.0) {
-    const double rho = std::clamp((cross / pairs) / (square / counted), 0.0, 1.0);
-    de = 1.0 + (m2 / counted - 1.0) * rho;
-  }
-  if (de > 1.0) post.set_data(data, de);
-  if (design_effect) *design_effect = de;
-  return post;
+  return std::nullopt;
 }
 
 std::vector<RunRequest> StatisticalSearch::next() {
@@ -346,32 +302,19 @@ std::vector<RunRequest> StatisticalSearch::next() {
     started_ = true;
     for (int r = 0; r < s_.replicates; ++r) round.push_back({0.0, r}), round.push_back({f_max_, r});
   } else {
-    const LogisticPosterior post = fit_runs(answers_, f_max_, s_.level);
-    const LogisticPosterior::Interval ci = post.fcrit(s_.confidence);
-    const bool any_counted =
-        std::any_of(answers_.begin(), answers_.end(), [](const Answer& a) { return !a.unstable; });
-    if (!any_counted || clipped_width(ci.lo, ci.hi, f_max_) <= s_.ci_width ||
-        requested_ + s_.replicates > s_.max_runs) {
+    const bool any_counted = std::any_of(answers_.begin(), answers_.end(),
+                                         [](const RunOutcome& a) { return !a.unstable; });
+    std::optional<double> f;
+    if (any_counted && requested_ + s_.replicates <= s_.max_runs)
+      f = next_frequency(model_.fit(answers_));
+    if (!f) {
       done_ = true;
       return round;
     }
-    // The grid frequency whose next block of replicates is expected to narrow the interval most
-    // (ties: nearest the median, then the lower frequency).
-    double best_f = 0.0, best_width = 1e300, best_distance = 1e300;
-    std::vector<double> candidates;
-    for (int i = 0; i * step_ < f_max_ - 1e-9; ++i) candidates.push_back(i * step_);
-    candidates.push_back(f_max_);
-    for (const double f : candidates) {
-      const double width = post.expected_width(f, s_.replicates, s_.confidence);
-      const double distance = std::abs(f - ci.median);
-      if (width < best_width - 1e-9 ||
-          (width < best_width + 1e-9 && distance < best_distance - 1e-9))
-        best_f = f, best_width = width, best_distance = distance;
-    }
     int already = 0;
-    for (const Answer& a : answers_) already += a.request.f == best_f ? 1 : 0;
+    for (const RunOutcome& a : answers_) already += a.request.f == *f ? 1 : 0;
     const int block = (already + s_.replicates - 1) / s_.replicates;
-    for (int r = 0; r < s_.replicates; ++r) round.push_back({best_f, block * s_.replicates + r});
+    for (int r = 0; r < s_.replicates; ++r) round.push_back({*f, block * s_.replicates + r});
   }
   requested_ += static_cast<int>(round.size());
   outstanding_ = static_cast<int>(round.size());
@@ -386,39 +329,67 @@ void StatisticalSearch::add(const RunRequest& r, bool total, bool unstable,
 }
 
 StatisticalResult StatisticalSearch::result() const {
+  return evaluate_runs(answers_, s_, f_max_, step_, slow_factor_);
+}
+
+StatisticalResult evaluate_runs(const std::vector<RunOutcome>& runs_in,
+                                const StatisticalSettings& s, double f_max, double step,
+                                double slow_factor) {
+  // In a fixed order, so that nothing below depends on the order the runs finished in.
+  std::vector<RunOutcome> runs = runs_in;
+  std::sort(runs.begin(), runs.end(), [](const RunOutcome& a, const RunOutcome& b) {
+    return a.request.replicate != b.request.replicate ? a.request.replicate < b.request.replicate
+                                                      : a.request.f < b.request.f;
+  });
   StatisticalResult out;
-  const std::vector<FrequencyCount> data = counts();
-  const LogisticPosterior post = fit_runs(answers_, f_max_, s_.level, &out.design_effect);
-  const LogisticPosterior::Interval ci = post.fcrit(s_.confidence);
-  out.estimate = ci.median, out.lo = ci.lo, out.hi = ci.hi;
-  // P(total | 0) >= level exactly when f_crit <= 0; P(total | f_max) < level when f_crit > f_max.
-  if (ci.median <= 0.0)
-    out.kind = StatisticalResult::zero;
-  else if (ci.median > f_max_)
-    out.kind = StatisticalResult::infinite;
-  if (out.kind != StatisticalResult::finite) {
-    const auto p =
-        post.probability(out.kind == StatisticalResult::zero ? 0.0 : f_max_, s_.confidence);
-    out.p_edge = p.median, out.p_edge_lo = p.lo, out.p_edge_hi = p.hi;
-  }
-  for (const Answer& a : answers_) (a.unstable ? out.unstable : out.runs) += 1;
+  for (const RunOutcome& a : runs) (a.unstable ? out.unstable : out.runs) += 1;
   if (out.runs == 0) {  // every run unstable: the posterior would be the prior, not a measurement
     out.kind = StatisticalResult::no_data;
     return out;
   }
+  const OnsetModel model(f_max, s.level, s.confidence, OnsetModel::Grid::for_step(f_max, step));
+  const OnsetFit fit = model.fit(runs);
+  out.p0 = fit.p0, out.p_max = fit.p_max, out.f_on = fit.f_on, out.f_crit = fit.f_crit;
+  // P0 is observed directly: its estimate is the share of the unvibrated runs that emptied
+  // (unbiased, where a posterior median is pulled off 0 and 1 by the prior).
+  for (const FrequencyCount& c : counts_of(runs))
+    if (c.f == 0.0 && c.n > 0) out.p0.median = static_cast<double>(c.k) / c.n;
+  out.p_zero = fit.p_zero, out.p_finite = fit.p_finite, out.p_infinite = fit.p_infinite;
+  out.p_effect = fit.p_effect, out.rho = fit.rho;
+  const double conf = out.confidence = s.confidence;
+  out.kind = fit.p_zero >= conf       ? StatisticalResult::zero
+             : fit.p_finite >= conf   ? StatisticalResult::finite
+             : fit.p_infinite >= conf ? StatisticalResult::infinite
+                                      : StatisticalResult::undetermined;
+  const std::vector<FrequencyCount> data = counts_of(runs);
+  const std::vector<double> probed = probed_of(runs, true);
+  if (fit.p_effect >= conf)
+    if (const auto gap = widest_gap(probed, fit.f_on.median, fit.f_on.median, step))
+      out.onset_gap = std::make_pair(gap->a, gap->b);
+  auto count_at = [&](double f) {
+    for (const FrequencyCount& c : data)
+      if (c.f == f) return c;
+    return FrequencyCount{f, 0, 0};
+  };
+  if (out.kind == StatisticalResult::undetermined) {
+    const FrequencyCount c = count_at(fit.p_zero >= 1.0 - conf ? 0.0 : f_max);
+    out.decide = more_seeds(c.k, c.n, s.level, conf, s.replicates, c.f, f_max);
+  }
+  if (out.onset_gap) {
+    if (!out.decide.empty()) out.decide += "; ";
+    out.decide += "probe " + number(out.onset_gap->first, f_max) + "\u2013" +
+                  number(out.onset_gap->second, f_max) + " Hz";
+  }
+  out.fit_p = goodness_of_fit_p(fit, runs);
+  out.misfit = out.fit_p < kFitAlpha;
   out.monotonic_p = monotonicity_p_value(data);
   out.non_monotonic = out.monotonic_p < kMonotonicAlpha;
-  constexpr int kCurvePoints = 61;
-  for (int i = 0; i < kCurvePoints; ++i) {
-    const double f = f_max_ * i / (kCurvePoints - 1);
-    const auto p = post.probability(f, s_.confidence);
-    out.curve.push_back({f, p.median, p.lo, p.hi});
-  }
+  out.curve = model.curve(runs, 61);
   // "c" (Table 4: "discharged but significantly slower than for higher f"): the lowest vibrated
   // frequency whose runs mostly discharge totally, when its median discharge time after vibration
   // starts exceeds slow_factor times the fastest median of the flowing frequencies above it.
   std::map<double, std::vector<double>> delays;
-  for (const Answer& a : answers_)
+  for (const RunOutcome& a : runs)
     if (a.total && !a.unstable && a.t90 && a.request.f > 0.0) delays[a.request.f].push_back(*a.t90);
   std::vector<std::pair<double, double>> flowing;  // (f, median delay), ascending f
   for (const FrequencyCount& c : data) {
@@ -430,7 +401,7 @@ StatisticalResult StatisticalSearch::result() const {
     double fastest_above = 1e300;
     for (std::size_t i = 1; i < flowing.size(); ++i)
       fastest_above = std::min(fastest_above, flowing[i].second);
-    if (flowing.front().second > slow_factor_ * std::max(fastest_above, 1e-9))
+    if (flowing.front().second > slow_factor * std::max(fastest_above, 1e-9))
       out.slow_f = flowing.front().first;
   }
   return out;
@@ -444,6 +415,8 @@ const char* to_string(StatisticalResult::Kind k) {
       return "estimate";
     case StatisticalResult::infinite:
       return "infinite";
+    case StatisticalResult::undetermined:
+      return "undetermined";
     case StatisticalResult::no_data:
       return "no_data";
   }
@@ -454,23 +427,42 @@ std::string StatisticalResult::text(double f_max) const {
   std::string out;
   switch (kind) {
     case zero:
-      out = "0 (P " + prob(p_edge) + " [" + prob(p_edge_lo) + "\u2013" + prob(p_edge_hi) + "])";
+      out = "0 (P0 " + prob_interval(p0) + ")";
       break;
     case infinite:
-      out = "\u221e(" + number(f_max, f_max) + ") (P " + prob(p_edge) + " [" + prob(p_edge_lo) +
-            "\u2013" + prob(p_edge_hi) + "])";
+      out = "\u221e(" + number(f_max, f_max) + ") (P_max " + prob_interval(p_max) + ")";
       break;
     case no_data:
       return "no data (" + std::to_string(unstable) + " unstable)";
+    case undetermined:
+      out = "undetermined: " + decide;
+      break;
     case finite:
-      out = number(estimate, f_max) + " [" + number(std::max(lo, 0.0), f_max) + "\u2013" +
-            number(std::min(hi, f_max), f_max) + (hi > f_max ? "+" : "") + "]";
+      out = fcrit_bound(f_crit.median, f_max) + " [" + fcrit_bound(f_crit.lo, f_max) + "\u2013" +
+            fcrit_bound(f_crit.hi, f_max) + "]";
       break;
   }
   if (slow_f) out += ", c" + number(*slow_f, f_max);
   if (non_monotonic) out += " (non-monotonic)";
+  if (misfit) out += " (misfit, p " + prob(fit_p) + ")";
   if (unstable > 0) out += " (" + std::to_string(unstable) + " unstable)";
   return out;
+}
+
+std::string StatisticalResult::onset_text(double f_max) const {
+  if (kind == no_data) return "no data (" + std::to_string(unstable) + " unstable)";
+  std::string on;
+  if (p_effect < 1.0 - confidence)
+    on = "no onset";
+  else if (onset_gap)
+    on = "on " + number(onset_gap->first, f_max) + "\u2013" + number(onset_gap->second, f_max) +
+         " Hz (not probed)";
+  else if (p_effect < confidence)
+    on = "on ? (effect at P " + prob(p_effect) + ")";
+  else
+    on = "on " + number(f_on.median, f_max) + " [" + number(f_on.lo, f_max) + "\u2013" +
+         number(f_on.hi, f_max) + "] Hz";
+  return "P0 " + prob_interval(p0) + " \u00b7 " + on + " \u00b7 P_max " + prob_interval(p_max);
 }
 
 }  // namespace hopperflow::sweeps

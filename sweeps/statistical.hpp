@@ -1,22 +1,32 @@
-// f_crit as a measured quantity (SPEC section 4): P(total | f) of a cell over packings (seeds),
-// fitted as a logistic curve in f by a Bayesian posterior on a grid, f_crit = the frequency where
-// P reaches a level, with a credible interval; and the adaptive search that picks each next
-// frequency where its replicates are expected to narrow that interval most (docs/statistics.md).
-// Pure logic over counts of runs, so it is tested on synthetic cells with a known P(f).
+// The critical frequency as measured quantities (SPEC section 4): P(total | f) of a cell over
+// packings (seeds), fitted by the onset model (sweeps/onset.hpp) to P0, P_max, the onset f_on and
+// f_crit(level), each with its interval; f_crit's class (0, finite, infinite) stated only where
+// the runs decide it, else "undetermined" with what would decide it; and the adaptive search that
+// spends each next block of seeds where the quantity the sweep targets is decided
+// (docs/statistics.md). Pure logic over runs, so it is tested on synthetic cells.
 #pragma once
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "sweeps/onset.hpp"
+
 namespace hopperflow::sweeps {
+
+// The quantity whose interval ends a cell's search.
+enum class Target { f_on, f_crit, p_max };
+const char* to_string(Target t);
 
 struct StatisticalSettings {
   int replicates = 8;       // seeds per probed frequency (replicate r uses seed base + r)
   double level = 0.5;       // the P(total) that defines f_crit
-  double confidence = 0.9;  // of the interval of f_crit
-  double ci_width = 20.0;   // Hz: a cell stops once its interval (within [0, f_max]) is this narrow
-  int max_runs = 64;        // budget of runs per cell, the first 2 x replicates at 0 and f_max
+  double confidence = 0.9;  // of every interval, and of a class to be stated
+  Target target = Target::f_on;
+  double ci_width = 20.0;  // Hz: target f_on or f_crit stops once its interval is this narrow
+  double p_width = 0.3;    // target P_max stops once its interval is this narrow
+  int max_runs = 64;       // budget of runs per cell, the first 2 x replicates at 0 and f_max
 };
 
 // P(total) of a cell from k total runs of n: k / n and its exact (Clopper-Pearson) central
@@ -33,108 +43,60 @@ struct FrequencyCount {
   int k = 0;
 };
 
-// One point of the fitted curve: posterior median of P(total | f) and its central band.
-struct CurvePointP {
-  double f = 0.0;  // Hz
-  double p = 0.0, lo = 0.0, hi = 0.0;
-};
+// Runs per frequency (unstable ones left out).
+std::vector<FrequencyCount> counts_of(const std::vector<RunOutcome>& runs);
 
-// Posterior of the logistic model P(total | f) = 1 / (1 + exp(-(f - f_c) / s)) on a grid of
-// (f_c, log s) with a flat prior: f_c in [-f_max/2, 3 f_max/2] (so that "flows at 0" and "does
-// not flow at f_max" are inside the model), s log-uniform in [f_max/300, f_max/2].
-class LogisticPosterior {
- public:
-  LogisticPosterior(double f_max, double level);
-  // The binomial log-likelihood of the counts, divided by `design_effect` (>= 1): runs that
-  // share a packing carry less information than independent ones (Kish's design effect).
-  void set_data(const std::vector<FrequencyCount>& data, double design_effect = 1.0);
-
-  struct Interval {
-    double median = 0.0, lo = 0.0, hi = 0.0;
-  };
-  // f_crit = f_c + s logit(level): median and central `confidence` interval, Hz (unclipped).
-  Interval fcrit(double confidence) const;
-  // P(total | f): median and central band.
-  Interval probability(double f, double confidence) const;
-  // Expected width of the f_crit interval, clipped to [0, f_max], after n more runs at f.
-  double expected_width(double f, int n, double confidence) const;
-
- private:
-  struct Node {
-    double f_c, s, f_crit;
-  };
-  Interval quantiles(const std::vector<double>& weight, double confidence) const;
-  double f_max_;
-  double design_effect_ = 1.0;
-  std::vector<Node> nodes_;         // sorted by f_crit
-  std::vector<double> log_weight_;  // log posterior (unnormalised), per node
-  std::vector<double> weight_;      // posterior, normalised
-};
-
-// The result of a cell's statistical search.
-struct StatisticalResult {
-  enum Kind {
-    zero,
-    finite,
-    infinite,
-    no_data
-  } kind = finite;                            // finite: 0 < f_crit <= f_max;
-                                              // no_data: every run unstable
-  double estimate = 0.0, lo = 0.0, hi = 0.0;  // f_crit median and interval, Hz (unclipped)
-  // kind zero: P(total | 0); kind infinite: P(total | f_max); median and interval.
-  double p_edge = 0.0, p_edge_lo = 0.0, p_edge_hi = 0.0;
-  int runs = 0;                  // runs that count
-  int unstable = 0;              // runs excluded because they ended unstable
-  double design_effect = 1.0;    // the likelihood's divisor for runs that share packings
-  bool non_monotonic = false;    // the monotonicity test rejects at kMonotonicAlpha
-  double monotonic_p = 1.0;      // its p-value
-  std::optional<double> slow_f;  // lowest f whose total runs are "significantly slower" (c)
-  std::vector<CurvePointP> curve;
-  // "62 [55–71]", "0 (P 0.94 [0.81–0.99])", "∞(150) (P 0.06 [0.01–0.19])", plus flags.
-  std::string text(double f_max) const;
-};
-
-// The kind as stored: zero | estimate | infinite | no_data.
-const char* to_string(StatisticalResult::Kind k);
-
-inline constexpr double kMonotonicAlpha = 0.01;
+inline constexpr double kMonotonicAlpha = 0.01;  // the monotonicity test's level
+inline constexpr double kFitAlpha = 0.01;        // the goodness-of-fit test's level
 
 // P-value of the likelihood-ratio test of "P(total | f) is non-decreasing in f" against free
 // per-frequency probabilities (isotonic fit by pool-adjacent-violators; the null distribution by
 // a parametric bootstrap from the isotonic fit, 999 draws, fixed seed: deterministic).
 double monotonicity_p_value(const std::vector<FrequencyCount>& data);
 
-// A run the search asks for: frequency and replicate (seed = base seed + replicate).
-struct RunRequest {
-  double f = 0.0;
-  int replicate = 0;
-  bool operator==(const RunRequest&) const = default;
+// The result of a cell's statistical search.
+struct StatisticalResult {
+  enum Kind {
+    zero,          // f_crit = 0: P0 reaches the level (decided)
+    finite,        // 0 <= f_crit <= f_max (decided)
+    infinite,      // P(total | f_max) below the level (decided)
+    undetermined,  // no class has the confidence asked
+    no_data        // every run unstable
+  } kind = finite;
+  // f_crit on the line kFcritZero < [0, f_max] < kFcritInfinite.
+  Estimate p0, p_max, f_on, f_crit;
+  double p_zero = 0.0, p_finite = 0.0, p_infinite = 0.0;  // posterior of f_crit's class
+  double p_effect = 0.0;    // posterior probability that vibration raises P by kEffect or more
+  double rho = 0.0;         // share of threshold-like packings (posterior mean)
+  double confidence = 0.9;  // of the intervals and of the class
+  // f_on's median lies in an unprobed gap wider than the tolerance: not an estimate.
+  std::optional<std::pair<double, double>> onset_gap;
+  std::string decide;            // what would decide the class or the onset ("" when decided)
+  int runs = 0;                  // runs that count
+  int unstable = 0;              // runs excluded because they ended unstable
+  double fit_p = 1.0;            // goodness of fit (goodness_of_fit_p)
+  bool misfit = false;           // fit_p < kFitAlpha
+  bool non_monotonic = false;    // the monotonicity test rejects at kMonotonicAlpha
+  double monotonic_p = 1.0;      // its p-value
+  std::optional<double> slow_f;  // lowest f whose total runs are "significantly slower" (c)
+  std::vector<CurvePointP> curve;
+  // f_crit's class: "62 [55–71]", "0 (P0 0.94 [0.81–0.99])", "∞(150) (P_max 0.06 [0–0.19])",
+  // "undetermined (0 at P 0.55): 16 more seeds at 0 Hz", plus flags.
+  std::string text(double f_max) const;
+  // The curve: "P0 0.00 [0.00–0.12] · on 22 [14–31] Hz · P_max 0.70 [0.55–0.83]".
+  std::string onset_text(double f_max) const;
 };
 
-// A finished run as the fit sees it.
-struct RunOutcome {
-  RunRequest request;
-  bool total = false, unstable = false;  // unstable runs do not count
-  std::optional<double> t90;             // s after vibration started, total runs
-};
-
-// Runs per frequency (unstable ones left out).
-std::vector<FrequencyCount> counts_of(const std::vector<RunOutcome>& runs);
-
-// The posterior of a cell's runs. Runs of one replicate share its packing, so they are not
-// independent: the intra-replicate correlation rho of the deviations y - mean(y at f), pooled
-// over the replicates, gives Kish's design effect 1 + (m - 1) rho for clusters of mean size m,
-// and the likelihood is divided by it (an interval as wide as the packings allow, however many
-// frequencies share them).
-LogisticPosterior fit_runs(const std::vector<RunOutcome>& runs, double f_max, double level,
-                           double* design_effect = nullptr);
+// The kind as stored: zero | estimate | infinite | undetermined | no_data.
+const char* to_string(StatisticalResult::Kind k);
 
 // The adaptive search of one cell. Rounds: first f = 0 and f_max with `replicates` seeds each;
-// then, while the interval is wider than ci_width and the budget allows, the frequency of the
-// grid {0, step, 2 step, ..., f_max} whose next block of replicates minimises the expected width.
-// A frequency probed for the first time uses replicates 0..R-1 (the same packings as every
-// other frequency: common random numbers); probed again, the next block R..2R-1, and so on.
-// Deterministic: the same answers give the same requests, whatever order they arrive in.
+// then, while the target's interval is wider than asked (or an unprobed gap wider than the step
+// lies inside it) and the budget allows, the next block where the target is decided
+// (docs/statistics.md, "The search"). A frequency probed for the first time uses replicates
+// 0..R-1 (the same packings as every other frequency: common random numbers); probed again, the
+// next block R..2R-1, and so on. Deterministic: the same answers give the same requests,
+// whatever order they arrive in.
 class StatisticalSearch {
  public:
   // step: the frequency grid (Hz); slow_factor: the "c" flag of Table 4 (FcritSettings).
@@ -151,16 +113,24 @@ class StatisticalSearch {
   std::vector<FrequencyCount> counts() const { return counts_of(answers_); }
 
  private:
-  using Answer = RunOutcome;
+  // The frequency of the next block, none when the target is decided.
+  std::optional<double> next_frequency(const OnsetFit& fit) const;
   StatisticalSettings s_;
   double f_max_, step_, slow_factor_;
-  std::vector<Answer> answers_;
+  OnsetModel model_;
+  std::vector<RunOutcome> answers_;
   int requested_ = 0;
   int outstanding_ = 0;
   bool started_ = false, done_ = false;
 };
 
-// Width of the interval [lo, hi] within [0, f_max], Hz: what `ci_width` is compared with.
+// The result of a set of runs, however they were chosen (the search's own result, the upgrade of
+// a database, the validation on blocks of a dense grid): the onset model fitted, classes
+// decided at the settings' confidence, flags.
+StatisticalResult evaluate_runs(const std::vector<RunOutcome>& runs, const StatisticalSettings& s,
+                                double f_max, double step, double slow_factor = 1.5);
+
+// Width of the interval [lo, hi] within [0, f_max], Hz.
 double clipped_width(double lo, double hi, double f_max);
 
 // The largest number of runs a cell can take (for progress estimates).

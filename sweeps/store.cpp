@@ -25,6 +25,13 @@ const char* const kCellColumnsV2[] = {"method TEXT",      "estimate REAL",     "
                                       "p_edge_hi REAL",   "n_runs INTEGER",    "n_unstable INTEGER",
                                       "monotonic_p REAL", "design_effect REAL"};
 
+// Schema 5 to 6: the onset model's quantities of a statistical cell (docs/database.md).
+const char* const kCellColumnsV6[] = {
+    "p0 REAL",           "p0_lo REAL",    "p0_hi REAL",   "p_max REAL",   "p_max_lo REAL",
+    "p_max_hi REAL",     "f_on REAL",     "f_on_lo REAL", "f_on_hi REAL", "p_zero REAL",
+    "p_infinite REAL",   "p_effect REAL", "rho REAL",     "fit_p REAL",   "onset_gap_lo REAL",
+    "onset_gap_hi REAL", "decide TEXT",   "onset TEXT"};
+
 const char* const kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS sweep (
   id            INTEGER PRIMARY KEY CHECK (id = 1),
@@ -152,6 +159,9 @@ Store::Store(const std::string& path, bool read_only, Journal journal) : path_(p
     if (!has_column("cells", "method"))
       for (const char* column : kCellColumnsV2)
         exec(std::string("ALTER TABLE cells ADD COLUMN ") + column);
+    if (!has_column("cells", "p0"))
+      for (const char* column : kCellColumnsV6)
+        exec(std::string("ALTER TABLE cells ADD COLUMN ") + column);
     exec("PRAGMA user_version = " + std::to_string(kSchemaVersion) + ";");
   } catch (const InputError&) {
     sqlite3_close(db_);
@@ -178,10 +188,15 @@ void Store::upgrade(int from) {
   } else {
     if (from < 3) exec("ALTER TABLE runs ADD COLUMN escaped INTEGER NOT NULL DEFAULT 0");
     if (from < 4) exec("ALTER TABLE runs ADD COLUMN stopped_early INTEGER NOT NULL DEFAULT 0");
-    for (const char* column : {"gamma", "peak_speed", "cycles"})  // 4 -> 5
-      exec(std::string("ALTER TABLE runs ADD COLUMN ") + column + " REAL NOT NULL DEFAULT 0");
+    if (from < 5)
+      for (const char* column : {"gamma", "peak_speed", "cycles"})  // 4 -> 5
+        exec(std::string("ALTER TABLE runs ADD COLUMN ") + column + " REAL NOT NULL DEFAULT 0");
   }
-  fill_vibration_measures();
+  if (!has_column("cells", "p0"))
+    for (const char* column : kCellColumnsV6)  // 5 -> 6
+      exec(std::string("ALTER TABLE cells ADD COLUMN ") + column);
+  if (from < 5) fill_vibration_measures();
+  refit_statistical_cells();
   exec("PRAGMA user_version = " + std::to_string(kSchemaVersion) + ";");
   tx.commit();
 }
@@ -362,35 +377,94 @@ void Store::finish_cell(int cell, const FcritResult* fc, double f_max) {
 
 void Store::finish_statistical(int cell, const StatisticalResult& r, double f_max) {
   Transaction tx(db_);
+  write_statistical(cell, r, f_max);
+  tx.commit();
+}
+
+void Store::write_statistical(int cell, const StatisticalResult& r, double f_max) {
   Statement s(
       db_,
       "UPDATE cells SET status = 'done', kind = ?, f_crit = ?, slow_f = ?, non_monotonic = ?, "
-      "finished_at = ?, method = 'statistical', estimate = ?, ci_lo = ?, ci_hi = ?, p_edge = ?, "
-      "p_edge_lo = ?, p_edge_hi = ?, n_runs = ?, n_unstable = ?, monotonic_p = ?, "
-      "design_effect = ? WHERE cell_id = ?");
-  const bool edge = r.kind == StatisticalResult::zero || r.kind == StatisticalResult::infinite;
+      "finished_at = ?, method = 'statistical', estimate = ?, ci_lo = ?, ci_hi = ?, p_edge = NULL, "
+      "p_edge_lo = NULL, p_edge_hi = NULL, n_runs = ?, n_unstable = ?, monotonic_p = ?, "
+      "design_effect = NULL, p0 = ?, p0_lo = ?, p0_hi = ?, p_max = ?, p_max_lo = ?, p_max_hi = ?, "
+      "f_on = ?, f_on_lo = ?, f_on_hi = ?, p_zero = ?, p_infinite = ?, p_effect = ?, rho = ?, "
+      "fit_p = ?, onset_gap_lo = ?, onset_gap_hi = ?, decide = ?, onset = ? WHERE cell_id = ?");
   const bool data = r.kind != StatisticalResult::no_data;
-  auto edge_value = [&](double v) { return edge ? std::optional<double>(v) : std::nullopt; };
-  auto data_value = [&](double v) { return data ? std::optional<double>(v) : std::nullopt; };
-  s.bind(1, std::string(to_string(r.kind))).bind(2, r.text(f_max)).bind(3, r.slow_f);
-  s.bind(4, r.non_monotonic ? 1 : 0).bind(5, now_utc());
-  s.bind(6, data_value(r.estimate)).bind(7, data_value(r.lo)).bind(8, data_value(r.hi));
-  s.bind(9, edge_value(r.p_edge))
-      .bind(10, edge_value(r.p_edge_lo))
-      .bind(11, edge_value(r.p_edge_hi));
-  s.bind(12, r.runs)
-      .bind(13, r.unstable)
-      .bind(14, data_value(r.monotonic_p))
-      .bind(15, data_value(r.design_effect));
-  s.bind(16, cell);
+  auto value = [&](double v) { return data ? std::optional<double>(v) : std::nullopt; };
+  // f_crit on [0, f_max]: its atoms at 0 and at infinity are told by p_zero and p_infinite.
+  auto clipped = [&](double v) { return value(v == kFcritZero ? 0.0 : std::min(v, f_max)); };
+  int i = 0;
+  auto bind = [&](const auto& v) { s.bind(++i, v); };
+  bind(std::string(to_string(r.kind)));
+  bind(r.text(f_max));
+  bind(r.slow_f);
+  bind(r.non_monotonic ? 1 : 0);
+  bind(now_utc());
+  for (const double v : {r.f_crit.median, r.f_crit.lo, r.f_crit.hi}) bind(clipped(v));
+  bind(r.runs);
+  bind(r.unstable);
+  bind(value(r.monotonic_p));
+  for (const Estimate* e : {&r.p0, &r.p_max, &r.f_on})
+    for (const double v : {e->median, e->lo, e->hi}) bind(value(v));
+  for (const double v : {r.p_zero, r.p_infinite, r.p_effect, r.rho, r.fit_p}) bind(value(v));
+  bind(r.onset_gap ? std::optional<double>(r.onset_gap->first) : std::nullopt);
+  bind(r.onset_gap ? std::optional<double>(r.onset_gap->second) : std::nullopt);
+  bind(r.decide);
+  bind(r.onset_text(f_max));
+  bind(cell);
   s.step();
+  Statement del(db_, "DELETE FROM fit_curves WHERE cell_id = ?");
+  del.bind(1, cell);
+  del.step();
   Statement c(db_, "INSERT OR REPLACE INTO fit_curves VALUES (?, ?, ?, ?, ?)");
   for (const CurvePointP& p : r.curve) {
     c.reset();
     c.bind(1, cell).bind(2, p.f).bind(3, p.p).bind(4, p.lo).bind(5, p.hi);
     c.step();
   }
-  tx.commit();
+}
+
+// Schema 5 -> 6: every settled statistical cell fitted again, by the onset model, to the runs it
+// holds (whichever search chose them), so that its table states what this method says of them.
+void Store::refit_statistical_cells() {
+  const json def = definition();
+  if (!def.is_object() || def.value("mode", std::string()) != "fcrit" ||
+      def["fcrit"].value("method", std::string()) != "statistical")
+    return;
+  SweepSpec spec;
+  std::map<int, Cell> cells;
+  try {
+    spec = sweep_from_json(def, path_ + ": stored definition:", ".");
+    for (Cell& c : expand(spec)) cells[c.index] = std::move(c);
+  } catch (const InputError& e) {
+    throw InputError("--db", "'" + path_ +
+                                 "': cannot read its stored definition to fit its statistical "
+                                 "cells again: " +
+                                 e.what());
+  }
+  std::map<int, std::vector<RunOutcome>> runs;
+  Statement st(db_,
+               "SELECT r.cell_id, r.f, r.seed, r.status, r.flow, r.t90 FROM runs r JOIN cells c "
+               "ON c.cell_id = r.cell_id WHERE c.status = 'done' AND c.method = 'statistical'");
+  while (st.step()) {
+    const auto it = cells.find(st.integer(0));
+    if (it == cells.end()) continue;
+    const dem::Scene& scene = it->second.scene;
+    RunOutcome o;
+    o.request.f = st.real(1);
+    o.request.replicate =
+        static_cast<int>(sqlite3_column_int64(st.raw(), 2) - static_cast<long>(scene.seed));
+    o.unstable = st.text(3) != dem::to_string(dem::RunStatus::ok);
+    o.total = st.text(4) == to_string(FlowClass::total);
+    if (const auto t90 = st.opt(5); t90 && o.total) o.t90 = *t90 - scene.t_vib;
+    runs[st.integer(0)].push_back(o);
+  }
+  for (const auto& [cell, outcomes] : runs)
+    write_statistical(cell,
+                      evaluate_runs(outcomes, spec.statistical, spec.fcrit.f_max,
+                                    spec.fcrit.tolerance, spec.fcrit.slow_factor),
+                      spec.fcrit.f_max);
 }
 
 }  // namespace hopperflow::sweeps

@@ -47,15 +47,16 @@ struct CurvePoint {
 // What a cell holds, as the table and the report show it. The database's cells.kind stores the
 // settled kinds as text (docs/database.md): to_string and cell_kind_from at that edge only.
 enum class CellKind {
-  none,         // no cell here (or a settled cell of a file without kinds)
-  pending,      // not settled yet
-  zero,         // flows unvibrated (bisection and statistical)
-  bracket,      // bisection: f_crit between two probes
-  estimate,     // statistical: f_crit with an interval
-  infinite,     // no total discharge up to f_max
-  no_data,      // statistical: every run unstable
-  grid,         // grid mode; probability mode is stored so too
-  probability,  // probability mode, in a table: P(total) of the runs
+  none,          // no cell here (or a settled cell of a file without kinds)
+  pending,       // not settled yet
+  zero,          // flows unvibrated (bisection and statistical)
+  bracket,       // bisection: f_crit between two probes
+  estimate,      // statistical: f_crit with an interval
+  infinite,      // no total discharge up to f_max
+  no_data,       // statistical: every run unstable
+  undetermined,  // statistical: no class of f_crit has the confidence asked
+  grid,          // grid mode; probability mode is stored so too
+  probability,   // probability mode, in a table: P(total) of the runs
 };
 const char* to_string(CellKind kind);  // none: ""
 // The kind stored as `text` ("" is none); throws InputError for any other text.
@@ -73,17 +74,23 @@ struct StoredCell {
   nlohmann::json params;
   bool done = false;
   std::string f_crit;  // paper notation; empty until done
-  // bisection: zero | bracket | infinite; statistical: zero | estimate | infinite | no_data; grid
+  // bisection: zero | bracket | infinite; statistical: zero | estimate | infinite | undetermined |
+  // no_data; grid
   CellKind kind = CellKind::none;
   std::optional<double> lo, hi, slow_f;  // bisection bracket, Hz
   bool non_monotonic = false;
   std::string method;  // bisection | statistical | grid
-  // statistical: f_crit's median and interval (Hz, unclipped); P(total) at 0 or f_max for the
-  // zero and infinite kinds; runs that count, unstable runs left out, the monotonicity test's
-  // p-value and the design effect of the seed clusters.
+  // statistical: f_crit's median and interval within [0, f_max] (Hz); runs that count, unstable
+  // runs left out, the monotonicity test's p-value. Databases of search version 1 hold P(total)
+  // at 0 or f_max (p_edge) and the design effect; version 2 the onset model's quantities below.
   std::optional<double> estimate, ci_lo, ci_hi, p_edge, p_edge_lo, p_edge_hi;
   int runs = 0, unstable = 0;
   std::optional<double> monotonic_p, design_effect;
+  std::optional<Estimate> p0, p_max, f_on;
+  std::optional<double> p_zero, p_infinite, p_effect, rho, fit_p;
+  std::optional<std::pair<double, double>> onset_gap;  // Hz
+  std::string decide;
+  std::string onset;  // StatisticalResult::onset_text; empty before search version 2
 };
 
 struct FitPoint {
@@ -98,9 +105,11 @@ enum class Journal { wal, rollback };
 
 // The layout version of the database file (PRAGMA user_version). Files of an older schema (1: no
 // user_version, before seeds were recorded; 2: before escaped particles were counted; 3: before
-// runs could stop early; 4: before runs stored their Gamma, peak speed and cycles) are upgraded
-// in place by any command that writes, and refused by read-only ones with the command to run.
-inline constexpr int kSchemaVersion = 5;
+// runs could stop early; 4: before runs stored their Gamma, peak speed and cycles; 5: before the
+// onset model's quantities, whose upgrade fits them to every statistical cell's stored runs) are
+// upgraded in place by any command that writes, and refused by read-only ones with the command to
+// run.
+inline constexpr int kSchemaVersion = 6;
 
 // The lock file a running `hopperflow sweep` holds (flock, exclusive) beside its database: one
 // sweep per file, and how `report` tells that a sweep is writing it.
@@ -163,6 +172,8 @@ class Store {
   void upgrade(int from);  // schema `from` -> kSchemaVersion, in one transaction
   void upgrade_to_2();
   void fill_vibration_measures();
+  void refit_statistical_cells();  // 5 -> 6
+  void write_statistical(int cell, const StatisticalResult& r, double f_max);
   sqlite3* db_ = nullptr;
   std::string path_;
   int upgraded_from_ = 0;

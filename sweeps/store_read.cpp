@@ -54,6 +54,8 @@ const char* to_string(CellKind kind) {
       return "infinite";
     case CellKind::no_data:
       return "no_data";
+    case CellKind::undetermined:
+      return "undetermined";
     case CellKind::grid:
       return "grid";
     case CellKind::probability:
@@ -63,9 +65,9 @@ const char* to_string(CellKind kind) {
 }
 
 CellKind cell_kind_from(const std::string& text) {
-  for (const CellKind k :
-       {CellKind::none, CellKind::pending, CellKind::zero, CellKind::bracket, CellKind::estimate,
-        CellKind::infinite, CellKind::no_data, CellKind::grid, CellKind::probability})
+  for (const CellKind k : {CellKind::none, CellKind::pending, CellKind::zero, CellKind::bracket,
+                           CellKind::estimate, CellKind::infinite, CellKind::no_data,
+                           CellKind::undetermined, CellKind::grid, CellKind::probability})
     if (text == to_string(k)) return k;
   throw InputError("--db", "a cell of kind '" + text + "', which this hopperflow does not know");
 }
@@ -114,7 +116,9 @@ std::vector<StoredCell> Store::cells() const {
   Statement st(db_,
                "SELECT cell_id, params, status, f_crit, kind, f_lo, f_hi, slow_f, non_monotonic, "
                "method, estimate, ci_lo, ci_hi, p_edge, p_edge_lo, p_edge_hi, n_runs, n_unstable, "
-               "monotonic_p, design_effect FROM cells ORDER BY cell_id");
+               "monotonic_p, design_effect, p0, p0_lo, p0_hi, p_max, p_max_lo, p_max_hi, f_on, "
+               "f_on_lo, f_on_hi, p_zero, p_infinite, p_effect, rho, fit_p, onset_gap_lo, "
+               "onset_gap_hi, decide, onset FROM cells ORDER BY cell_id");
   while (st.step()) {
     StoredCell c;
     c.cell = st.integer(0);
@@ -137,6 +141,16 @@ std::vector<StoredCell> Store::cells() const {
     c.unstable = st.integer(17);
     c.monotonic_p = st.opt(18);
     c.design_effect = st.opt(19);
+    auto estimate = [&](int i) -> std::optional<Estimate> {
+      if (!st.opt(i)) return std::nullopt;
+      return Estimate{*st.opt(i), *st.opt(i + 1), *st.opt(i + 2)};
+    };
+    c.p0 = estimate(20), c.p_max = estimate(23), c.f_on = estimate(26);
+    c.p_zero = st.opt(29), c.p_infinite = st.opt(30), c.p_effect = st.opt(31);
+    c.rho = st.opt(32), c.fit_p = st.opt(33);
+    if (st.opt(34) && st.opt(35)) c.onset_gap = std::make_pair(*st.opt(34), *st.opt(35));
+    c.decide = st.text(36);
+    c.onset = st.text(37);
     out.push_back(std::move(c));
   }
   return out;

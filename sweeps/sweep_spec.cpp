@@ -124,9 +124,15 @@ void read_fcrit(const json& doc, const std::string& source, SweepSpec& s) {
   st.level = fc.value("level", st.level);
   st.confidence = fc.value("confidence", st.confidence);
   st.ci_width = fc.value("ci_width", st.ci_width);
+  st.p_width = fc.value("p_width", st.p_width);
   st.max_runs = fc.value("max_runs", st.max_runs);
+  const std::string target = fc.value("target", std::string(to_string(st.target)));
+  st.target = target == "f_crit"  ? Target::f_crit
+              : target == "P_max" ? Target::p_max
+                                  : Target::f_on;
   if (s.method == FcritMethod::bisection) {
-    for (const char* k : {"replicates", "level", "confidence", "ci_width", "max_runs"})
+    for (const char* k :
+         {"replicates", "level", "confidence", "target", "ci_width", "p_width", "max_runs"})
       if (fc.contains(k))
         throw InputError(source + "/fcrit/" + k,
                          "is a setting of method statistical, not bisection");
@@ -170,7 +176,8 @@ void read_table(const json& doc, const std::string& source, SweepSpec& s) {
 
 // The definition as stored: the base scene inlined, and the settings resolved, so a stored
 // definition never depends on this program's defaults.
-json stored_definition(const json& doc, const json& scene, const SweepSpec& s) {
+json stored_definition(const json& doc, const json& scene, const SweepSpec& s,
+                       int search_version = kSearchVersion) {
   json d = doc;
   d["scene"] = scene;
   d.erase("set");
@@ -186,6 +193,10 @@ json stored_definition(const json& doc, const json& scene, const SweepSpec& s) {
     } else {
       f["replicates"] = st.replicates, f["level"] = st.level, f["confidence"] = st.confidence;
       f["ci_width"] = st.ci_width, f["max_runs"] = st.max_runs;
+      if (search_version >= 2) {
+        f["search"] = search_version;
+        f["target"] = to_string(st.target), f["p_width"] = st.p_width;
+      }
     }
   }
   if (s.mode == Mode::probability)
@@ -199,9 +210,11 @@ json stored_definition(const json& doc, const json& scene, const SweepSpec& s) {
 // the runs: the resolved settings and every cell's resolved scene (so a changed default of this
 // program is another sweep); names, notes, the table layout, the paper's values and the
 // stress-arc settings can change without invalidating a database.
-std::string runs_hash(const SweepSpec& s, int physics_version) {
+std::string runs_hash(const SweepSpec& s, int physics_version, int search_version) {
   const std::vector<Cell> cells = expand(s);
-  json runs_part = s.definition;
+  json runs_part = search_version == kSearchVersion
+                       ? s.definition
+                       : stored_definition(s.definition, s.definition["scene"], s, search_version);
   for (const char* k : {"name", "description", "table", "arc", "paper", "scene"})
     runs_part.erase(k);
   std::string text = "physics " + std::to_string(physics_version) + "\n";
@@ -241,22 +254,34 @@ SweepSpec sweep_from_json(const json& doc, const std::string& source, const std:
   for (const auto& [row, cols] : paper.items())
     for (const auto& [col, text] : cols.items()) s.paper[row][col] = text.get<std::string>();
   s.definition = stored_definition(doc, scene, s);
-  s.hash = runs_hash(s, dem::kPhysicsVersion);  // validates every cell
+  s.hash = runs_hash(s, dem::kPhysicsVersion, kSearchVersion);  // validates every cell
   return s;
 }
 
-int physics_version_of(const SweepSpec& spec, const std::string& hash) {
+Provenance provenance_of(const SweepSpec& spec, const std::string& hash) {
+  const bool statistical = spec.mode == Mode::fcrit && spec.method == FcritMethod::statistical;
   for (int v = dem::kPhysicsVersion; v >= 1; --v)
-    if (runs_hash(spec, v) == hash) return v;
-  return 0;
+    for (int search = kSearchVersion; search >= (statistical ? 1 : kSearchVersion); --search)
+      if (runs_hash(spec, v, search) == hash) return {v, search};
+  return {};
+}
+
+int physics_version_of(const SweepSpec& spec, const std::string& hash) {
+  return provenance_of(spec, hash).physics;
 }
 
 std::string hash_mismatch(const SweepSpec& spec, const std::string& held) {
   if (held == spec.hash) return "";
-  if (const int v = physics_version_of(spec, held); v > 0)
-    return "holds this sweep as physics version " + std::to_string(v) +
+  const Provenance p = provenance_of(spec, held);
+  if (p.physics > 0 && p.physics < dem::kPhysicsVersion)
+    return "holds this sweep as physics version " + std::to_string(p.physics) +
            " of the engine ran it; this engine is version " + std::to_string(dem::kPhysicsVersion) +
            " and computes its runs differently (docs/dem.md: a rerun makes other runs)";
+  if (p.physics > 0)
+    return "holds this sweep as version " + std::to_string(p.search) +
+           " of the statistical search chose its runs; this engine's search is version " +
+           std::to_string(kSearchVersion) +
+           " and asks for other runs (docs/statistics.md: a rerun makes other runs)";
   return "holds another sweep (hash " + held + "; this sweep's is " + spec.hash +
          "), a changed definition";
 }

@@ -82,6 +82,17 @@ struct Cell {
 // anything runs or any database is touched.
 SweepSpec load_sweep(const std::string& path);
 
+// The version of the statistical search (sweeps/statistical.hpp) whose runs this engine asks
+// for: 1 the logistic search, 2 the onset model's. A statistical sweep's definition stores it.
+inline constexpr int kSearchVersion = 2;
+
+// The physics version and search version under which a sweep's runs have a hash; {0, 0} if none:
+// another sweep.
+struct Provenance {
+  int physics = 0, search = 0;
+};
+Provenance provenance_of(const SweepSpec& spec, const std::string& hash);
+
 // The physics version (dem::kPhysicsVersion or an earlier one) under which this sweep's runs
 // have the hash `hash`; 0 if none: another sweep. A database made by an earlier engine holds
 // the same definition, but its runs are not what this engine computes.

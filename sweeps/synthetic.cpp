@@ -2,148 +2,206 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <map>
+#include <numbers>
 
 #include "common/median.hpp"
 
 namespace hopperflow::sweeps {
 namespace {
 
-// One run of replicate r at f: a draw, or the replicate's latent threshold (packing).
-class Outcomes {
- public:
-  Outcomes(const SyntheticCell& cell, dem::Random& rng) : cell_(cell), rng_(rng) {}
-  bool total(double f, int replicate) {
-    if (!latent_.count(replicate)) latent_[replicate] = rng_.uniform();
-    const double u = rng_.uniform() < cell_.packing_effect ? latent_[replicate] : rng_.uniform();
-    return u < cell_.p(f);
-  }
-
- private:
-  const SyntheticCell& cell_;
-  dem::Random& rng_;
-  std::map<int, double> latent_;
-};
+double sigmoid(double z) {
+  return z >= 0 ? 1.0 / (1.0 + std::exp(-z)) : std::exp(z) / (1.0 + std::exp(z));
+}
+double log_uniform(dem::Random& rng, double lo, double hi) {
+  return std::exp(rng.uniform(std::log(lo), std::log(hi)));
+}
+constexpr double kShiftSd = 1.5;  // random_effect: sd of a packing's logit shift
 
 }  // namespace
 
+const char* to_string(Generator g) {
+  switch (g) {
+    case Generator::logistic:
+      return "logistic";
+    case Generator::plateau:
+      return "plateau";
+    case Generator::jump:
+      return "jump";
+    case Generator::wavy:
+      return "wavy packings";
+    case Generator::random_effect:
+      return "random effect";
+    case Generator::no_effect:
+      return "no effect";
+  }
+  return "?";
+}
+
+SyntheticCell::SyntheticCell(Generator g, dem::Random& rng, double f_max, double level)
+    : g_(g), f_max_(f_max), level_(level) {
+  const double hz = f_max / 150.0;  // the ranges below are for f_max = 150 Hz
+  auto start = [&] { return rng.uniform() < 0.5 ? 0.0 : rng.uniform(0.0, 0.3); };
+  switch (g) {
+    case Generator::logistic:
+      f_on_ = rng.uniform(0.13, 0.7) * f_max;
+      w_ = log_uniform(rng, f_max / 300.0, std::min(f_max / 8.0, (f_max - f_on_) / 4.0));
+      break;
+    case Generator::plateau:
+    case Generator::wavy:
+      p0_ = start();
+      p_max_ = rng.uniform(p0_ + 0.15, 0.95);
+      f_on_ = rng.uniform(0.1, 0.75) * f_max;
+      w_ = log_uniform(rng, 1.0 * hz, 15.0 * hz);
+      break;
+    case Generator::jump:
+      p0_ = start();
+      p_max_ = rng.uniform(p0_ + 0.2, 1.0);
+      f_on_ = rng.uniform(0.1, 0.85) * f_max;
+      w_ = 0.2 * hz;
+      break;
+    case Generator::random_effect:
+      p0_ = rng.uniform(0.01, 0.2);
+      p_max_ = rng.uniform(0.4, 0.95);
+      f_on_ = rng.uniform(0.1, 0.75) * f_max;
+      w_ = log_uniform(rng, 1.0 * hz, 15.0 * hz);
+      break;
+    case Generator::no_effect:
+      p0_ = p_max_ = rng.uniform() < 0.4 ? 0.0 : rng.uniform();
+      break;
+  }
+}
+
+double SyntheticCell::curve(double f) const {
+  if (g_ == Generator::logistic) return sigmoid((f - f_on_) / w_);
+  if (f <= 0.0) return p0_;
+  return p0_ + (p_max_ - p0_) * sigmoid((f - f_on_) / w_);
+}
+
 double SyntheticCell::p(double f) const {
-  return 1.0 / (1.0 + std::exp(-(f - f_c) / s));
-}
-double SyntheticCell::fcrit(double level) const {
-  return f_c + s * std::log(level / (1.0 - level));
-}
-
-SyntheticCell draw_cell(dem::Random& rng, double f_max, double packing_effect) {
-  SyntheticCell c;
-  c.f_c = rng.uniform(0.13 * f_max, 0.87 * f_max);
-  c.s = std::exp(rng.uniform(std::log(f_max / 300.0), std::log(f_max / 2.0)));  // the prior's range
-  c.packing_effect = packing_effect;
-  return c;
+  if (g_ != Generator::random_effect) return curve(f);
+  // E over the packing's shift b ~ N(0, sd^2) of sigmoid(logit(curve) + b), by quadrature.
+  const double c = curve(f), logit = std::log(c / (1.0 - c));
+  double sum = 0.0, weights = 0.0;
+  for (int i = -240; i <= 240; ++i) {
+    const double z = i / 40.0, w = std::exp(-0.5 * z * z);
+    sum += w * sigmoid(logit + kShiftSd * z), weights += w;
+  }
+  return sum / weights;
 }
 
-StatisticalResult run_adaptive(const SyntheticCell& cell, const StatisticalSettings& s,
-                               double f_max, double step, dem::Random& rng) {
-  Outcomes outcomes(cell, rng);
+double SyntheticCell::crossing(double target) const {
+  if (p(0.0) >= target) return 0.0;
+  double lo = 0.0, hi = f_max_;
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (p(mid) >= target ? hi : lo) = mid;
+  }
+  return hi;
+}
+
+double SyntheticCell::f_on() const {
+  return crossing(0.5 * (p0() + p_max()));
+}
+
+double SyntheticCell::f_crit() const {
+  if (p0() >= level_) return kFcritZero;
+  if (p_max() < level_) return kFcritInfinite;
+  return crossing(level_);
+}
+
+bool SyntheticCell::total(double f, int replicate, dem::Random& rng) {
+  while (static_cast<int>(packings_.size()) <= replicate)
+    packings_.push_back({rng.uniform(), 2.0 * std::numbers::pi * rng.uniform(), rng.normal()});
+  const Packing& k = packings_[static_cast<std::size_t>(replicate)];
+  switch (g_) {
+    case Generator::logistic:
+      return (rng.uniform() < 0.5 ? k.u : rng.uniform()) < p(f);
+    case Generator::jump:
+      return k.u < p(f);
+    case Generator::wavy: {
+      const double base = p(f), amplitude = 0.8 * std::min(base, 1.0 - base);
+      return rng.uniform() <
+             base + amplitude * std::sin(2.0 * std::numbers::pi * f / (f_max_ / 3.0) + k.phase);
+    }
+    case Generator::random_effect: {
+      const double c = curve(f);
+      if (c <= 0.0 || c >= 1.0) return rng.uniform() < c;
+      return rng.uniform() < sigmoid(std::log(c / (1.0 - c)) + kShiftSd * k.shift);
+    }
+    case Generator::plateau:
+    case Generator::no_effect:
+      break;
+  }
+  return rng.uniform() < p(f);
+}
+
+StatisticalResult run_adaptive(SyntheticCell& cell, const StatisticalSettings& s, double f_max,
+                               double step, dem::Random& rng) {
   StatisticalSearch search(s, f_max, step);
   for (std::vector<RunRequest> round = search.next(); !round.empty(); round = search.next())
-    for (const RunRequest& r : round) search.add(r, outcomes.total(r.f, r.replicate), false);
+    for (const RunRequest& r : round) search.add(r, cell.total(r.f, r.replicate, rng), false);
   return search.result();
 }
 
-StatisticalResult run_grid(const SyntheticCell& cell, const StatisticalSettings& s, double f_max,
-                           double spacing, int replicates, dem::Random& rng) {
-  Outcomes outcomes(cell, rng);
-  std::vector<double> fs;
-  for (int i = 0; i * spacing < f_max - 1e-9; ++i) fs.push_back(i * spacing);
-  fs.push_back(f_max);
-  std::vector<RunOutcome> runs;
-  for (const double f : fs)
-    for (int r = 0; r < replicates; ++r) runs.push_back({{f, r}, outcomes.total(f, r), false, {}});
-  StatisticalResult out;
-  const LogisticPosterior post = fit_runs(runs, f_max, s.level, &out.design_effect);
-  const LogisticPosterior::Interval ci = post.fcrit(s.confidence);
-  out.estimate = ci.median, out.lo = ci.lo, out.hi = ci.hi;
-  out.runs = static_cast<int>(fs.size()) * replicates;
-  return out;
+namespace {
+
+struct Accumulator {
+  QuantityCoverage* q;
+  double sum = 0.0, sum2 = 0.0;
+  int errors = 0;
+  void add(const Estimate& e, double truth) {
+    ++q->cells;
+    q->covered += e.lo - 1e-9 <= truth && truth <= e.hi + 1e-9 ? 1 : 0;
+    if (std::isfinite(truth) && std::isfinite(e.median) && truth != kFcritZero &&
+        e.median != kFcritZero) {
+      const double err = e.median - truth;
+      sum += err, sum2 += err * err, ++errors;
+    }
+  }
+  void finish() {
+    if (errors == 0) return;
+    q->bias = sum / errors;
+    const double sd = std::sqrt(std::max(0.0, sum2 / errors - q->bias * q->bias));
+    q->bias_se = sd / std::sqrt(static_cast<double>(errors));
+  }
+};
+
+int class_of(double f_crit) {
+  return f_crit == kFcritZero ? 0 : std::isinf(f_crit) ? 2 : 1;
 }
 
-CoverageStudy coverage_study(int cells, double packing_effect, const StatisticalSettings& s,
-                             double f_max, double step, std::uint64_t seed) {
+}  // namespace
+
+CoverageStudy coverage_study(Generator g, int cells, const StatisticalSettings& s, double f_max,
+                             double step, std::uint64_t seed) {
   dem::Random rng(seed);
   CoverageStudy out;
+  out.generator = g;
   out.cells = cells;
-  double sum = 0.0, sum2 = 0.0, de = 0.0;
-  int covered = 0;
+  Accumulator p0{&out.p0}, p_max{&out.p_max}, f_on{&out.f_on}, f_crit{&out.f_crit};
   std::vector<double> runs;
+  double rho = 0.0;
   for (int k = 0; k < cells; ++k) {
-    const SyntheticCell cell = draw_cell(rng, f_max, packing_effect);
+    SyntheticCell cell(g, rng, f_max, s.level);
     const StatisticalResult r = run_adaptive(cell, s, f_max, step, rng);
-    const double truth = cell.fcrit(s.level), err = r.estimate - truth;
-    covered += r.lo <= truth && truth <= r.hi ? 1 : 0;
-    sum += err, sum2 += err * err, de += r.design_effect;
+    p0.add(r.p0, cell.p0());
+    p_max.add(r.p_max, cell.p_max());
+    if (cell.has_onset()) f_on.add(r.f_on, cell.f_on());
+    f_crit.add(r.f_crit, cell.f_crit());
+    const int stated = r.kind == StatisticalResult::zero       ? 0
+                       : r.kind == StatisticalResult::finite   ? 1
+                       : r.kind == StatisticalResult::infinite ? 2
+                                                               : -1;
+    if (stated >= 0) {
+      ++out.stated;
+      out.wrong += stated != class_of(cell.f_crit()) ? 1 : 0;
+    }
     runs.push_back(r.runs);
+    rho += r.rho;
   }
-  out.coverage = static_cast<double>(covered) / cells;
-  out.bias = sum / cells;
-  out.sd = std::sqrt(std::max(0.0, sum2 / cells - out.bias * out.bias));
-  out.bias_se = out.sd / std::sqrt(static_cast<double>(cells));
+  for (Accumulator* a : {&p0, &p_max, &f_on, &f_crit}) a->finish();
   out.median_runs = median_of(runs);
-  out.mean_design_effect = de / cells;
-  return out;
-}
-
-std::vector<DesignRow> compare_designs(int cells, double packing_effect,
-                                       const StatisticalSettings& s, double f_max, double step,
-                                       std::uint64_t seed) {
-  dem::Random draw(seed);
-  std::vector<SyntheticCell> truth;
-  truth.reserve(static_cast<std::size_t>(std::max(cells, 0)));
-  for (int k = 0; k < cells; ++k) truth.push_back(draw_cell(draw, f_max, packing_effect));
-  auto summarise = [&](const std::string& name, const std::vector<StatisticalResult>& results) {
-    DesignRow row;
-    row.design = name;
-    std::vector<double> runs, widths;
-    int reached = 0, covered = 0;
-    for (std::size_t k = 0; k < results.size(); ++k) {
-      const StatisticalResult& r = results[k];
-      const double w = clipped_width(r.lo, r.hi, f_max), t = truth[k].fcrit(s.level);
-      runs.push_back(r.runs), widths.push_back(w);
-      reached += w <= s.ci_width ? 1 : 0;
-      covered += r.lo <= t && t <= r.hi ? 1 : 0;
-    }
-    row.runs_per_cell = median_of(runs);
-    double total_runs = 0.0;
-    for (const double r : runs) total_runs += r;
-    row.mean_runs = total_runs / static_cast<double>(runs.size());
-    row.reached = static_cast<double>(reached) / cells;
-    row.coverage = static_cast<double>(covered) / cells;
-    row.median_width = median_of(widths);
-    return row;
-  };
-  std::vector<DesignRow> out;
-  {
-    StatisticalSettings a = s;
-    a.max_runs = 16 * s.replicates;
-    dem::Random rng(seed + 1);
-    std::vector<StatisticalResult> results;
-    results.reserve(truth.size());
-    for (const SyntheticCell& c : truth) results.push_back(run_adaptive(c, a, f_max, step, rng));
-    out.push_back(summarise("adaptive", results));
-  }
-  for (const double divisions : {15.0, 7.5, 5.0})
-    for (const int replicates : {2, 4, 8, 16}) {
-      dem::Random rng(seed + 2);
-      std::vector<StatisticalResult> results;
-      results.reserve(truth.size());
-      const double spacing = f_max / divisions;
-      for (const SyntheticCell& c : truth)
-        results.push_back(run_grid(c, s, f_max, spacing, replicates, rng));
-      char name[64];
-      std::snprintf(name, sizeof name, "grid %g Hz x %d", spacing, replicates);
-      out.push_back(summarise(name, results));
-    }
+  out.mean_rho = cells > 0 ? rho / cells : 0.0;
   return out;
 }
 

@@ -1,9 +1,11 @@
-// Synthetic cells with a known logistic P(total | f) and no DEM: the oracle of the statistical
-// method's tests and of `hopperflow bench fcrit` (coverage of the interval, bias of the
-// estimate, runs the adaptive search needs against a plain grid of frequencies x replicates).
+// Synthetic cells with a known P(total | f), a known dependence between the runs of one packing,
+// and no DEM: the oracle of the statistical method's validation (docs/statistics.md, "Measured on
+// synthetic cells"). The generators are of other shapes and dependences than the onset model
+// fits, so that its intervals are checked on truth they were not built from.
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -12,53 +14,71 @@
 
 namespace hopperflow::sweeps {
 
-struct SyntheticCell {
-  double f_c = 75.0;  // Hz: P(total | f_c) = 0.5
-  double s = 5.0;     // Hz: P = 1 / (1 + exp(-(f - f_c) / s))
-  // How the runs of one replicate (one packing) relate: 0 = independent draws at every f;
-  // 1 = each replicate has a latent threshold u and is total exactly where P(f) > u (it flows
-  // above its own critical frequency: the strongest common-random-numbers correlation).
-  double packing_effect = 0.0;
-  double p(double f) const;
-  double fcrit(double level) const;  // Hz
+enum class Generator {
+  logistic,       // P = 1 / (1 + exp(-(f - f_c) / s)) from f = 0, runs mixed per run with a
+                  // packing's latent threshold (probability 0.5): the old model
+  plateau,        // P0, a logistic rise of width 1-15 Hz to a plateau in (0, 1); independent runs
+  jump,           // a step at f_on (0.2 Hz wide) to a plateau; each packing flows exactly above
+                  // its own threshold (comonotone)
+  wavy,           // a plateau curve; each packing's own P wavers about it (a sine of random phase,
+                  // period f_max / 3): outcomes not monotone in f within a packing
+  random_effect,  // a plateau curve on the logit scale shifted per packing by N(0, 1.5^2): the
+                  // truth is the marginal curve, which is not of the model's shape
+  no_effect       // P0 = P_max: vibration does nothing
 };
+const char* to_string(Generator g);
+inline constexpr Generator kGenerators[] = {Generator::logistic,      Generator::plateau,
+                                            Generator::jump,          Generator::wavy,
+                                            Generator::random_effect, Generator::no_effect};
 
-// f_c uniform in [0.13, 0.87] f_max, s log-uniform over the prior's range [f_max/300, f_max/2]
-// (a Bayesian interval has its nominal coverage on average over truths drawn from its prior).
-SyntheticCell draw_cell(dem::Random& rng, double f_max, double packing_effect);
+// A cell drawn from a generator: its runs, and its true quantities by the definitions of SPEC
+// section 4 on its marginal curve P(f): P0 = P(0), P_max = P(f_max), f_on where P first reaches
+// (P0 + P_max) / 2, f_crit where it first reaches the level (kFcritZero, kFcritInfinite).
+class SyntheticCell {
+ public:
+  SyntheticCell(Generator g, dem::Random& rng, double f_max, double level);
+  // The outcome of replicate r at f; the packing's latent values are drawn at its first run.
+  bool total(double f, int replicate, dem::Random& rng);
+  double p(double f) const;  // the marginal P(total | f)
+  double p0() const { return p(0.0); }
+  double p_max() const { return p(f_max_); }
+  bool has_onset() const { return p_max() - p0() >= kEffect; }
+  double f_on() const;
+  double f_crit() const;
+
+ private:
+  double curve(double f) const;  // the generator's curve before the packing's effect
+  double crossing(double target) const;
+  Generator g_;
+  double f_max_, level_;
+  double p0_ = 0.0, p_max_ = 0.0, f_on_ = 0.0, w_ = 1.0;
+  struct Packing {
+    double u = 0.0, phase = 0.0, shift = 0.0;
+  };
+  std::vector<Packing> packings_;
+};
 
 // The adaptive search on a synthetic cell.
-StatisticalResult run_adaptive(const SyntheticCell& cell, const StatisticalSettings& s,
-                               double f_max, double step, dem::Random& rng);
+StatisticalResult run_adaptive(SyntheticCell& cell, const StatisticalSettings& s, double f_max,
+                               double step, dem::Random& rng);
 
-// A plain design: `replicates` seeds at every multiple of `spacing` in [0, f_max] (and f_max).
-StatisticalResult run_grid(const SyntheticCell& cell, const StatisticalSettings& s, double f_max,
-                           double spacing, int replicates, dem::Random& rng);
+// Coverage of one reported quantity over cells: how often the interval held the truth, and the
+// bias of the median with its standard error.
+struct QuantityCoverage {
+  int cells = 0, covered = 0;
+  double bias = 0.0, bias_se = 0.0;
+  double coverage() const { return cells > 0 ? static_cast<double>(covered) / cells : 0.0; }
+};
 
 struct CoverageStudy {
+  Generator generator = Generator::plateau;
   int cells = 0;
-  double coverage = 0.0;     // share of cells whose interval holds the true f_crit
-  double bias = 0.0;         // mean of estimate - truth, Hz
-  double bias_se = 0.0;      // its standard error, Hz
-  double sd = 0.0;           // of the error, Hz
-  double median_runs = 0.0;  // per cell
-  double mean_design_effect = 0.0;
+  QuantityCoverage p0, p_max, f_on, f_crit;
+  int stated = 0, wrong = 0;  // cells whose f_crit class was stated; of them, wrong
+  double median_runs = 0.0;
+  double mean_rho = 0.0;
 };
-CoverageStudy coverage_study(int cells, double packing_effect, const StatisticalSettings& s,
-                             double f_max, double step, std::uint64_t seed);
-
-struct DesignRow {
-  std::string design;          // "adaptive" or "grid 10 Hz x 4"
-  double runs_per_cell = 0.0;  // median
-  double mean_runs = 0.0;      // mean (cells that spend the whole budget weigh in)
-  double reached = 0.0;        // share of cells whose interval (within [0, f_max]) is <= ci_width
-  double coverage = 0.0;
-  double median_width = 0.0;  // Hz, within [0, f_max]
-};
-// The adaptive search (ci_width of s, a budget of 16 rounds) against grids of spacing f_max/15,
-// f_max/7.5, f_max/5 with 2, 4, 8 and 16 replicates, on the same synthetic cells.
-std::vector<DesignRow> compare_designs(int cells, double packing_effect,
-                                       const StatisticalSettings& s, double f_max, double step,
-                                       std::uint64_t seed);
+CoverageStudy coverage_study(Generator g, int cells, const StatisticalSettings& s, double f_max,
+                             double step, std::uint64_t seed);
 
 }  // namespace hopperflow::sweeps

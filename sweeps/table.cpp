@@ -12,6 +12,7 @@
 #include "common/format.hpp"
 #include "common/input_error.hpp"
 #include "sweeps/collapse.hpp"
+#include "sweeps/protocol.hpp"
 
 namespace hopperflow::sweeps {
 namespace {
@@ -69,21 +70,6 @@ std::size_t index_of(const std::vector<T>& v, const T& x) {
   for (std::size_t i = 0; i < v.size(); ++i)
     if (v[i] == x) return i;
   return v.size();
-}
-
-// Whether the paper's value of a cell agrees with a statistical cell (SPEC section 5): a bracket
-// "lo–hi" when it overlaps our f_crit interval, "0" when our interval reaches 0, "∞(F)" when it
-// reaches past F. "yes" | "no" | "" (no paper value, or not a value this rule reads).
-std::string agreement(const std::string& paper, const StoredCell& ours) {
-  if (paper.empty() || !ours.ci_lo || !ours.ci_hi) return "";
-  const double lo = *ours.ci_lo, hi = *ours.ci_hi;
-  if (paper == "0") return lo <= 0.0 ? "yes" : "no";
-  const std::string inf = "\u221e(";
-  if (paper.rfind(inf, 0) == 0) return hi >= std::atof(paper.c_str() + inf.size()) ? "yes" : "no";
-  const std::size_t dash = paper.find("\u2013");
-  if (dash == std::string::npos) return "";
-  const double p_lo = std::atof(paper.c_str()), p_hi = std::atof(paper.c_str() + dash + 3);
-  return lo <= p_hi && hi >= p_lo ? "yes" : "no";
 }
 
 // The runs of a cell as the table counts them.
@@ -189,7 +175,7 @@ Matrix blank_matrix(const std::string& group, const std::vector<std::string>& ro
   m.rows = row_keys;
   m.columns = col_keys;
   const std::vector<std::string> blank(col_keys.size());
-  m.dem = m.paper = m.agree = m.vibration = m.first_break =
+  m.dem = m.paper = m.onset = m.vibration = m.first_break =
       std::vector<std::vector<std::string>>(row_keys.size(), blank);
   m.arc.assign(row_keys.size(), std::vector<ArcPrediction>(col_keys.size(), ArcPrediction::none));
   m.kind.assign(row_keys.size(), std::vector<CellKind>(col_keys.size(), CellKind::none));
@@ -224,7 +210,10 @@ void fill_dem(Matrix& m, std::size_t r, std::size_t c, const Cell& cell, const S
     m.dem[r][c] = settled->f_crit;
     m.kind[r][c] = settled->kind;
     m.stored[r][c] = *settled;
-    if (t.statistical) m.mean_p[r][c] = mean_probability(rec.store.fit_curve(cell.index), t.f_max);
+    if (t.statistical) {
+      m.mean_p[r][c] = mean_probability(rec.store.fit_curve(cell.index), t.f_max);
+      m.onset[r][c] = settled->onset;
+    }
   } else if (t.probability) {
     const RunTally runs = rec.runs_of(cell.index);
     const BinomialEstimate e =
@@ -308,6 +297,62 @@ std::string paper_value(const SweepSpec& spec, const std::string& rk, const std:
   return pc == pr->second.end() ? "" : pc->second;
 }
 
+// A bisection sweep whose only axis besides the rows and columns is "seed": the packings'
+// bisections of every cell, and the paper's value placed among them; none for other sweeps.
+std::optional<ProtocolMatrix> protocol_matrix(const SweepSpec& spec, const std::vector<Cell>& cells,
+                                              const Records& rec,
+                                              const std::vector<std::string>& row_keys,
+                                              const std::vector<std::string>& col_keys, Tables& t) {
+  if (spec.mode != Mode::fcrit || spec.method != FcritMethod::bisection) return std::nullopt;
+  int seeds = 0;
+  for (const Axis& a : spec.axes) {
+    if (a.name == "seed")
+      seeds = static_cast<int>(a.values.size());
+    else if (a.name != spec.rows && a.name != spec.columns)
+      return std::nullopt;
+  }
+  if (seeds < 2) return std::nullopt;
+  ProtocolMatrix p;
+  p.rows = row_keys, p.columns = col_keys, p.packings = seeds;
+  const std::vector<std::string> blank(col_keys.size());
+  p.ours = p.paper = p.comparison = std::vector<std::vector<std::string>>(row_keys.size(), blank);
+  std::vector<std::vector<std::vector<BisectionDraw>>> draws(
+      row_keys.size(), std::vector<std::vector<BisectionDraw>>(col_keys.size()));
+  std::vector<std::vector<int>> pending(row_keys.size(), std::vector<int>(col_keys.size(), 0));
+  for (const Cell& cell : cells) {
+    const std::string rk = value_key(cell.params[spec.rows]),
+                      ck = value_key(cell.params[spec.columns]);
+    const std::size_t r = index_of(row_keys, rk), c = index_of(col_keys, ck);
+    const auto it = rec.cells.find(cell.index);
+    if (it == rec.cells.end() || !it->second.done) {
+      ++pending[r][c];
+      continue;
+    }
+    const StoredCell& s = it->second;
+    if (s.kind == CellKind::zero) draws[r][c].push_back({BisectionDraw::zero, 0.0, 0.0});
+    if (s.kind == CellKind::infinite)
+      draws[r][c].push_back({BisectionDraw::infinite, t.f_max, t.f_max});
+    if (s.kind == CellKind::bracket && s.lo && s.hi)
+      draws[r][c].push_back({BisectionDraw::bracket, *s.lo, *s.hi});
+  }
+  for (std::size_t r = 0; r < row_keys.size(); ++r)
+    for (std::size_t c = 0; c < col_keys.size(); ++c) {
+      const std::vector<BisectionDraw>& d = draws[r][c];
+      p.ours[r][c] = draws_text(d, t.f_max);
+      if (pending[r][c] > 0) {
+        if (!d.empty()) p.ours[r][c] += "; ";
+        p.ours[r][c] += std::to_string(pending[r][c]) + " pending";
+      }
+      p.paper[r][c] = paper_value(spec, row_keys[r], col_keys[c]);
+      const auto paper = read_paper_value(p.paper[r][c]);
+      if (!paper || d.empty() || pending[r][c] > 0) continue;
+      const PaperComparison cmp = compare_with_paper(d, *paper, t.f_max);
+      p.comparison[r][c] = comparison_text(cmp);
+      ++t.compared, t.agreed += cmp.agrees ? 1 : 0;
+    }
+  return p;
+}
+
 }  // namespace
 
 const char* to_string(ArcPrediction p) {
@@ -357,11 +402,8 @@ Tables build_tables(const Store& store) {
     m.vibration[r][c] = cell_vibration(cell, settled, rec, t.f_max);
     m.arc[r][c] = arc_prediction(cell.scene, spec.arc);
     m.paper[r][c] = paper_value(spec, rk, ck);
-    if (t.statistical && settled) {
-      m.agree[r][c] = agreement(m.paper[r][c], *settled);
-      if (!m.agree[r][c].empty()) ++t.compared, t.agreed += m.agree[r][c] == "yes" ? 1 : 0;
-    }
   }
+  t.protocol = protocol_matrix(spec, cells, rec, row_keys, col_keys, t);
   return t;
 }
 

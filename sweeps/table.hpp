@@ -3,6 +3,7 @@
 // fraction in grid mode), the stress-arc prediction for each cell, and the paper's value.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,14 +33,22 @@ struct Matrix {
   // probability: the Kaplan-Meier median time from t_vib to the first break (10 % discharged)
   // with its interval, and how many runs broke
   std::vector<std::vector<std::string>> first_break;
-  std::vector<std::vector<std::string>>
-      agree;                                // statistical: "yes" | "no" against the paper, or ""
-  std::vector<std::vector<CellKind>> kind;  // CellKind::none where no cell
+  // statistical: P0, the onset and the plateau (StatisticalResult::onset_text)
+  std::vector<std::vector<std::string>> onset;
+  std::vector<std::vector<CellKind>> kind;      // CellKind::none where no cell
   std::vector<std::vector<StoredCell>> stored;  // the cell's record (statistical numbers)
   std::vector<std::vector<int>> cell_id;        // the cell's index in the sweep; -1 where none
   std::vector<std::vector<double>> mean_p;  // statistical: mean of P(total | f) over [0, f_max];
                                             // probability: k / n
   std::vector<std::vector<BinomialEstimate>> p_total;  // probability: P(total) and its interval
+};
+
+// A bisection sweep over a seed axis: per cell of the rows and columns, the distribution of the
+// packings' bisections and where the paper's value lies in it (sweeps/protocol.hpp).
+struct ProtocolMatrix {
+  std::vector<std::string> rows, columns;
+  std::vector<std::vector<std::string>> ours, paper, comparison;  // "" where none
+  int packings = 0;                                               // seeds of the axis
 };
 
 struct Tables {
@@ -52,8 +61,9 @@ struct Tables {
   ProbabilitySettings probability_settings;
   StatisticalSettings settings;
   double f_max = 0.0;            // Hz
-  int compared = 0, agreed = 0;  // statistical: paper cells compared, and agreeing
+  int compared = 0, agreed = 0;  // protocol: paper cells compared, and agreeing
   std::vector<Matrix> matrices;
+  std::optional<ProtocolMatrix> protocol;
 };
 
 Tables build_tables(const Store& store);
@@ -62,7 +72,7 @@ enum class TableFormat { md, csv, tex };
 std::string render(const Tables& t, TableFormat format);
 
 // A heat map per matrix; with several matrices, the files are PATH with -1, -2 ... before .png.
-// Statistical sweeps colour the cells by the mean of P(total | f) over [0, f_max].
+// Statistical sweeps colour the cells by the plateau P_max.
 void write_heatmaps(const Tables& t, const std::string& path);
 
 // Statistical sweeps: one PNG per settled cell in `dir` (created if missing), P(total | f) with

@@ -75,27 +75,30 @@ std::string tex_escape(std::string s) {
 std::string statistical_csv(const Tables& t) {
   std::ostringstream o;
   o << "group," << t.row_axis << "," << t.column_axis
-    << ",kind,f_crit,ci_lo,ci_hi,p_edge,p_edge_lo,p_edge_hi,mean_p,runs,unstable,non_monotonic,"
-       "monotonic_p,design_effect,slow_f,text,vibration,stress_arc,paper\n";
+    << ",kind,f_crit,ci_lo,ci_hi,p_zero,p_infinite,p0,p0_lo,p0_hi,p_max,p_max_lo,p_max_hi,f_on,"
+       "f_on_lo,f_on_hi,p_effect,rho,fit_p,runs,unstable,non_monotonic,monotonic_p,slow_f,decide,"
+       "text,onset,vibration,stress_arc,paper\n";
   auto num = [](const std::optional<double>& v) { return v ? format_number(*v) : std::string(); };
+  auto est = [&](const std::optional<Estimate>& e) {
+    return e ? num(e->median) + "," + num(e->lo) + "," + num(e->hi) : std::string(",,");
+  };
   for (const Matrix& m : t.matrices)
     for (std::size_t r = m.rows.size(); r-- > 0;)
       for (std::size_t c = 0; c < m.columns.size(); ++c) {
         if (m.kind[r][c] == CellKind::none) continue;
         const StoredCell& sc = m.stored[r][c];
-        const double mp = m.mean_p[r][c];
+        const bool pending = m.kind[r][c] == CellKind::pending;
+        auto count = [&](int v) { return pending ? std::string() : std::to_string(v); };
         o << csv_quote(m.group) << "," << m.rows[r] << "," << m.columns[c] << ","
           << to_string(m.kind[r][c]) << "," << num(sc.estimate) << "," << num(sc.ci_lo) << ","
-          << num(sc.ci_hi) << "," << num(sc.p_edge) << "," << num(sc.p_edge_lo) << ","
-          << num(sc.p_edge_hi) << "," << (std::isnan(mp) ? std::string() : format_number(mp)) << ","
-          << (m.kind[r][c] == CellKind::pending ? std::string() : std::to_string(sc.runs)) << ","
-          << (m.kind[r][c] == CellKind::pending ? std::string() : std::to_string(sc.unstable))
-          << ","
-          << (m.kind[r][c] == CellKind::pending ? std::string()
-                                                : std::to_string(sc.non_monotonic ? 1 : 0))
-          << "," << num(sc.monotonic_p) << "," << num(sc.design_effect) << "," << num(sc.slow_f)
-          << "," << csv_quote(m.dem[r][c]) << "," << csv_quote(m.vibration[r][c]) << ","
-          << to_string(m.arc[r][c]) << "," << csv_quote(m.paper[r][c]) << "\n";
+          << num(sc.ci_hi) << "," << num(sc.p_zero) << "," << num(sc.p_infinite) << ","
+          << est(sc.p0) << "," << est(sc.p_max) << "," << est(sc.f_on) << "," << num(sc.p_effect)
+          << "," << num(sc.rho) << "," << num(sc.fit_p) << "," << count(sc.runs) << ","
+          << count(sc.unstable) << "," << count(sc.non_monotonic ? 1 : 0) << ","
+          << num(sc.monotonic_p) << "," << num(sc.slow_f) << "," << csv_quote(sc.decide) << ","
+          << csv_quote(m.dem[r][c]) << "," << csv_quote(m.onset[r][c]) << ","
+          << csv_quote(m.vibration[r][c]) << "," << to_string(m.arc[r][c]) << ","
+          << csv_quote(m.paper[r][c]) << "\n";
       }
   return o.str();
 }
@@ -148,11 +151,17 @@ std::string dem_title(const Tables& t) {
          : t.probability ? "DEM (this database): P(total) [" +
                                format_number(100.0 * t.probability_settings.confidence) +
                                " % interval] k/n; mean discharged fraction"
-         : t.statistical
-             ? "DEM (this database): critical frequency f_crit, Hz, where P(total | f) reaches " +
-                   format_number(t.settings.level) + ", [" +
-                   format_number(100.0 * t.settings.confidence) + " % interval]"
-             : "DEM (this database): critical frequency f_crit, Hz";
+         : t.statistical ? "DEM (this database): f_crit, Hz, where P(total | f) reaches " +
+                               format_number(t.settings.level) + " [" +
+                               format_number(100.0 * t.settings.confidence) +
+                               " % interval], or 0, \u221e, undetermined"
+                         : "DEM (this database): critical frequency f_crit, Hz";
+}
+
+// The title of a statistical matrix's onset entries in Markdown.
+std::string onset_title(const Tables& t) {
+  return "DEM (this database): P0 = P(total | 0), onset f_on (half of the rise), plateau P_max [" +
+         format_number(100.0 * t.settings.confidence) + " % intervals]";
 }
 
 // The title of a matrix's vibration entries in Markdown.
@@ -174,9 +183,10 @@ std::string break_title(const Tables& t) {
 void md_notes(std::ostringstream& o, const Tables& t) {
   if (t.compared > 0)
     o << "**" << t.agreed << " of " << t.compared
-      << " paper cells agree**: a paper bracket lo\u2013hi agrees when it overlaps our interval of "
-         "f_crit, 0 when our "
-         "interval reaches 0 Hz, \u221e(F) when it reaches past F Hz (SPEC section 5).\n\n";
+      << " paper values lie in the central 90 % of our packings' bisections**: a bracket "
+         "lo\u2013hi when its midpoint lies between our 5th and 95th percentiles, 0 when at least "
+         "5 % of ours are 0, \u221e(F) when at least 5 % of ours do not discharge totally up to F "
+         "(SPEC section 4); pct = the paper value's mid-rank percentile among ours.\n\n";
   if (t.grid)
     o << "Cells: the discharged fraction at the end of each run; ... = not yet run. ";
   else if (t.probability)
@@ -189,16 +199,18 @@ void md_notes(std::ostringstream& o, const Tables& t) {
          "max(0.9, thresholds.total)); (n left out) = runs that ended unstable or escaped, not "
          "counted; ... = not yet run. ";
   else if (t.statistical)
-    o << "Notation: f [lo\u2013hi] = the frequency where the fitted P(total | f) reaches "
-      << format_number(t.settings.level) << ", with its "
+    o << "Notation (docs/statistics.md): the onset model fitted to runs of "
+      << t.settings.replicates << " seeds per probed frequency, "
       << format_number(100.0 * t.settings.confidence)
-      << " % interval (Hz; a logistic curve fitted to runs of " << t.settings.replicates
-      << " seeds per frequency, docs/statistics.md); 0 (P p [lo\u2013hi]) = P(total | 0) reaches "
-         "the level, "
-         "\u221e(f) (P p [lo\u2013hi]) = P(total | f_max) does not, with P and its interval; c f = "
-         "total but "
-         "significantly slower at f; (non-monotonic) = the runs contradict a P rising with f (test "
-         "at "
+      << " % intervals. f [lo\u2013hi] = where P(total | f) reaches "
+      << format_number(t.settings.level)
+      << " (a bound 0 or f_max+ when the interval reaches flowing unvibrated or not by f_max); "
+         "0 = P0 reaches it, \u221e(f) = P does not by f, each stated only at that confidence, "
+         "else undetermined with what would decide it; P0, on f [lo\u2013hi] Hz, P_max = the "
+         "start, the onset (half of the rise) and the plateau; no onset = vibration raises P by "
+         "less than 0.1; on a\u2013b Hz (not probed) = the onset lies in a gap no run probed; c "
+         "f = total but significantly slower at f; (non-monotonic), (misfit, p) = the runs "
+         "contradict a rising P or the model (tests at "
       << format_number(kMonotonicAlpha)
       << "); (n unstable) = runs left out of the fit; ... = not yet run. ";
   else
@@ -215,9 +227,20 @@ void md_notes(std::ostringstream& o, const Tables& t) {
 std::string markdown(const Tables& t) {
   std::ostringstream o;
   o << "### " << t.name << "\n\n";
+  if (t.protocol) {
+    const ProtocolMatrix& p = *t.protocol;
+    Matrix view;  // md_matrix reads the rows and columns of a matrix
+    view.rows = p.rows, view.columns = p.columns;
+    const std::string n = std::to_string(p.packings);
+    md_matrix(o, t, view, p.ours, "The paper's protocol (bisection) on " + n + " packings: ours");
+    md_matrix(o, t, view, p.paper, "Paper (Table 4): one packing");
+    md_matrix(o, t, view, p.comparison,
+              "The paper's value among our " + n + " bisections: percentile, agreement");
+  }
   for (const Matrix& m : t.matrices) {
     if (!m.group.empty()) o << "#### " << m.group << "\n\n";
     md_matrix(o, t, m, m.dem, dem_title(t));
+    if (t.statistical) md_matrix(o, t, m, m.onset, onset_title(t));
     std::vector<std::vector<std::string>> arc;
     for (const auto& row : m.arc) {
       arc.emplace_back();
@@ -227,7 +250,6 @@ std::string markdown(const Tables& t) {
     md_matrix(o, t, m, m.vibration, vibration_title(t));
     if (t.probability) md_matrix(o, t, m, m.first_break, break_title(t));
     if (any(m.paper)) md_matrix(o, t, m, m.paper, "Paper (Table 4)");
-    if (any(m.agree)) md_matrix(o, t, m, m.agree, "Agreement with the paper");
   }
   md_notes(o, t);
   return o.str();
@@ -284,9 +306,10 @@ void write_heatmaps(const Tables& t, const std::string& path) {
           col = {0.93, 0.55, 0.50};
         else if (kind == CellKind::pending)
           col = {0.85, 0.85, 0.85};
-        if ((t.statistical || t.probability) && kind != CellKind::pending &&
-            std::isfinite(m.mean_p[r][c]))
+        if (t.probability && kind != CellKind::pending && std::isfinite(m.mean_p[r][c]))
           col = probability_colour(m.mean_p[r][c]);
+        if (t.statistical && m.stored[r][c].p_max)
+          col = probability_colour(m.stored[r][c].p_max->median);
         if (kind == CellKind::grid) {
           const double f = std::atof(m.dem[r][c].c_str());
           col = {1.0 - 0.45 * f, 0.55 + 0.3 * f, 0.5};
@@ -301,9 +324,9 @@ void write_heatmaps(const Tables& t, const std::string& path) {
                   {"0", probability_colour(0.0)},
                   {"pending", {0.85, 0.85, 0.85}}};
     else if (t.statistical)
-      h.legend = {{"mean P(total | f), 0 to f_max: 1", probability_colour(1.0)},
+      h.legend = {{"plateau P_max: 1", probability_colour(1.0)},
                   {"0.5", probability_colour(0.5)},
-                  {"0: never total", probability_colour(0.0)},
+                  {"0: vibration never empties it", probability_colour(0.0)},
                   {"pending", {0.85, 0.85, 0.85}}};
     else if (t.grid)
       h.legend = {{"1: total discharge", {0.55, 0.85, 0.5}},

@@ -16,6 +16,7 @@ target_compile_options(hopperflow_catch_main PRIVATE ${HOPPERFLOW_TEST_OPT})
 # runs on 2 and 3 threads beside two other tests took 265 s instead of 97.
 add_executable(hopperflow_tests
   sweeps/test_statistical.cpp
+  sweeps/test_protocol.cpp
   arc/test_stress_arc.cpp
   arc/test_table1.cpp
   arc/test_dem_mapping.cpp

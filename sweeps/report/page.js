@@ -110,7 +110,7 @@
         const sub = [];
         if (cell.arc) sub.push('arc ' + cell.arc);
         if (cell.paper) sub.push('paper ' + cell.paper);
-        if (cell.agree) sub.push(cell.agree === 'yes' ? 'agrees' : 'disagrees');
+        if (cell.onset) sub.push(cell.onset);
         return el('td', {
           class: 'cell', tabindex: '0', role: 'button', 'data-cell': cell.id, 'data-text': cell.text,
           'data-kind': cell.kind, style: 'background:' + bg + ';color:' + inkFor(bg),
@@ -159,7 +159,7 @@
 
   function renderDatabase(db, dbIndex) {
     const agreement = db.compared ? el('p', { class: 'note agreement' }, db.agreed + ' of ' + db.compared +
-      ' paper cells agree with the DEM (their value inside its interval)') : null;
+      ' paper values lie in the central 90 % of our packings\' bisections') : null;
     const method = db.mode === 'fcrit' ? (db.method === 'statistical'
       ? 'f_crit where P(total | f) reaches ' + db.level + ', with its ' + Math.round(db.confidence * 100) + ' % interval'
       : 'f_crit by bisection of one seed (the paper\'s notation)')

@@ -2,6 +2,7 @@
 // in how the tables map stored runs to classes and notation (sweeps/table.cpp) cannot pass
 // unnoticed.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -57,18 +58,35 @@ TEST_CASE(
   CHECK(checked >= 22);
 }
 
-TEST_CASE("the agreement with the paper is counted cell by cell as the rule says",
+TEST_CASE("the paper's values are placed among our packings' bisections as the rule says",
           "[cli][golden][agreement]") {
-  // The statistical Table 4 of physics version 1, counted by hand in its day: the paper's bracket
-  // overlaps our interval, 0 reached by our interval, infinity(F) reached past F. Six of 14:
-  // B = 18 D at h = 0; B = 14 D at h = 3, 6, 9 D; B = 12 D at h = 12 D; B = 10 D at h = 9 D.
-  const std::string db = std::string(HOPPERFLOW_SOURCE_DIR) + "/results/v1/table4-2d.sqlite";
+  // SPEC section 4: each paper value against the bisections of 16 of our packings. Two cells
+  // counted here from the runs' cells directly: B = 14 D, h = 0 (paper 60-70: midpoint 65) and
+  // B = 12 D, h = 6 D (paper 60-70).
+  const std::string db =
+      std::string(HOPPERFLOW_SOURCE_DIR) + "/results/table4-2d-bisection16.sqlite";
   const CommandResult table = run_hopperflow("table --db " + db);
   REQUIRE(table.status == 0);
-  CHECK_THAT(table.out, Catch::Contains("**6 of 14 paper cells agree**"));
-  CHECK_THAT(table.out,
-             Catch::Contains("| 18 | yes |  |  |  |  |\n| 14 | no | yes | yes | yes |  |\n"
-                             "| 12 | no | no | no | no | yes |\n| 10 | no | no | no | yes |  |\n"));
+  auto percentile = [&](int B, int h) {
+    const std::string where = " FROM cells WHERE B = " + std::to_string(B) +
+                              " AND h = " + std::to_string(h) + " AND status = 'done'";
+    const double n = std::stod(db_scalar(db, "SELECT COUNT(*)" + where));
+    const double below = std::stod(
+        db_scalar(db, "SELECT COUNT(*)" + where +
+                          " AND (kind = 'zero' OR (kind = 'bracket' AND (f_lo + f_hi) / 2 < 65))"));
+    const double at = std::stod(db_scalar(
+        db, "SELECT COUNT(*)" + where + " AND kind = 'bracket' AND (f_lo + f_hi) / 2 = 65"));
+    return static_cast<int>(std::lround(100.0 * (below + 0.5 * at) / n));
+  };
+  const std::string b14 = "| 14 | pct " + std::to_string(percentile(14, 0)) + ": ";
+  const std::string b12 = "pct " + std::to_string(percentile(12, 6)) + ": ";
+  CHECK_THAT(table.out, Catch::Contains(b14) && Catch::Contains(b12));
+  CHECK_THAT(table.out, Catch::Contains(" of 14 paper values lie in the central 90 %"));
+  // The overlap rule is gone: no statistical table counts agreement.
+  const CommandResult statistical = run_hopperflow(
+      "table --db " + std::string(HOPPERFLOW_SOURCE_DIR) + "/results/v1/table4-2d.sqlite");
+  REQUIRE(statistical.status == 0);
+  CHECK_THAT(statistical.out, !Catch::Contains("agree"));
 }
 
 TEST_CASE("the collapse study's tables regenerate byte for byte from its three databases",

@@ -135,7 +135,8 @@ TEST_CASE("every run stores its Gamma, peak speed and cycles, and an upgrade der
   CHECK(refused.status == 2);
   CHECK_THAT(refused.err, Catch::Contains("hopperflow upgrade --db"));
   REQUIRE(run_hopperflow("upgrade --db " + old).status == 0);
-  CHECK(db_scalar(old, "PRAGMA user_version") == "5");
+  CHECK(db_scalar(old, "PRAGMA user_version") ==
+        std::to_string(hopperflow::sweeps::kSchemaVersion));
   CHECK(db_scalar(old,
                   "SELECT group_concat(gamma || ',' || peak_speed || ',' || cycles, '|') FROM "
                   "(SELECT * FROM runs ORDER BY run_id)") == stored);

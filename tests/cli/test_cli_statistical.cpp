@@ -85,12 +85,14 @@ TEST_CASE(
   CHECK(runs_so_far(db) == runs);
   const CommandResult md = run_hopperflow("table --db " + db);
   REQUIRE(md.status == 0);
-  CHECK_THAT(md.out, Catch::Contains("where P(total | f) reaches 0.5, [90 % interval]") &&
-                         Catch::Contains("(P ") && Catch::Contains("3 seeds per frequency"));
+  CHECK_THAT(md.out, Catch::Contains("where P(total | f) reaches 0.5 [90 % interval]") &&
+                         Catch::Contains("P0 = P(total | 0), onset f_on") &&
+                         Catch::Contains("3 seeds per probed frequency"));
+  // Every settled cell's onset entry is the one stored.
+  CHECK(db_scalar(db, "SELECT COUNT(*) FROM cells WHERE onset NOT LIKE 'P0 %'") == "0");
   const std::string table = csv(db);
-  CHECK_THAT(table,
-             Catch::StartsWith(
-                 "group,B,h,kind,f_crit,ci_lo,ci_hi,p_edge,p_edge_lo,p_edge_hi,mean_p,runs"));
+  CHECK_THAT(table, Catch::StartsWith("group,B,h,kind,f_crit,ci_lo,ci_hi,p_zero,p_infinite,p0,"
+                                      "p0_lo,p0_hi,p_max,p_max_lo,p_max_hi,f_on,"));
   CHECK(std::count(table.begin(), table.end(), '\n') == 7);
   const std::string pictures = (scratch_dir() / "stat_curves").string();
   fs::remove_all(pictures);

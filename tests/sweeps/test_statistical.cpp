@@ -1,6 +1,7 @@
-// The statistical f_crit (SPEC section 4) on synthetic cells whose P(total | f) is known: the
-// interval covers the truth as often as it claims, the estimate is unbiased, the edge cases end
-// as specified, and the adaptive search needs fewer runs than a plain grid for the same width.
+// The statistical method (SPEC section 4) on synthetic cells whose P(total | f) is known: the
+// intervals of P0, P_max, f_on and f_crit cover the truth of generators of other shapes and
+// dependences than the onset model's, the classes are stated only where decided, the edge cases
+// end as specified, and the search probes the gaps an onset could hide in.
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -26,89 +27,90 @@ StatisticalResult run_rule(const StatisticalSettings& s, Total total, bool rever
   return search.result();
 }
 
-void check_coverage(const CoverageStudy& c, double confidence) {
-  INFO("coverage " << c.coverage << ", bias " << c.bias << " +- " << c.bias_se << " Hz, sd " << c.sd
-                   << ", median runs " << c.median_runs << ", mean design effect "
-                   << c.mean_design_effect);
-  // 0.9 +- 0.04 over 500 cells is three binomial standard errors.
-  CHECK(std::abs(c.coverage - confidence) <= 0.04);
-  CHECK(std::abs(c.bias) <= 3.0 * c.bias_se);
+// The floor every interval must reach on every generator in the unit tests: 150 cells give a
+// binomial standard error of 0.025 at 0.9; `hopperflow bench fcrit` measures on more cells
+// (docs/statistics.md).
+constexpr double kCoverageFloor = 0.8;
+
+void check_generator(Generator g, std::uint64_t seed) {
+  const StatisticalSettings s;
+  const CoverageStudy c = coverage_study(g, 150, s, 150.0, 5.0, seed);
+  auto show = [](const QuantityCoverage& q) {
+    return std::to_string(q.covered) + "/" + std::to_string(q.cells) + ", bias " +
+           std::to_string(q.bias) + " +- " + std::to_string(q.bias_se);
+  };
+  INFO(to_string(g) << ": P0 " << show(c.p0) << "; P_max " << show(c.p_max) << "; f_on "
+                    << show(c.f_on) << "; f_crit " << show(c.f_crit) << "; stated " << c.stated
+                    << ", wrong " << c.wrong);
+  CHECK(c.p0.coverage() >= kCoverageFloor);
+  CHECK(c.p_max.coverage() >= kCoverageFloor);
+  if (c.f_on.cells > 0) CHECK(c.f_on.coverage() >= kCoverageFloor);
+  CHECK(c.f_crit.coverage() >= kCoverageFloor);
+  // A stated class is wrong at most as often as the confidence allows (plus three SEs).
+  CHECK(c.wrong <= 0.1 * c.stated + 3.0 * std::sqrt(0.09 * std::max(1, c.stated)));
 }
 }  // namespace
 
-TEST_CASE(
-    "the f_crit interval covers the true f_crit of synthetic cells as often as it claims, unbiased",
-    "[sweeps][statistical][coverage]") {
-  StatisticalSettings s;  // 8 replicates, level 0.5, 90 %, ci_width 20 Hz, 64 runs
-  const CoverageStudy c = coverage_study(500, 0.0, s, 150.0, 5.0, 11);
-  check_coverage(c, s.confidence);
-  CHECK(c.mean_design_effect < 1.2);  // independent runs: hardly any correlation measured
-}
-
-TEST_CASE(
-    "coverage holds when every replicate flows exactly above its own threshold (common packings)",
-    "[sweeps][statistical][coverage]") {
-  StatisticalSettings s;
-  const CoverageStudy c = coverage_study(500, 1.0, s, 150.0, 5.0, 12);
-  check_coverage(c, s.confidence);
-  CHECK(c.mean_design_effect > 1.2);  // the shared packings are seen and paid for
-}
-
-TEST_CASE("shared packings probed at many frequencies do not make the interval overconfident",
+TEST_CASE("the intervals cover the truth of a logistic P rising from 0 to 1 (the old model)",
           "[sweeps][statistical][coverage]") {
-  // A narrow target width makes the search probe each of the 8 packings at up to 20 frequencies:
-  // counted as independent runs they would give too narrow an interval (coverage about 0.73 with
-  // the design effect switched off); divided by the design effect they must not.
-  StatisticalSettings s;
-  s.ci_width = 8.0;
-  s.max_runs = 160;
-  const CoverageStudy c = coverage_study(200, 1.0, s, 150.0, 5.0, 14);
-  INFO("coverage " << c.coverage << ", mean design effect " << c.mean_design_effect);
-  CHECK(c.coverage >= s.confidence - 3.0 * std::sqrt(s.confidence * (1.0 - s.confidence) / 200.0));
-  CHECK(c.mean_design_effect > 1.5);
+  check_generator(Generator::logistic, 11);
+}
+TEST_CASE("the intervals cover the truth of a plateau below 1 with independent runs",
+          "[sweeps][statistical][coverage]") {
+  check_generator(Generator::plateau, 12);
+}
+TEST_CASE("the intervals cover the truth of a jump at onset with threshold-like packings",
+          "[sweeps][statistical][coverage]") {
+  check_generator(Generator::jump, 13);
+}
+TEST_CASE("the intervals cover the truth when packings are not monotone in f",
+          "[sweeps][statistical][coverage]") {
+  check_generator(Generator::wavy, 14);
+}
+TEST_CASE("the intervals cover the truth of packings with a random effect on the logit scale",
+          "[sweeps][statistical][coverage]") {
+  check_generator(Generator::random_effect, 15);
+}
+TEST_CASE("the intervals cover the truth where vibration does nothing",
+          "[sweeps][statistical][coverage]") {
+  check_generator(Generator::no_effect, 16);
 }
 
-TEST_CASE("coverage holds at another level and confidence", "[sweeps][statistical][coverage]") {
-  StatisticalSettings s;
-  s.level = 0.75;
-  s.confidence = 0.8;
-  s.ci_width = 25.0;
-  const CoverageStudy c = coverage_study(500, 0.0, s, 150.0, 5.0, 13);
-  check_coverage(c, s.confidence);
-}
-
-TEST_CASE("a cell that always flows reports 0 with P(total | 0), one that never flows infinity",
+TEST_CASE("a cell that always flows reports 0, one that never flows infinity, in two rounds",
           "[sweeps][statistical]") {
   const StatisticalSettings s;
   const StatisticalResult always = run_rule(s, [](double, int) { return true; });
   CHECK(always.kind == StatisticalResult::zero);
-  CHECK(always.p_edge > 0.8);
-  CHECK(always.p_edge_lo > s.level);
-  CHECK(always.runs == 2 * s.replicates);  // settled by f = 0 and f_max
+  CHECK(always.p0.median == 1.0);
+  CHECK(always.p0.lo > s.level);
+  CHECK(always.runs == 2 * s.replicates);  // no effect of vibration to locate
   CHECK_FALSE(always.non_monotonic);
-  CHECK_THAT(always.text(150), Catch::StartsWith("0 (P "));
+  CHECK_THAT(always.text(150), Catch::StartsWith("0 (P0 1.00 ["));
+  CHECK_THAT(always.onset_text(150), Catch::StartsWith("P0 1.00 ["));
   const StatisticalResult never = run_rule(s, [](double, int) { return false; });
   CHECK(never.kind == StatisticalResult::infinite);
-  CHECK(never.p_edge < 0.2);
-  CHECK(never.p_edge_hi < s.level);
-  CHECK(never.runs == 2 * s.replicates);
-  CHECK_THAT(never.text(150), Catch::StartsWith("\u221e(150) (P "));
+  CHECK(never.p_max.hi < s.level);
+  CHECK(never.runs <= 4 * s.replicates);  // rounds at f_max until "no effect" is decided
+  CHECK_THAT(never.onset_text(150), Catch::Contains("no onset"));
+  CHECK_THAT(never.text(150), Catch::StartsWith("\u221e(150) (P_max 0."));
 }
 
-TEST_CASE("a sharp threshold is found inside its interval with the runs near it",
+TEST_CASE("a jump is located inside its interval, and no onset is left in an unprobed gap",
           "[sweeps][statistical]") {
   StatisticalSettings s;
   s.ci_width = 10.0;
   std::vector<std::vector<RunRequest>> rounds;
   const StatisticalResult r = run_rule(
       s, [](double f, int) { return f >= 62.0; }, false, &rounds);
-  INFO(r.text(150));
+  INFO(r.text(150) << "; " << r.onset_text(150));
   REQUIRE(r.kind == StatisticalResult::finite);
-  CHECK(r.lo <= 62.0);
-  CHECK(r.hi >= 60.0);  // the data can only say "between the last failing and first total probe"
-  CHECK(std::min(r.hi, 150.0) - std::max(r.lo, 0.0) <= s.ci_width);
-  CHECK_FALSE(r.non_monotonic);
-  // After f = 0 and f_max, every round probes within the current bracket of the step.
+  CHECK(r.f_on.lo <= 62.0);
+  CHECK(r.f_on.hi >= 60.0);  // the data can only say "between the last failing and first total"
+  CHECK(r.f_on.hi - r.f_on.lo <= s.ci_width);
+  CHECK_FALSE(r.onset_gap.has_value());
+  CHECK(r.p_max.lo > 0.7);
+  CHECK(r.p0.median == 0.0);
+  // After f = 0 and f_max, every round probes inside (0, f_max), one block of replicates.
   for (std::size_t k = 1; k < rounds.size(); ++k) {
     CHECK(rounds[k].size() == static_cast<std::size_t>(s.replicates));
     CHECK(rounds[k].front().f > 0.0);
@@ -116,13 +118,70 @@ TEST_CASE("a sharp threshold is found inside its interval with the runs near it"
   }
 }
 
-TEST_CASE("runs that flow at low f and stop at high f are flagged non-monotonic",
+TEST_CASE("an onset inside an unprobed gap is reported as the gap, with the probe that decides",
           "[sweeps][statistical]") {
-  StatisticalSettings s;
-  const StatisticalResult r = run_rule(s, [](double f, int) { return f < 75.0; });
+  // B = 12 D, h = 6 D of the logistic Table 4: 0/8 at 0 Hz, then 7/16, 5/8, 6/8, 5/8, 7/8, 6/8
+  // from 65 to 150 Hz, nothing between 0 and 65.
+  std::vector<RunOutcome> runs;
+  auto add = [&](double f, int n, int k) {
+    for (int r = 0; r < n; ++r) runs.push_back({{f, r}, r < k, false, {}});
+  };
+  add(0, 8, 0), add(65, 16, 7), add(80, 8, 5), add(95, 8, 6), add(110, 8, 5), add(130, 8, 7);
+  add(150, 8, 6);
+  const StatisticalResult r = evaluate_runs(runs, StatisticalSettings{}, 150.0, 5.0);
+  INFO(r.onset_text(150) << "; " << r.decide);
+  REQUIRE(r.onset_gap.has_value());
+  CHECK(r.onset_gap->first == 0.0);
+  CHECK(r.onset_gap->second == 65.0);
+  CHECK_THAT(r.onset_text(150), Catch::Contains("on 0\u201365 Hz (not probed)"));
+  CHECK_THAT(r.decide, Catch::EndsWith("probe 0\u201365 Hz"));
+  CHECK(r.p_max.lo < 42.0 / 64.0);  // 42 of the 64 vibrated runs emptied
+  CHECK(r.p_max.hi > 42.0 / 64.0);
+  CHECK(r.p_max.hi < 0.9);
+}
+
+TEST_CASE("a P(total | 0) at the level is undetermined, and says what would decide it",
+          "[sweeps][statistical]") {
+  std::vector<RunOutcome> runs;
+  for (int r = 0; r < 8; ++r) {
+    runs.push_back({{0.0, r}, r % 2 == 0, false, {}});  // 4 of 8: at the level
+    runs.push_back({{150.0, r}, true, false, {}});
+  }
+  const StatisticalResult r = evaluate_runs(runs, StatisticalSettings{}, 150.0, 5.0);
+  CHECK(r.kind == StatisticalResult::undetermined);
+  CHECK_THAT(r.text(150), Catch::StartsWith("undetermined: "));
+  CHECK_THAT(r.decide, Catch::Contains("at 0 Hz"));
+  // 6 of 8 at 0 Hz: more seeds would tell, and the text says how many.
+  for (int r = 0; r < 8; ++r) runs[static_cast<std::size_t>(2 * r)].total = r < 6;
+  const StatisticalResult six = evaluate_runs(runs, StatisticalSettings{}, 150.0, 5.0);
+  if (six.kind == StatisticalResult::undetermined)
+    CHECK_THAT(six.decide, Catch::Matches("[0-9]+ more seeds at 0 Hz"));
+}
+
+TEST_CASE("runs that flow at a middle f and stop above it are flagged non-monotonic and misfit",
+          "[sweeps][statistical]") {
+  std::vector<RunOutcome> runs;
+  for (const double f : {0.0, 50.0, 100.0, 150.0})
+    for (int r = 0; r < 8; ++r) runs.push_back({{f, r}, f == 50.0, false, {}});
+  const StatisticalResult r = evaluate_runs(runs, StatisticalSettings{}, 150.0, 5.0);
   CHECK(r.non_monotonic);
   CHECK(r.monotonic_p < kMonotonicAlpha);
+  CHECK(r.misfit);
+  CHECK(r.fit_p < kFitAlpha);
   CHECK_THAT(r.text(150), Catch::Contains("(non-monotonic)"));
+  CHECK_THAT(r.text(150), Catch::Contains("(misfit, p "));
+}
+
+TEST_CASE("runs drawn from the fitted curve pass the goodness-of-fit test",
+          "[sweeps][statistical]") {
+  const StatisticalSettings s;
+  hopperflow::dem::Random rng(5);
+  int misfits = 0;
+  for (int k = 0; k < 40; ++k) {
+    SyntheticCell cell(Generator::plateau, rng, 150.0, s.level);
+    misfits += run_adaptive(cell, s, 150.0, 5.0, rng).misfit ? 1 : 0;
+  }
+  CHECK(misfits <= 3);  // a 1 % test, 40 cells
 }
 
 TEST_CASE("the monotonicity test rejects a reversal beyond chance and accepts noise",
@@ -163,7 +222,7 @@ TEST_CASE("the search is deterministic: the same answers in another order give t
   const StatisticalResult rb = run_rule(s, rule, true, &b);
   CHECK(a == b);
   CHECK(ra.text(150) == rb.text(150));
-  CHECK(ra.estimate == rb.estimate);
+  CHECK(ra.onset_text(150) == rb.onset_text(150));
 }
 
 TEST_CASE("a probed frequency chosen again gets new seeds, a new one the common packings",
@@ -171,12 +230,13 @@ TEST_CASE("a probed frequency chosen again gets new seeds, a new one the common 
   StatisticalSettings s;
   s.replicates = 4;
   s.ci_width = 1.0;  // never reached: the budget ends the search
-  s.max_runs = 200;
+  s.max_runs = 120;
   std::vector<std::vector<RunRequest>> rounds;
   const StatisticalResult r = run_rule(
       s, [](double f, int rep) { return f >= 60.0 + (rep % 2 ? 10 : -10); }, false, &rounds);
-  CHECK(r.runs == 200);
+  CHECK(r.runs == 120);
   std::map<double, int> blocks;
+  blocks[0.0] = blocks[150.0] = 1;
   for (std::size_t k = 1; k < rounds.size(); ++k) {
     const int block = blocks[rounds[k].front().f]++;
     for (int i = 0; i < s.replicates; ++i)
@@ -184,33 +244,28 @@ TEST_CASE("a probed frequency chosen again gets new seeds, a new one the common 
   }
 }
 
-TEST_CASE(
-    "the adaptive search needs fewer runs than a grid of frequencies x replicates for the same "
-    "width",
-    "[sweeps][statistical][design]") {
+TEST_CASE("target P_max probes the plateau until its interval is narrow", "[sweeps][statistical]") {
   StatisticalSettings s;
-  const std::vector<DesignRow> rows = compare_designs(200, 0.0, s, 150.0, 5.0, 21);
-  const DesignRow& adaptive = rows.front();
-  REQUIRE(adaptive.design == "adaptive");
-  const DesignRow* cheapest = nullptr;
-  for (const DesignRow& r : rows)
-    if (r.design != "adaptive" && r.reached >= adaptive.reached &&
-        (!cheapest || r.runs_per_cell < cheapest->runs_per_cell))
-      cheapest = &r;
-  INFO("adaptive: " << adaptive.runs_per_cell << " runs, " << adaptive.reached << " reached");
-  REQUIRE(cheapest != nullptr);
-  INFO("cheapest grid as good: " << cheapest->design << ", " << cheapest->runs_per_cell << " runs");
-  CHECK(adaptive.runs_per_cell < cheapest->runs_per_cell);
-  CHECK(adaptive.reached >
-        0.75);  // the flattest truths (s up to f_max / 2) cannot be resolved in 16 rounds
+  s.target = Target::p_max;
+  s.p_width = 0.25;
+  s.max_runs = 160;
+  std::vector<std::vector<RunRequest>> rounds;
+  const StatisticalResult r = run_rule(
+      s, [](double f, int rep) { return f >= 30.0 && rep % 3 != 0; }, false, &rounds);
+  INFO(r.runs << " runs; " << r.onset_text(150));
+  CHECK(r.p_max.hi - r.p_max.lo <= s.p_width);
+  CHECK(r.p_max.lo <= 2.0 / 3.0);
+  CHECK(r.p_max.hi >= 2.0 / 3.0);
+  for (std::size_t k = 1; k < rounds.size(); ++k) CHECK(rounds[k].front().f == 150.0);
 }
 
 TEST_CASE("bad statistical settings are refused by the search", "[sweeps][statistical]") {
   StatisticalSettings s;
   s.max_runs = 2 * s.replicates - 1;
   CHECK_THROWS(StatisticalSearch(s, 150.0, 5.0));
-  CHECK_THROWS(LogisticPosterior(150.0, 1.0));
-  CHECK_THROWS(LogisticPosterior(150.0, 0.0));
+  CHECK_THROWS(OnsetModel(150.0, 1.0, 0.9));
+  CHECK_THROWS(OnsetModel(150.0, 0.0, 0.9));
+  CHECK_THROWS(OnsetModel(150.0, 0.5, 1.0));
 }
 
 TEST_CASE(

@@ -1,6 +1,6 @@
-// hopperflow bench fcrit: the statistical f_crit on synthetic cells with a known P(total | f)
-// (sweeps/synthetic.hpp): coverage of the interval, bias of the estimate, and the runs the
-// adaptive search needs against plain grids of frequencies x replicates for the same width.
+// hopperflow bench fcrit: the statistical method on synthetic cells with a known P(total | f)
+// (sweeps/synthetic.hpp): coverage of every reported interval and bias of every estimate, per
+// generator.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -19,55 +19,37 @@ struct FcritBenchOptions {
   std::string out;
 };
 
+std::string coverage_cell(const sweeps::QuantityCoverage& q, int digits) {
+  if (q.cells == 0) return "\u2013";
+  return fixed(q.coverage(), 3) + " (" + std::to_string(q.cells) + "); bias " +
+         fixed(q.bias, digits) + " \u00b1 " + fixed(q.bias_se, digits);
+}
+
 int bench_fcrit(const FcritBenchOptions& o) {
   using namespace sweeps;
   std::ostringstream md;
-  md << "## The statistical f_crit on synthetic cells\n\n"
-     << "P(total | f) = 1 / (1 + exp(-(f - f_c) / s)), f_c uniform in [20, 130] Hz, s log-uniform "
-        "in "
-        "[0.5, 75] Hz (the prior's range), f_max = 150 Hz, a 5 Hz grid. `packing` is the share of "
-        "each "
-        "run decided by its replicate's latent threshold (1: a packing flows exactly above its own "
-        "critical frequency) instead of a fresh draw. "
-     << o.cells << " cells per row.\n\n"
-     << "| settings | packing | coverage | bias (Hz) | sd (Hz) | median runs | mean design effect "
-        "|\n"
-     << "|---|---|---|---|---|---|---|\n";
-  struct Row {
-    const char* name;
-    StatisticalSettings s;
-    double packing;
-  };
-  StatisticalSettings base, other, narrow;
-  other.level = 0.75, other.confidence = 0.8, other.ci_width = 25.0;
-  narrow.ci_width = 8.0, narrow.max_runs = 160;  // many frequencies per packing
-  const Row rows[] = {{"level 0.5, 90 %, width 20 Hz, 8 seeds", base, 0.0},
-                      {"level 0.5, 90 %, width 20 Hz, 8 seeds", base, 0.5},
-                      {"level 0.5, 90 %, width 20 Hz, 8 seeds", base, 1.0},
-                      {"level 0.75, 80 %, width 25 Hz, 8 seeds", other, 0.0},
-                      {"level 0.5, 90 %, width 8 Hz, 8 seeds, 160 runs", narrow, 0.0},
-                      {"level 0.5, 90 %, width 8 Hz, 8 seeds, 160 runs", narrow, 1.0}};
+  const StatisticalSettings s;
+  md << "## The statistical method on synthetic cells\n\n"
+     << "Every generator of `sweeps/synthetic.hpp` (docs/statistics.md), f_max = 150 Hz, a 5 Hz "
+        "grid, the default settings (8 seeds a round, level 0.5, 90 %, target f_on to 20 Hz, 64 "
+        "runs). "
+     << o.cells
+     << " cells a generator. Each entry: the share of cells whose 90 % interval holds the true "
+        "value (cells counted), and the bias of the median with its standard error; f_on only "
+        "where vibration raises P by 0.1 or more, the bias of f_crit only where both are "
+        "finite.\n\n"
+     << "| generator | P0 | P_max | f_on (Hz) | f_crit (Hz) | class stated, wrong | median runs "
+        "| mean rho |\n"
+     << "|---|---|---|---|---|---|---|---|\n";
   std::uint64_t seed = 101;
-  for (const Row& r : rows) {
-    std::fprintf(stderr, "bench fcrit: coverage, %s, packing %.1f\n", r.name, r.packing);
-    const CoverageStudy c = coverage_study(o.cells, r.packing, r.s, 150.0, 5.0, seed++);
-    md << "| " << r.name << " | " << fixed(r.packing, 1) << " | " << fixed(c.coverage, 3) << " | "
-       << fixed(c.bias, 2) << " ± " << fixed(c.bias_se, 2) << " | " << fixed(c.sd, 1) << " | "
-       << fixed(c.median_runs, 0) << " | " << fixed(c.mean_design_effect, 2) << " |\n";
+  for (const Generator g : kGenerators) {
+    std::fprintf(stderr, "bench fcrit: %s\n", to_string(g));
+    const CoverageStudy c = coverage_study(g, o.cells, s, 150.0, 5.0, seed++);
+    md << "| " << to_string(g) << " | " << coverage_cell(c.p0, 3) << " | "
+       << coverage_cell(c.p_max, 3) << " | " << coverage_cell(c.f_on, 1) << " | "
+       << coverage_cell(c.f_crit, 1) << " | " << c.stated << ", " << c.wrong << " | "
+       << fixed(c.median_runs, 0) << " | " << fixed(c.mean_rho, 2) << " |\n";
   }
-  const int design_cells = std::max(20, o.cells / 2);
-  md << "\n### Runs for an interval of 20 Hz: adaptive against grids\n\n"
-     << design_cells
-     << " cells (independent runs), 8 seeds per round for the adaptive search (budget "
-     << "16 rounds); `reached` = share of cells whose 90 % interval, within [0, 150] Hz, is at "
-        "most 20 Hz wide.\n\n"
-     << "| design | runs per cell (median) | mean | reached | coverage | median width (Hz) |\n"
-     << "|---|---|---|---|---|---|\n";
-  std::fprintf(stderr, "bench fcrit: designs\n");
-  for (const DesignRow& d : compare_designs(design_cells, 0.0, base, 150.0, 5.0, 202))
-    md << "| " << d.design << " | " << fixed(d.runs_per_cell, 0) << " | " << fixed(d.mean_runs, 0)
-       << " | " << fixed(d.reached, 2) << " | " << fixed(d.coverage, 2) << " | "
-       << fixed(d.median_width, 1) << " |\n";
   md << "\n";
   std::cout << md.str();
   if (!o.out.empty()) {
@@ -84,9 +66,9 @@ void add_bench_fcrit_command(CLI::App& bench, Action& action) {
   static FcritBenchOptions o;
   CLI::App* c = bench.add_subcommand(
       "fcrit",
-      "The statistical f_crit on synthetic cells with a known P(total | f): coverage of the\n"
-      "interval, bias, and runs of the adaptive search against grids x replicates (about 2 min)");
-  c->add_option("--cells", o.cells, "Synthetic cells per coverage row (default 500)")
+      "The statistical method on synthetic cells of six generators with a known P(total | f):\n"
+      "coverage of the intervals of P0, P_max, f_on and f_crit, and their bias");
+  c->add_option("--cells", o.cells, "Synthetic cells per generator (default 500)")
       ->check(CLI::Range(10, 100000));
   c->add_option("--out", o.out, "Folder for fcrit.md");
   c->callback([&action] { action = [] { return bench_fcrit(o); }; });
