@@ -11,37 +11,6 @@ namespace hopperflow::sweeps {
 
 namespace {
 
-double sigmoid(double z) {
-  return z >= 0 ? 1.0 / (1.0 + std::exp(-z)) : std::exp(z) / (1.0 + std::exp(z));
-}
-
-// The runs that count, as packings: each replicate's outcome at every probed frequency (-1: not
-// run there), identical packings merged with their multiplicity.
-struct Packings {
-  std::vector<double> f;                                           // probed frequencies, ascending
-  std::vector<std::pair<std::vector<signed char>, int>> patterns;  // outcome by f, count
-};
-
-Packings packings_of(const std::vector<RunOutcome>& runs) {
-  Packings out;
-  for (const RunOutcome& r : runs)
-    if (!r.unstable) out.f.push_back(r.request.f);
-  std::sort(out.f.begin(), out.f.end());
-  out.f.erase(std::unique(out.f.begin(), out.f.end()), out.f.end());
-  std::map<int, std::vector<signed char>> by_replicate;
-  for (const RunOutcome& r : runs) {
-    if (r.unstable) continue;
-    auto& pattern = by_replicate[r.request.replicate];
-    pattern.resize(out.f.size(), -1);
-    const auto at = std::lower_bound(out.f.begin(), out.f.end(), r.request.f) - out.f.begin();
-    pattern[static_cast<std::size_t>(at)] = r.total ? 1 : 0;
-  }
-  std::map<std::vector<signed char>, int> merged;
-  for (const auto& [replicate, pattern] : by_replicate) ++merged[pattern];
-  out.patterns.assign(merged.begin(), merged.end());
-  return out;
-}
-
 // The q-quantile of a distribution given as masses on the grid a, a + h, ..., each spread evenly
 // over its bin [v - h/2, v + h/2] clipped to [a, a + (n - 1) h]. A quantile in the half-bin of
 // an end node is that end: the end node stands for the boundary value itself (P0 = 0 exactly,
@@ -75,6 +44,33 @@ Estimate grid_estimate(const std::vector<double>& mass, double a, double h, doub
 
 }  // namespace
 
+// The runs that count, as packings: each replicate's outcome at every probed frequency (-1: not
+// run there), identical packings merged with their multiplicity.
+struct Packings {
+  std::vector<double> f;                                           // probed frequencies, ascending
+  std::vector<std::pair<std::vector<signed char>, int>> patterns;  // outcome by f, count
+};
+
+static Packings packings_of(const std::vector<RunOutcome>& runs) {
+  Packings out;
+  for (const RunOutcome& r : runs)
+    if (!r.unstable) out.f.push_back(r.request.f);
+  std::sort(out.f.begin(), out.f.end());
+  out.f.erase(std::unique(out.f.begin(), out.f.end()), out.f.end());
+  std::map<int, std::vector<signed char>> by_replicate;
+  for (const RunOutcome& r : runs) {
+    if (r.unstable) continue;
+    auto& pattern = by_replicate[r.request.replicate];
+    pattern.resize(out.f.size(), -1);
+    const auto at = std::lower_bound(out.f.begin(), out.f.end(), r.request.f) - out.f.begin();
+    pattern[static_cast<std::size_t>(at)] = r.total ? 1 : 0;
+  }
+  std::map<std::vector<signed char>, int> merged;
+  for (const auto& [replicate, pattern] : by_replicate) ++merged[pattern];
+  out.patterns.assign(merged.begin(), merged.end());
+  return out;
+}
+
 OnsetModel::Grid OnsetModel::Grid::for_step(double f_max, double step) {
   Grid g;
   g.f_on = std::clamp(static_cast<int>(std::ceil(4.0 * f_max / step)) + 1, 2, 601);
@@ -103,8 +99,6 @@ OnsetModel::OnsetModel(double f_max, double level, double confidence, Grid grid)
           n.f_on = static_cast<float>(f_on_values_[static_cast<std::size_t>(ion)]);
           n.w = static_cast<float>(std::exp(w_lo + (w_hi - w_lo) * iw / (grid.w - 1)));
           n.i0 = static_cast<unsigned short>(i0);
-          n.imax = static_cast<unsigned short>(im);
-          n.ion = static_cast<unsigned short>(ion);
           // f_crit(level): 0 if P0 reaches it; infinite if the curve does not by f_max.
           double fc = kFcritInfinite;
           if (n.p0 >= level) {
@@ -129,11 +123,10 @@ OnsetModel::OnsetModel(double f_max, double level, double confidence, Grid grid)
 
 double OnsetModel::p_at(const Node& n, double f) const {
   if (f <= 0.0) return n.p0;
-  return n.p0 + (n.p_max - n.p0) * sigmoid((f - n.f_on) / n.w);
+  return n.p0 + (n.p_max - n.p0) * logistic((f - n.f_on) / n.w);
 }
 
-std::vector<double> OnsetModel::log_posterior(const std::vector<RunOutcome>& runs) const {
-  const Packings data = packings_of(runs);
+std::vector<double> OnsetModel::log_posterior(const Packings& data) const {
   const std::size_t nf = data.f.size(), nr = rho_values_.size();
   std::vector<double> out(nodes_.size() * nr, 0.0);
   std::vector<double> p(nf), lp(nf), lq(nf);
@@ -168,8 +161,9 @@ std::vector<double> OnsetModel::log_posterior(const std::vector<RunOutcome>& run
   return out;
 }
 
-OnsetFit OnsetModel::fit(const std::vector<RunOutcome>& runs) const {
-  const std::vector<double> lp = log_posterior(runs);
+OnsetFit OnsetModel::fit(const std::vector<RunOutcome>& runs, int curve_points) const {
+  const Packings data = packings_of(runs);
+  const std::vector<double> lp = log_posterior(data);
   const double top = *std::max_element(lp.begin(), lp.end());
   const std::size_t nr = rho_values_.size();
   const auto np = p_values_.size(), non = f_on_values_.size();
@@ -189,7 +183,7 @@ OnsetFit OnsetModel::fit(const std::vector<RunOutcome>& runs) const {
   };
   double zero = 0.0, infinite = 0.0, effect = 0.0, rho = 0.0, total = 0.0;
   OnsetFit out;
-  const Packings data = packings_of(runs);
+  std::vector<double> weight(nodes_.size(), 0.0);  // posterior of each curve, rho summed out
   out.probed_f = data.f;
   out.mean_p.assign(data.f.size(), 0.0);
   for (std::size_t j = 0; j < nodes_.size(); ++j) {
@@ -199,6 +193,7 @@ OnsetFit OnsetModel::fit(const std::vector<RunOutcome>& runs) const {
       const double x = std::exp(lp[j * nr + k] - top);
       w += x, rho += x * rho_values_[k];
     }
+    weight[j] = w;
     if (w < 1e-300) continue;
     total += w;
     m0[n.i0] += w;
@@ -238,25 +233,21 @@ OnsetFit OnsetModel::fit(const std::vector<RunOutcome>& runs) const {
   };
   out.f_crit = {fcrit_quantile(0.5), fcrit_quantile(0.5 * (1.0 - confidence_)),
                 fcrit_quantile(0.5 * (1.0 + confidence_))};
+  out.curve = band_curve(weight, curve_points);
   return out;
 }
 
-std::vector<CurvePointP> OnsetModel::curve(const std::vector<RunOutcome>& runs, int points) const {
-  const std::vector<double> lp = log_posterior(runs);
-  const double top = *std::max_element(lp.begin(), lp.end());
-  const std::size_t nr = rho_values_.size();
-  std::vector<double> w(nodes_.size(), 0.0);
-  for (std::size_t j = 0; j < nodes_.size(); ++j)
-    for (std::size_t k = 0; k < nr; ++k) w[j] += std::exp(lp[j * nr + k] - top);
-  constexpr int kBins = 400;
+std::vector<CurvePointP> OnsetModel::band_curve(const std::vector<double>& weight,
+                                                int points) const {
+  constexpr int kCurveBins = 400;
   std::vector<CurvePointP> out;
   for (int i = 0; i < points; ++i) {
     const double f = f_max_ * i / std::max(1, points - 1);
-    std::vector<double> mass(kBins + 1, 0.0);
+    std::vector<double> mass(kCurveBins + 1, 0.0);
     for (std::size_t j = 0; j < nodes_.size(); ++j)
-      if (w[j] > 1e-300)
-        mass[static_cast<std::size_t>(std::lround(p_at(nodes_[j], f) * kBins))] += w[j];
-    const Estimate e = grid_estimate(mass, 0.0, 1.0 / kBins, confidence_);
+      if (weight[j] > 1e-300)
+        mass[static_cast<std::size_t>(std::lround(p_at(nodes_[j], f) * kCurveBins))] += weight[j];
+    const Estimate e = grid_estimate(mass, 0.0, 1.0 / kCurveBins, confidence_);
     out.push_back({f, e.median, e.lo, e.hi});
   }
   return out;

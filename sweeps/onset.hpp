@@ -15,6 +15,7 @@
 // interval is central and equal-tailed, interpolated within the grid's bins.
 #pragma once
 
+#include <cmath>
 #include <limits>
 #include <optional>
 #include <vector>
@@ -34,6 +35,11 @@ struct RunOutcome {
   bool total = false, unstable = false;  // unstable runs do not count
   std::optional<double> t90;             // s after vibration started, total runs
 };
+
+// The logistic function 1 / (1 + exp(-z)), without overflow.
+inline double logistic(double z) {
+  return z >= 0 ? 1.0 / (1.0 + std::exp(-z)) : std::exp(z) / (1.0 + std::exp(z));
+}
 
 // A median and its central interval.
 struct Estimate {
@@ -64,7 +70,10 @@ struct OnsetFit {
   double rho = 0.0;       // posterior mean of the share of threshold-like packings
   // Posterior mean of P(total | f) at each probed frequency (ascending).
   std::vector<double> probed_f, mean_p;
+  std::vector<CurvePointP> curve;  // when asked for
 };
+
+struct Packings;  // the runs grouped by packing (onset.cpp)
 
 class OnsetModel {
  public:
@@ -79,13 +88,10 @@ class OnsetModel {
   OnsetModel(double f_max, double level, double confidence)
       : OnsetModel(f_max, level, confidence, Grid{}) {}
 
-  // The posterior of the runs (unstable ones left out). Deterministic: the runs' order does not
-  // matter.
-  OnsetFit fit(const std::vector<RunOutcome>& runs) const;
-
-  // After fit(): the posterior median of P(total | f) and its band at `points` frequencies
-  // evenly over [0, f_max].
-  std::vector<CurvePointP> curve(const std::vector<RunOutcome>& runs, int points) const;
+  // The posterior of the runs (unstable ones left out); with curve_points > 0 also the posterior
+  // median of P(total | f) and its band at that many frequencies evenly over [0, f_max].
+  // Deterministic: the runs' order does not matter.
+  OnsetFit fit(const std::vector<RunOutcome>& runs, int curve_points = 0) const;
 
   double f_max() const { return f_max_; }
   double level() const { return level_; }
@@ -96,11 +102,14 @@ class OnsetModel {
     // p_max: the asymptote; p_end = P(f_max), the plateau as reported; f_half where P reaches
     // (P0 + p_end) / 2, the onset as reported.
     float p0, p_max, f_on, w, f_crit, p_end, f_half;
-    unsigned short i0, imax, ion;  // grid indices of p0, p_max, f_on
+    unsigned short i0;  // grid index of p0
   };
   // The log posterior of every (node, rho) pair, rho fastest.
-  std::vector<double> log_posterior(const std::vector<RunOutcome>& runs) const;
+  std::vector<double> log_posterior(const Packings& data) const;
   double p_at(const Node& n, double f) const;
+  // The posterior median of P(total | f) and its band at `points` frequencies over [0, f_max],
+  // from the posterior weight of every node.
+  std::vector<CurvePointP> band_curve(const std::vector<double>& weight, int points) const;
 
   double f_max_, level_, confidence_;
   Grid grid_;

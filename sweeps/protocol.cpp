@@ -55,6 +55,7 @@ PaperComparison compare_with_paper(const std::vector<BisectionDraw>& ours,
   PaperComparison c;
   if (ours.empty()) return c;
   std::vector<double> line;
+  line.reserve(ours.size());
   for (const BisectionDraw& d : ours) line.push_back(on_line(d));
   std::sort(line.begin(), line.end());
   const auto n = static_cast<double>(line.size());

@@ -348,7 +348,7 @@ StatisticalResult evaluate_runs(const std::vector<RunOutcome>& runs_in,
     return out;
   }
   const OnsetModel model(f_max, s.level, s.confidence, OnsetModel::Grid::for_step(f_max, step));
-  const OnsetFit fit = model.fit(runs);
+  const OnsetFit fit = model.fit(runs, 61);
   out.p0 = fit.p0, out.p_max = fit.p_max, out.f_on = fit.f_on, out.f_crit = fit.f_crit;
   // P0 is observed directly: its estimate is the share of the unvibrated runs that emptied
   // (unbiased, where a posterior median is pulled off 0 and 1 by the prior).
@@ -384,7 +384,7 @@ StatisticalResult evaluate_runs(const std::vector<RunOutcome>& runs_in,
   out.misfit = out.fit_p < kFitAlpha;
   out.monotonic_p = monotonicity_p_value(data);
   out.non_monotonic = out.monotonic_p < kMonotonicAlpha;
-  out.curve = model.curve(runs, 61);
+  out.curve = fit.curve;
   // "c" (Table 4: "discharged but significantly slower than for higher f"): the lowest vibrated
   // frequency whose runs mostly discharge totally, when its median discharge time after vibration
   // starts exceeds slow_factor times the fastest median of the flowing frequencies above it.

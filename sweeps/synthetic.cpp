@@ -9,9 +9,6 @@
 namespace hopperflow::sweeps {
 namespace {
 
-double sigmoid(double z) {
-  return z >= 0 ? 1.0 / (1.0 + std::exp(-z)) : std::exp(z) / (1.0 + std::exp(z));
-}
 double log_uniform(dem::Random& rng, double lo, double hi) {
   return std::exp(rng.uniform(std::log(lo), std::log(hi)));
 }
@@ -72,19 +69,19 @@ SyntheticCell::SyntheticCell(Generator g, dem::Random& rng, double f_max, double
 }
 
 double SyntheticCell::curve(double f) const {
-  if (g_ == Generator::logistic) return sigmoid((f - f_on_) / w_);
+  if (g_ == Generator::logistic) return logistic((f - f_on_) / w_);
   if (f <= 0.0) return p0_;
-  return p0_ + (p_max_ - p0_) * sigmoid((f - f_on_) / w_);
+  return p0_ + (p_max_ - p0_) * logistic((f - f_on_) / w_);
 }
 
 double SyntheticCell::p(double f) const {
   if (g_ != Generator::random_effect) return curve(f);
-  // E over the packing's shift b ~ N(0, sd^2) of sigmoid(logit(curve) + b), by quadrature.
+  // E over the packing's shift b ~ N(0, sd^2) of logistic(logit(curve) + b), by quadrature.
   const double c = curve(f), logit = std::log(c / (1.0 - c));
   double sum = 0.0, weights = 0.0;
   for (int i = -240; i <= 240; ++i) {
     const double z = i / 40.0, w = std::exp(-0.5 * z * z);
-    sum += w * sigmoid(logit + kShiftSd * z), weights += w;
+    sum += w * logistic(logit + kShiftSd * z), weights += w;
   }
   return sum / weights;
 }
@@ -126,7 +123,7 @@ bool SyntheticCell::total(double f, int replicate, dem::Random& rng) {
     case Generator::random_effect: {
       const double c = curve(f);
       if (c <= 0.0 || c >= 1.0) return rng.uniform() < c;
-      return rng.uniform() < sigmoid(std::log(c / (1.0 - c)) + kShiftSd * k.shift);
+      return rng.uniform() < logistic(std::log(c / (1.0 - c)) + kShiftSd * k.shift);
     }
     case Generator::plateau:
     case Generator::no_effect:

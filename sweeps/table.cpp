@@ -56,15 +56,6 @@ ArcPrediction arc_prediction(const dem::Scene& s, const ArcSettings& a) {
   }
 }
 
-// The mean of the fitted P(total | f) over [0, f_max] (trapezoids), NaN without a curve.
-double mean_probability(const std::vector<FitPoint>& curve, double f_max) {
-  if (curve.size() < 2 || !(f_max > 0.0)) return std::nan("");
-  double area = 0.0;
-  for (std::size_t i = 1; i < curve.size(); ++i)
-    area += 0.5 * (curve[i].p + curve[i - 1].p) * (curve[i].f - curve[i - 1].f);
-  return area / (curve.back().f - curve.front().f);
-}
-
 template <class T>
 std::size_t index_of(const std::vector<T>& v, const T& x) {
   for (std::size_t i = 0; i < v.size(); ++i)
@@ -210,10 +201,7 @@ void fill_dem(Matrix& m, std::size_t r, std::size_t c, const Cell& cell, const S
     m.dem[r][c] = settled->f_crit;
     m.kind[r][c] = settled->kind;
     m.stored[r][c] = *settled;
-    if (t.statistical) {
-      m.mean_p[r][c] = mean_probability(rec.store.fit_curve(cell.index), t.f_max);
-      m.onset[r][c] = settled->onset;
-    }
+    if (t.statistical) m.onset[r][c] = settled->onset;
   } else if (t.probability) {
     const RunTally runs = rec.runs_of(cell.index);
     const BinomialEstimate e =

@@ -38,8 +38,7 @@ struct Matrix {
   std::vector<std::vector<CellKind>> kind;      // CellKind::none where no cell
   std::vector<std::vector<StoredCell>> stored;  // the cell's record (statistical numbers)
   std::vector<std::vector<int>> cell_id;        // the cell's index in the sweep; -1 where none
-  std::vector<std::vector<double>> mean_p;  // statistical: mean of P(total | f) over [0, f_max];
-                                            // probability: k / n
+  std::vector<std::vector<double>> mean_p;      // probability: k / n; NaN otherwise
   std::vector<std::vector<BinomialEstimate>> p_total;  // probability: P(total) and its interval
 };
 
