@@ -38,6 +38,13 @@ class CellSearch {
   // The fastest discharges of the rounds before the current one.
   const dem::FastestDischarge& earlier() const { return earlier_; }
 
+  // The early stop of a run of the current round at `margin`: the bound of the earlier rounds;
+  // a bisection's runs must keep their none/partial label too (it bisects on it).
+  dem::EarlyStop early_stop(double margin) const {
+    const bool three_classes = std::holds_alternative<BisectionSearch>(search_);
+    return {earlier_, margin, spec_.thresholds.total, three_classes ? spec_.thresholds.none : 0.0};
+  }
+
   // Writes the cell's result into the store, marking it settled; returns the runs it requested.
   int settle(Store& store) const;
 

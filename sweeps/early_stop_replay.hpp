@@ -21,7 +21,7 @@ struct EarlyStopReplay {
   double not_total = 0.0;            // s: of it, the vibrated part of runs that were not total
   int stopped = 0;                   // runs the rule stops
   double saved = 0.0;                // s of simulation those stops save
-  std::vector<std::string> changed;  // total runs the rule could have stopped before t90
+  std::vector<std::string> changed;  // runs it could have stopped before their class was known
   int status_changed = 0;  // unstable or escaped runs it stops before they went wrong: a live
                            // sweep records them ok and not total, and counts them in the fit
 };
@@ -29,5 +29,22 @@ struct EarlyStopReplay {
 // margin: as SweepOptions::early_stop_margin (> 0). Throws InputError for a database that holds
 // no f_crit sweep.
 EarlyStopReplay replay_early_stop(const std::string& db, double margin);
+
+// The stored runs a live sweep stopped early, checked against their full-length reruns: each
+// run of the sample is simulated again from its settled fill to t_end without the stop.
+struct EarlyStopRerun {
+  std::string name;
+  int stopped = 0;  // runs stored as stopped early
+  int rerun = 0;    // of them, rerun (an even sample over run ids)
+  // Reruns whose class at t_end is not the stored one (total where the stop recorded not total;
+  // in a bisection also partial against none), and those whose path up to the stop differs from
+  // the stored curve. Both must be empty.
+  std::vector<std::string> flipped, diverged;
+  double seconds = 0.0;  // wall time of the reruns
+};
+
+// sample: how many of the stopped runs to rerun (all if fewer). Throws InputError for a
+// database that holds no f_crit sweep or whose runs another physics version made.
+EarlyStopRerun rerun_stopped(const std::string& db, int sample);
 
 }  // namespace hopperflow::sweeps

@@ -195,8 +195,7 @@ class Scheduler {
     dem::HopperRun<Dim> run = *state;  // the filled, settled state at t_vib
     run.set_frequency(f);
     if (options_.early_stop_margin > 0.0)
-      run.set_early_stop(
-          {t.work->search.earlier(), options_.early_stop_margin, spec_.thresholds.total});
+      run.set_early_stop(t.work->search.early_stop(options_.early_stop_margin));
     run.advance_to(scene.t_end);
     return run.result();
   }

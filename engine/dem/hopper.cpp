@@ -311,7 +311,7 @@ void HopperRun<Dim>::count(bool gate_open) {
   // The hopper is empty, or the class can no longer change.
   if (r_.discharged >= s.stop_fraction * N_ - 1e-9) finished_ = true;
   if (!finished_ && early_stop_ &&
-      total_ruled_out(*early_stop_, r_.discharged / N_, sys_.time, s.t_end))
+      class_decided(*early_stop_, r_.discharged / N_, sys_.time, s.t_end))
     finished_ = r_.stopped_early = true;
 }
 

@@ -17,11 +17,36 @@ namespace {
 struct EarlyStopBenchOptions {
   std::vector<std::string> dbs;
   std::vector<double> margins{1.0, 2.0};
+  int rerun = 0;
   std::string out;
 };
 
 std::string percent(double part, double whole) {
   return whole > 0.0 ? fixed(100.0 * part / whole, 1) + " %" : std::string("-");
+}
+
+// The stored early stops against full-length reruns; returns the number of reruns that flipped
+// class or left the stored path.
+int rerun_section(const EarlyStopBenchOptions& o, std::ostringstream& md) {
+  md << "## Stored early stops against their full-length reruns\n\n"
+     << "An even sample of the runs each sweep stopped early, simulated again to t_end without "
+        "the stop. `flipped`: reruns that discharged totally (the stop changed their class); "
+        "`diverged`: reruns whose curve up to the stop is not the stored one. Both must be 0.\n\n"
+     << "| sweep | stopped | rerun | flipped | diverged | seconds |\n|---|---|---|---|---|---|\n";
+  int bad = 0;
+  for (const std::string& db : o.dbs) {
+    std::fprintf(stderr, "bench early-stop: %s, rerunning up to %d stopped runs\n", db.c_str(),
+                 o.rerun);
+    const sweeps::EarlyStopRerun r = sweeps::rerun_stopped(db, o.rerun);
+    md << "| " << std::filesystem::path(db).filename().string() << " | " << r.stopped << " | "
+       << r.rerun << " | " << r.flipped.size() << " | " << r.diverged.size() << " | "
+       << fixed(r.seconds, 0) << " |\n";
+    for (const std::string& c : r.flipped) std::fprintf(stderr, "  flipped: %s\n", c.c_str());
+    for (const std::string& c : r.diverged) std::fprintf(stderr, "  diverged: %s\n", c.c_str());
+    bad += static_cast<int>(r.flipped.size() + r.diverged.size());
+  }
+  md << "\n";
+  return bad;
 }
 
 int bench_early_stop(const EarlyStopBenchOptions& o) {
@@ -51,6 +76,7 @@ int bench_early_stop(const EarlyStopBenchOptions& o) {
       changed += static_cast<int>(r.changed.size());
     }
   md << "\n";
+  if (o.rerun > 0) changed += rerun_section(o, md);
   std::cout << md.str();
   if (!o.out.empty()) {
     make_out_dir(o.out);
@@ -68,11 +94,15 @@ void add_bench_early_stop_command(CLI::App& bench, Action& action) {
       "The early stop of runs whose total discharge is ruled out (sweep --early-stop), replayed\n"
       "on finished f_crit databases: the share of each sweep in runs that did not discharge\n"
       "totally, what the stop saves, and any run whose class it would change (exit 1 if any;\n"
-      "seconds)");
+      "seconds). With --rerun N, also N of the runs each database stored as stopped early are\n"
+      "simulated again to t_end (minutes): none may discharge totally");
   c->add_option("DB", o.dbs, "f_crit sweep databases, e.g. results/table4-2d.sqlite")
       ->required()
       ->check(CLI::ExistingFile);
   c->add_option("--margins", o.margins, "Margins to replay (default 1 2)");
+  c->add_option("--rerun", o.rerun,
+                "Rerun this many of each database's stopped runs in full (default 0: none)")
+      ->check(CLI::NonNegativeNumber);
   c->add_option("--out", o.out, "Folder for early-stop.md");
   c->callback([&action] { action = [] { return bench_early_stop(o); }; });
 }
