@@ -98,6 +98,8 @@ std::string more_seeds(int k, int n, double level, double confidence, int replic
   const double needed = std::ceil(z * z * p * (1.0 - p) / ((p - level) * (p - level)));
   int more = std::max(replicates, static_cast<int>(needed) - n);
   more = (more + replicates - 1) / replicates * replicates;
+  if (more > 8 * std::max(n, replicates))  // no budget of runs would: say what it is
+    return "P" + at + " is near the level (" + std::to_string(k) + "/" + std::to_string(n) + ")";
   return std::to_string(more) + " more seeds" + at;
 }
 
@@ -276,7 +278,10 @@ std::optional<double> StatisticalSearch::next_frequency(const OnsetFit& fit) con
     case Target::f_on:
       if (fit.p_effect <= doubt) return std::nullopt;  // vibration does nothing: decided
       if (fit.p_zero >= conf) return std::nullopt;     // flows unvibrated: no onset to find
-      if (fit.p_effect < conf) return f_max_;          // is there an effect? the plateau says
+      // Is there an effect? Ask the end whose P is less certain: f_max for the plateau, 0 Hz
+      // for P0 (runs elsewhere tell little of P0 when packings are correlated).
+      if (fit.p_effect < conf)
+        return fit.p0.hi - fit.p0.lo > fit.p_max.hi - fit.p_max.lo ? 0.0 : f_max_;
       return locate(fit.f_on.lo, fit.f_on.median, fit.f_on.hi);
     case Target::f_crit: {
       if (std::max({fit.p_zero, fit.p_finite, fit.p_infinite}) < conf)

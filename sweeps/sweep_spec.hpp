@@ -83,8 +83,9 @@ struct Cell {
 SweepSpec load_sweep(const std::string& path);
 
 // The version of the statistical search (sweeps/statistical.hpp) whose runs this engine asks
-// for: 1 the logistic search, 2 the onset model's. A statistical sweep's definition stores it.
-inline constexpr int kSearchVersion = 2;
+// for: 1 the logistic search, 2 the onset model's, 3 the same asking P0 as well as the plateau
+// whether vibration has an effect. A statistical sweep's definition stores it.
+inline constexpr int kSearchVersion = 3;
 
 // The physics version and search version under which a sweep's runs have a hash; {0, 0} if none:
 // another sweep.
