@@ -191,6 +191,36 @@ std::string html_text(const std::string& text) {
   return out;
 }
 
+// Each cell's first-break curves (table.hpp, first_break_curves) as
+// "survival": [{"f", "t": [...], "s", "lo", "hi", "n", "events", "t_last"}], by frequency.
+void add_first_breaks(json& cells, const std::map<int, std::vector<StoredRun>>& runs_of,
+                      const json& def, double confidence) {
+  if (runs_of.empty()) return;
+  std::map<int, dem::Scene> scenes;
+  for (const Cell& cell : expand(sweep_from_json(def, "stored definition:", ".")))
+    scenes[cell.index] = cell.scene;
+  for (const auto& [id, runs] : runs_of) {
+    const dem::Scene& scene = scenes.at(id);
+    json survival = json::array();
+    for (const auto& [f, c] : first_break_curves(runs, scene, confidence)) {
+      json t = json::array(), s = json::array(), lo = json::array(), hi = json::array();
+      for (std::size_t i = 0; i < c.t.size(); ++i) {
+        t.push_back(rounded(c.t[i], 5)), s.push_back(rounded(c.s[i], 4));
+        lo.push_back(rounded(c.lo[i], 4)), hi.push_back(rounded(c.hi[i], 4));
+      }
+      survival.push_back({{"f", rounded(f, 3)},
+                          {"t", t},
+                          {"s", s},
+                          {"lo", lo},
+                          {"hi", hi},
+                          {"n", c.at_risk},
+                          {"events", c.events},
+                          {"t_last", rounded(scene.t_end - scene.t_vib, 4)}});
+    }
+    cells[std::to_string(id)]["survival"] = std::move(survival);
+  }
+}
+
 }  // namespace
 
 bool sweep_running(const std::string& path) {
@@ -241,6 +271,7 @@ json report_data(const Store& store, const std::string& path,
             {rounded(p.f, 2), rounded(p.p, 4), rounded(p.lo, 4), rounded(p.hi, 4)});
   }
   const std::vector<RunFolder> folders = scan_run_dirs(run_dirs);
+  std::map<int, std::vector<StoredRun>> runs_of;  // for the first-break curves
   std::map<std::string, int> flows;
   double run_seconds = 0.0;
   std::string first, last;
@@ -257,7 +288,9 @@ json report_data(const Store& store, const std::string& path,
     run_seconds += r.wall_seconds;
     if (first.empty() || r.finished_at < first) first = r.finished_at;
     if (r.finished_at > last) last = r.finished_at;
+    if (t.statistical || t.probability) runs_of[r.cell].push_back(r);
   }
+  add_first_breaks(cells, runs_of, def, d["confidence"].get<double>());
   d["cells"] = std::move(cells);
   d["progress"] = {{"cells", stored.size()}, {"settled", settled},
                    {"flows", flows},         {"run_seconds", rounded(run_seconds, 1)},

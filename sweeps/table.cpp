@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <map>
 #include <numbers>
+#include <tuple>
 
 #include "arc/dem_mapping.hpp"
 #include "common/format.hpp"
@@ -71,16 +72,10 @@ struct RunTally {
   int counted = 0, total = 0, left_out = 0;
   double fraction_sum = 0.0;
   // The counted runs' times from t_vib to the first break (t10, 10 % discharged; 0 if before
-  // t_vib), s, or to their end when they did not break (censored).
+  // t_vib), s, or to their end when they did not break (censored); all, and by frequency.
   std::vector<std::pair<double, bool>> breaks;
+  std::map<double, std::vector<std::pair<double, bool>>> breaks_at;
 };
-
-// A run's time from t_vib to its first break, or to its end (t_vib + cycles / f; unvibrated runs
-// run to t_end unless they empty, when they have broken).
-std::pair<double, bool> first_break(const StoredRun& r, const dem::Scene& s) {
-  if (r.t10) return {std::max(0.0, *r.t10 - s.t_vib), true};
-  return {r.f > 0.0 ? r.cycles / r.f : s.t_end - s.t_vib, false};
-}
 
 std::map<int, RunTally> tally_runs(const Store& store, const std::map<int, const Cell*>& cells) {
   std::map<int, RunTally> tally;
@@ -93,21 +88,36 @@ std::map<int, RunTally> tally_runs(const Store& store, const std::map<int, const
     }
     ++t.counted, t.total += r.flow == "total" ? 1 : 0;
     t.fraction_sum += r.fraction;
-    if (const auto it = cells.find(r.cell); it != cells.end())
+    if (const auto it = cells.find(r.cell); it != cells.end()) {
       t.breaks.push_back(first_break(r, it->second->scene));
+      t.breaks_at[r.f].push_back(t.breaks.back());
+    }
   }
   return tally;
 }
 
 // A probability cell's first break: the Kaplan-Meier median time from t_vib with its interval,
 // and how many of its runs broke.
-std::string break_text(const RunTally& runs, double confidence) {
-  if (runs.breaks.empty()) return "";
+std::string break_text(const std::vector<std::pair<double, bool>>& breaks, double confidence) {
+  if (breaks.empty()) return "";
   int broke = 0;
-  for (const auto& [t, event] : runs.breaks) broke += event ? 1 : 0;
-  const std::string median = km_median_text(runs.breaks, confidence);
+  for (const auto& [t, event] : breaks) broke += event ? 1 : 0;
+  const std::string median = km_median_text(breaks, confidence);
   return median + (median == "\u2013" ? "; " : " s; ") + std::to_string(broke) + "/" +
-         std::to_string(runs.breaks.size()) + " broke";
+         std::to_string(breaks.size()) + " broke";
+}
+
+// A statistical cell's first breaks: at f_max, and at every probed frequency ("0 Hz: –; 0/8
+// broke · 40 Hz: 0.021 [0.015–0.030] s; 6/8 broke").
+std::pair<std::string, std::string> statistical_break_text(const RunTally& runs, double f_max,
+                                                           double confidence) {
+  std::string at_max, all;
+  for (const auto& [f, breaks] : runs.breaks_at) {
+    const std::string text = format_number(f) + " Hz: " + break_text(breaks, confidence);
+    if (f == f_max) at_max = text;
+    all += (all.empty() ? "" : " \u00b7 ") + text;
+  }
+  return {at_max, all};
 }
 
 // What the table's cells are filled from: the sweep, its database and the records read from it.
@@ -166,7 +176,7 @@ Matrix blank_matrix(const std::string& group, const std::vector<std::string>& ro
   m.rows = row_keys;
   m.columns = col_keys;
   const std::vector<std::string> blank(col_keys.size());
-  m.dem = m.paper = m.onset = m.vibration = m.first_break =
+  m.dem = m.paper = m.onset = m.vibration = m.first_break = m.first_break_by_f =
       std::vector<std::vector<std::string>>(row_keys.size(), blank);
   m.arc.assign(row_keys.size(), std::vector<ArcPrediction>(col_keys.size(), ArcPrediction::none));
   m.kind.assign(row_keys.size(), std::vector<CellKind>(col_keys.size(), CellKind::none));
@@ -201,7 +211,11 @@ void fill_dem(Matrix& m, std::size_t r, std::size_t c, const Cell& cell, const S
     m.dem[r][c] = settled->f_crit;
     m.kind[r][c] = settled->kind;
     m.stored[r][c] = *settled;
-    if (t.statistical) m.onset[r][c] = settled->onset;
+    if (t.statistical) {
+      m.onset[r][c] = settled->onset;
+      std::tie(m.first_break[r][c], m.first_break_by_f[r][c]) =
+          statistical_break_text(rec.runs_of(cell.index), t.f_max, t.settings.confidence);
+    }
   } else if (t.probability) {
     const RunTally runs = rec.runs_of(cell.index);
     const BinomialEstimate e =
@@ -210,7 +224,7 @@ void fill_dem(Matrix& m, std::size_t r, std::size_t c, const Cell& cell, const S
     m.mean_p[r][c] = e.p;
     m.kind[r][c] = CellKind::probability;
     m.dem[r][c] = probability_text(e, runs);
-    m.first_break[r][c] = break_text(runs, rec.spec.probability.confidence);
+    m.first_break[r][c] = break_text(runs.breaks, rec.spec.probability.confidence);
   } else {
     m.dem[r][c] = fraction_text(rec.runs_of(cell.index).last_fraction);
     m.kind[r][c] = CellKind::grid;
@@ -342,6 +356,21 @@ std::optional<ProtocolMatrix> protocol_matrix(const SweepSpec& spec, const std::
 }
 
 }  // namespace
+
+std::pair<double, bool> first_break(const StoredRun& r, const dem::Scene& s) {
+  if (r.t10) return {std::max(0.0, *r.t10 - s.t_vib), true};
+  return {r.f > 0.0 ? r.cycles / r.f : s.t_end - s.t_vib, false};
+}
+
+std::map<double, SurvivalCurve> first_break_curves(const std::vector<StoredRun>& runs,
+                                                   const dem::Scene& s, double confidence) {
+  std::map<double, std::vector<std::pair<double, bool>>> by_f;
+  for (const StoredRun& r : runs)
+    if (r.status == dem::RunStatus::ok) by_f[r.f].push_back(first_break(r, s));
+  std::map<double, SurvivalCurve> curves;
+  for (const auto& [f, breaks] : by_f) curves[f] = kaplan_meier(breaks, confidence);
+  return curves;
+}
 
 const char* to_string(ArcPrediction p) {
   switch (p) {

@@ -3,10 +3,13 @@
 // fraction in grid mode), the stress-arc prediction for each cell, and the paper's value.
 #pragma once
 
+#include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "sweeps/collapse.hpp"
 #include "sweeps/store.hpp"
 #include "sweeps/sweep_spec.hpp"
 
@@ -31,8 +34,9 @@ struct Matrix {
   // The cell's frequency as Gamma, v and cycles in the window (at f_crit in fcrit mode)
   std::vector<std::vector<std::string>> vibration;
   // probability: the Kaplan-Meier median time from t_vib to the first break (10 % discharged)
-  // with its interval, and how many runs broke
-  std::vector<std::vector<std::string>> first_break;
+  // with its interval, and how many runs broke; statistical: the same at f_max, and at every
+  // probed frequency (first_break_by_f)
+  std::vector<std::vector<std::string>> first_break, first_break_by_f;
   // statistical: P0, the onset and the plateau (StatisticalResult::onset_text)
   std::vector<std::vector<std::string>> onset;
   std::vector<std::vector<CellKind>> kind;      // CellKind::none where no cell
@@ -67,6 +71,15 @@ struct Tables {
 
 Tables build_tables(const Store& store);
 
+// Survival in time (SPEC section 4): a run's time from t_vib to its arch's first break (t10, 10 %
+// discharged; 0 if before t_vib), or, right-censored, to its end (t_end, an early stop, or the
+// 90 % stop of a run that broke before) when it never broke.
+std::pair<double, bool> first_break(const StoredRun& r, const dem::Scene& s);
+// A cell's Kaplan-Meier curves of those times, one per frequency (runs that ended ok), so that
+// P(first break within T of vibration) = 1 - S(T) can be read for any T up to the runs' end.
+std::map<double, SurvivalCurve> first_break_curves(const std::vector<StoredRun>& runs,
+                                                   const dem::Scene& s, double confidence);
+
 enum class TableFormat { md, csv, tex };
 std::string render(const Tables& t, TableFormat format);
 
@@ -78,6 +91,12 @@ void write_heatmaps(const Tables& t, const std::string& path);
 // its band and every run as a point (total at 1, otherwise at 0, spread a little by seed) and the
 // observed fraction per frequency. Probability sweeps: one PNG per matrix, P(total) against the
 // row axis, a line per column value with its interval dashed. Returns the number of pictures.
+// Statistical cells also get NAME-first-break.png: P(first break within T of vibration) per
+// probed frequency (first_break_curves) with its band.
 int write_curves(const Store& store, const Tables& t, const std::string& dir);
+
+// The first-break curves of one cell as a PNG: 1 - S(T) per frequency from T = 0 to t_last (s).
+void write_first_break_plot(const std::map<double, SurvivalCurve>& curves, double t_last,
+                            double confidence, const std::string& title, const std::string& file);
 
 }  // namespace hopperflow::sweeps

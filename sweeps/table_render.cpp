@@ -77,7 +77,7 @@ std::string statistical_csv(const Tables& t) {
   o << "group," << t.row_axis << "," << t.column_axis
     << ",kind,f_crit,ci_lo,ci_hi,p_zero,p_infinite,p0,p0_lo,p0_hi,p_max,p_max_lo,p_max_hi,f_on,"
        "f_on_lo,f_on_hi,p_effect,rho,fit_p,runs,unstable,non_monotonic,monotonic_p,slow_f,decide,"
-       "text,onset,vibration,stress_arc,paper\n";
+       "text,onset,first_break,vibration,stress_arc,paper\n";
   auto num = [](const std::optional<double>& v) { return v ? format_number(*v) : std::string(); };
   auto est = [&](const std::optional<Estimate>& e) {
     return e ? num(e->median) + "," + num(e->lo) + "," + num(e->hi) : std::string(",,");
@@ -97,8 +97,8 @@ std::string statistical_csv(const Tables& t) {
           << count(sc.unstable) << "," << count(sc.non_monotonic ? 1 : 0) << ","
           << num(sc.monotonic_p) << "," << num(sc.slow_f) << "," << csv_quote(sc.decide) << ","
           << csv_quote(m.dem[r][c]) << "," << csv_quote(m.onset[r][c]) << ","
-          << csv_quote(m.vibration[r][c]) << "," << to_string(m.arc[r][c]) << ","
-          << csv_quote(m.paper[r][c]) << "\n";
+          << csv_quote(m.first_break_by_f[r][c]) << "," << csv_quote(m.vibration[r][c]) << ","
+          << to_string(m.arc[r][c]) << "," << csv_quote(m.paper[r][c]) << "\n";
       }
   return o.str();
 }
@@ -174,6 +174,12 @@ std::string vibration_title(const Tables& t) {
 
 // The title of a probability matrix's first breaks in Markdown.
 std::string break_title(const Tables& t) {
+  if (t.statistical)
+    return "Time from t_vib to the first break (10 % discharged) at f_max: Kaplan\u2013Meier "
+           "median [" +
+           format_number(100.0 * t.settings.confidence) +
+           " % interval], runs that did not break censored at their end or early stop; runs that "
+           "broke (every probed frequency: the CSV's first_break, `--curves`, the report)";
   return "Time from t_vib to the first break (10 % discharged): Kaplan\u2013Meier median [" +
          format_number(100.0 * t.probability_settings.confidence) +
          " % interval], runs that did not break censored at their end; runs that broke";
@@ -248,7 +254,7 @@ std::string markdown(const Tables& t) {
     }
     md_matrix(o, t, m, arc, "Stress-arc model");
     md_matrix(o, t, m, m.vibration, vibration_title(t));
-    if (t.probability) md_matrix(o, t, m, m.first_break, break_title(t));
+    if (t.probability || t.statistical) md_matrix(o, t, m, m.first_break, break_title(t));
     if (any(m.paper)) md_matrix(o, t, m, m.paper, "Paper (Table 4)");
   }
   md_notes(o, t);
@@ -403,6 +409,9 @@ int write_curves(const Store& store, const Tables& t, const std::string& dir) {
   std::map<int, std::vector<StoredRun>> runs;
   for (StoredRun& r : store.runs()) runs[r.cell].push_back(std::move(r));
   const std::uint64_t base_seed = store.definition()["scene"].value("seed", std::uint64_t{1});
+  std::map<int, dem::Scene> scenes;
+  for (const Cell& cell : expand(sweep_from_json(store.definition(), "stored definition:", ".")))
+    scenes[cell.index] = cell.scene;
   int written = 0;
   for (const StoredCell& c : store.cells()) {
     if (!c.done || c.method != "statistical") continue;
@@ -453,7 +462,12 @@ int write_curves(const Store& store, const Tables& t, const std::string& dir) {
     } catch (const std::runtime_error& e) {
       throw InputError("--curves", e.what());
     }
-    ++written;
+    const dem::Scene& scene = scenes.at(c.cell);
+    write_first_break_plot(first_break_curves(runs[c.cell], scene, t.settings.confidence),
+                           scene.t_end - scene.t_vib, t.settings.confidence,
+                           plot.title + ": first break",
+                           (std::filesystem::path(dir) / (name + "-first-break.png")).string());
+    written += 2;
   }
   return written;
 }

@@ -254,6 +254,33 @@
     });
   }
 
+  // P(first break within T of vibration) = 1 - S(T) of each frequency's Kaplan-Meier curve, a
+  // step line per frequency and its band dashed.
+  function firstBreakChart(canvas, db, cell) {
+    const datasets = [];
+    const n = cell.survival.length;
+    cell.survival.forEach((c, i) => {
+      const colour = 'hsl(' + Math.round(45 + 200 * (n > 1 ? i / (n - 1) : 1)) + ', 70%, 40%)';
+      const line = (values, label, dashed) => ({
+        label, stepped: 'after', borderColor: colour, borderWidth: dashed ? 1 : 2, borderDash: dashed ? [4, 3] : [],
+        pointRadius: 0, fill: false,
+        data: [{ x: 0, y: 0 }, ...c.t.map((t, k) => ({ x: t, y: 1 - values[k] })),
+          { x: Math.max(c.t_last, c.t.length ? c.t[c.t.length - 1] : 0), y: c.t.length ? 1 - values[values.length - 1] : 0 }],
+      });
+      datasets.push(line(c.s, c.f + ' Hz (' + c.events + '/' + c.n + ' broke)', false));
+      datasets.push(line(c.hi, 'band', true), line(c.lo, 'band', true));
+    });
+    return new Chart(canvas, {
+      type: 'line', data: { datasets },
+      options: {
+        animation: false, maintainAspectRatio: false,
+        scales: { x: { type: 'linear', min: 0, title: { display: true, text: 'T after vibration starts (s)' } },
+          y: { min: 0, max: 1, title: { display: true, text: 'P(first break within T)' } } },
+        plugins: { legend: { labels: { filter: (item) => item.text !== 'band', boxWidth: 12 } } },
+      },
+    });
+  }
+
   function runsTable(cell) {
     const head = el('tr', {}, ['f (Hz)', '\u0393', 'v (mm/s)', 'cycles', 'seed', 'class', 'fraction', 't10 (s)', 't50 (s)', 't90 (s)', 'overlap',
       'N', 'status', 'run time', 'files'].map((h) => el('th', { scope: 'col' }, h)));
@@ -285,14 +312,19 @@
     const summary = cell.done ? (cell.f_crit ? 'f_crit ' + cell.f_crit : td ? td.dataset.text : '') : 'pending';
     const pCanvas = el('canvas', { class: 'p-chart', 'aria-label': 'P(total | f) of cell ' + id });
     const cCanvas = el('canvas', { class: 'curve-chart', 'aria-label': 'discharge curves of cell ' + id });
+    const survival = cell.survival && cell.survival.length;
+    const bCanvas = survival ? el('canvas', { class: 'break-chart', 'aria-label': 'first breaks of cell ' + id }) : null;
     panel.append(
       el('h3', {}, 'Cell ' + id + ': ' + paramsText(cell.params)),
       el('p', { class: 'note' }, summary + ' · ' + cell.runs.length + ' runs' +
         (cell.done && cell.estimate !== null ? ' · estimate ' + cell.estimate + ' Hz [' + num(cell.ci_lo, 1) + '–' + num(cell.ci_hi, 1) + ']' : '')),
-      cell.runs.length ? el('div', { class: 'charts' }, el('div', { class: 'chart' }, pCanvas), el('div', { class: 'chart' }, cCanvas))
+      cell.runs.length ? el('div', { class: 'charts' }, el('div', { class: 'chart' }, pCanvas), el('div', { class: 'chart' }, cCanvas),
+        survival ? el('div', { class: 'chart' }, bCanvas) : null)
         : el('p', { class: 'note' }, 'No run of this cell is stored yet.'),
       runsTable(cell));
-    if (cell.runs.length) charts.set(panel.id, [probabilityChart(pCanvas, db, cell), curvesChart(cCanvas, db, cell)]);
+    if (cell.runs.length)
+      charts.set(panel.id, [probabilityChart(pCanvas, db, cell), curvesChart(cCanvas, db, cell),
+        ...(survival ? [firstBreakChart(bCanvas, db, cell)] : [])]);
     panel.dataset.cell = id;
   }
 

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <iterator>
 #include <thread>
+#include <vector>
 
 #include "db_query.hpp"
 #include "run_command.hpp"
@@ -102,7 +103,7 @@ TEST_CASE(
   int png = 0;
   for (const auto& e : fs::directory_iterator(pictures))
     png += e.path().extension() == ".png" ? 1 : 0;
-  CHECK(png == 6 + 1);
+  CHECK(png == 2 * 6 + 1);  // P(total | f) and the first break of each cell, the heat map
   CHECK_THAT(run_hopperflow("status --db " + db).out,
              Catch::Contains("6/6 settled") && Catch::Contains("complete"));
 }
@@ -157,6 +158,30 @@ std::string replay_field(const std::string& out, int k) {
   const std::size_t end = out.find('|', at);
   return out.substr(at + 1, end - at - 2);
 }
+// The CSV without its first_break column: a run stopped early is censored at its stop, so its
+// cell's first-break curves are read from fewer runs near t_end than without the stop.
+std::string without_first_break(const std::string& csv) {
+  std::vector<std::vector<std::string>> rows(1, std::vector<std::string>(1));
+  bool quoted = false;
+  for (const char ch : csv) {
+    if (ch == '"') quoted = !quoted;
+    if (!quoted && ch == ',')
+      rows.back().emplace_back();
+    else if (!quoted && ch == '\n')
+      rows.emplace_back(1);
+    else
+      rows.back().back() += ch;
+  }
+  const auto drop = std::find(rows[0].begin(), rows[0].end(), "first_break") - rows[0].begin();
+  REQUIRE(drop < static_cast<long>(rows[0].size()));
+  std::string out;
+  for (std::vector<std::string>& row : rows) {
+    if (static_cast<long>(row.size()) > drop) row.erase(row.begin() + drop);
+    for (std::size_t i = 0; i < row.size(); ++i) out += (i > 0 ? "," : "") + row[i];
+    out += '\n';
+  }
+  return out;
+}
 }  // namespace
 
 TEST_CASE("runs whose total is ruled out stop early, flagged, and change no class",
@@ -173,7 +198,7 @@ TEST_CASE("runs whose total is ruled out stop early, flagged, and change no clas
       "SELECT group_concat(x, '|') FROM (SELECT cell_id || ',' || f || ',' || seed || ',' || "
       "(flow = 'total') AS x FROM runs ORDER BY cell_id, f, seed)";
   CHECK(db_scalar(on, classes) == db_scalar(off, classes));
-  CHECK(csv(on) == csv(off));
+  CHECK(without_first_break(csv(on)) == without_first_break(csv(off)));
   CHECK(std::stol(db_scalar(on, "SELECT SUM(steps) FROM runs")) <
         std::stol(db_scalar(off, "SELECT SUM(steps) FROM runs")));
   // The replay on the sweep that ran every run to its end finds the same stops, and no class
@@ -183,6 +208,12 @@ TEST_CASE("runs whose total is ruled out stop early, flagged, and change no clas
   REQUIRE(replay.status == 0);
   CHECK(replay_field(replay.out, 5) == stopped);
   CHECK(replay_field(replay.out, 7) == "0");
+  // The stored stops rerun in full: none becomes total, each follows its stored curve.
+  const CommandResult rerun = run_hopperflow("bench early-stop --margins 2 --rerun 4 -- " + on);
+  INFO(rerun.all());
+  REQUIRE(rerun.status == 0);
+  CHECK_THAT(rerun.out, Catch::Contains("| " + fs::path(on).filename().string() + " | " + stopped +
+                                        " | 4 | 0 | 0 |"));
   // A margin below 1 would let a run stop while a total discharge was still possible.
   const std::string bad = fresh("early_bad");
   const CommandResult r = run_hopperflow("sweep " + tiny + " --db " + bad + " --early-stop 0.5");

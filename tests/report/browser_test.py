@@ -5,7 +5,7 @@ Writes the report of committed databases (a statistical Table 4, a probability s
 bisection, on one page), of an empty database, of a half-finished one that a "sweep" holds
 locked and of one shard of a small sweep, loads each page and checks: no console error or uncaught exception, no request leaves the
 file, the matrix shows every cell with the value its database holds, a click on a cell shows that
-cell's runs and draws its two charts. Screenshots are kept in the work folder.
+cell's runs and draws its charts (two, three with first-break curves). Screenshots are kept in the work folder.
 
 Exit 0 passed, 1 failed, 77 skipped (no Chromium or no websocket module: the reason is printed
 as a line starting with SKIP:).
@@ -204,7 +204,7 @@ def fcrit_text(con, cell_id, status, f_crit):
 
 
 def check_click(browser, section, index, db, cell_id):
-    """A click on the cell opens its panel with its runs, as stored, and two drawn charts."""
+    """A click on the cell opens its panel with its runs, as stored, and its drawn charts."""
     browser.click("#%s td.cell[data-cell='%d']" % (section, cell_id))
     deadline = time.time() + 10
     while browser.evaluate("document.getElementById('detail-%d').dataset.cell" % index) != str(cell_id):
@@ -232,7 +232,13 @@ def check_click(browser, section, index, db, cell_id):
         drawn = browser.evaluate(
             "[...document.querySelectorAll('#detail-%d canvas')].map(c => { const ch = Chart.getChart(c);"
             " return ch ? ch.data.datasets.reduce((n, d) => n + d.data.length, 0) : -1; })" % index)
-        check(len(drawn) == 2 and min(drawn) > 0, "%s: cell %d's charts drew %s points" % (db, cell_id, drawn))
+        # Statistical and probability cells add their first-break curves.
+        definition = json.loads(con.execute("SELECT definition FROM sweep").fetchone()[0])
+        timed = definition.get("mode") == "probability" or (
+            definition.get("mode") == "fcrit" and definition.get("fcrit", {}).get("method") == "statistical")
+        charts = 3 if timed else 2
+        check(len(drawn) == charts and min(drawn) > 0,
+              "%s: cell %d's %d charts drew %s points" % (db, cell_id, charts, drawn))
     return len(stored)
 
 
