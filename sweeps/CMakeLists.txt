@@ -9,6 +9,8 @@ add_library(hopperflow_sweeps STATIC
   protocol.cpp
   statistical.cpp
   synthetic.cpp
+  groundtruth.cpp
+  summary.cpp
   sweep_spec.cpp
   store.cpp
   store_read.cpp
@@ -18,7 +20,8 @@ add_library(hopperflow_sweeps STATIC
   early_stop_replay.cpp
   scheduler.cpp
   table.cpp
-  table_render.cpp)
+  table_render.cpp
+  survival_plot.cpp)
 target_include_directories(hopperflow_sweeps PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(hopperflow_sweeps
   PUBLIC hopperflow_dem hopperflow_io nlohmann_json::nlohmann_json

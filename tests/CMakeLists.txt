@@ -17,6 +17,8 @@ target_compile_options(hopperflow_catch_main PRIVATE ${HOPPERFLOW_TEST_OPT})
 add_executable(hopperflow_tests
   sweeps/test_statistical.cpp
   sweeps/test_protocol.cpp
+  sweeps/test_survival.cpp
+  sweeps/test_old_estimator.cpp
   arc/test_stress_arc.cpp
   arc/test_table1.cpp
   arc/test_dem_mapping.cpp

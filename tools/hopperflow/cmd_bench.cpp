@@ -1,6 +1,6 @@
 // hopperflow bench accuracy | impact | savings | scaling | float | stress | profile | footprint |
-// fcrit | early-stop: the command line of the benchmark experiments (tools/lab/lab.hpp,
-// sweeps/synthetic.hpp, sweeps/early_stop_replay.hpp).
+// fcrit | groundtruth | early-stop: the command line of the benchmark experiments
+// (tools/lab/lab.hpp, sweeps/synthetic.hpp, sweeps/early_stop_replay.hpp).
 #include "command.hpp"
 #include "lab/lab.hpp"
 
@@ -107,7 +107,8 @@ void add_bench_command(CLI::App& app, Action& action) {
       "impact (one collision against the analytic spring-dashpot), savings (each shortcut off and\n"
       "on), scaling (3D run cost against N), stress (hard scenes must end ok or unstable),\n"
       "profile (a step's time by phase), footprint (a pair's cost against the bed's memory),\n"
-      "fcrit (the statistical f_crit on synthetic cells),\n"
+      "fcrit (the statistical f_crit on synthetic cells), groundtruth (the same on blocks of a\n"
+      "DEM ground truth),\n"
       "early-stop (the early stop replayed on finished sweeps). Tables go to stdout; --out DIR\n"
       "also writes them with PNG plots and the raw numbers as JSON. The 3D pair law runs in\n"
       "AVX-512 lanes where the processor has them (the same results to the bit);\n"
@@ -150,6 +151,7 @@ void add_bench_command(CLI::App& app, Action& action) {
   add_profile_command(*b, action);
   add_footprint_command(*b, action);
   add_bench_fcrit_command(*b, action);
+  add_bench_groundtruth_command(*b, action);
   add_bench_early_stop_command(*b, action);
 }
 

@@ -19,8 +19,9 @@ void add_sweep_commands(CLI::App& app, Action& action);
 void add_bench_command(CLI::App& app, Action& action);
 void add_report_command(CLI::App& app, Action& action);
 void add_study_command(CLI::App& app, Action& action);
-void add_bench_fcrit_command(CLI::App& bench, Action& action);       // under `bench`
-void add_bench_early_stop_command(CLI::App& bench, Action& action);  // under `bench`
+void add_bench_fcrit_command(CLI::App& bench, Action& action);        // under `bench`
+void add_bench_groundtruth_command(CLI::App& bench, Action& action);  // under `bench`
+void add_bench_early_stop_command(CLI::App& bench, Action& action);   // under `bench`
 
 // Output formats shared by the table-printing commands.
 enum class Format { md, csv, json };
