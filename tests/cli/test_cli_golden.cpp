@@ -115,3 +115,47 @@ TEST_CASE("the collapse study refuses a database that is not a probability sweep
   CHECK_THAT(wrong.err, Catch::Contains("is not a probability sweep"));
   CHECK(wrong.out.empty());
 }
+
+TEST_CASE("REPRODUCTION.md's summary regenerates byte for byte from the databases",
+          "[cli][golden][summary]") {
+  const fs::path root(HOPPERFLOW_SOURCE_DIR);
+  std::ifstream in(root / "results" / "REPRODUCTION.md");
+  std::stringstream committed;
+  committed << in.rdbuf();
+  const CommandResult summary = run_hopperflow(
+      "study summary " + (root / "results" / "summary.json").string() + " --root " + root.string());
+  INFO(summary.err);
+  REQUIRE(summary.status == 0);
+  CHECK_THAT(summary.out, Catch::StartsWith("| claim | paper says |"));
+  const std::string between = "<!-- summary:begin -->\n" + summary.out + "<!-- summary:end -->";
+  CHECK_THAT(committed.str(), Catch::Contains(between));
+}
+
+TEST_CASE("a claim the databases cannot answer is refused, naming the claim and the field",
+          "[cli][summary]") {
+  const fs::path root(HOPPERFLOW_SOURCE_DIR);
+  const std::string claims = (fs::temp_directory_path() / "hopperflow_bad_claims.json").string();
+  auto refused = [&](const std::string& json, const std::string& field) {
+    std::ofstream(claims) << json;
+    const CommandResult r = run_hopperflow("study summary " + claims + " --root " + root.string());
+    INFO(json << "\n" << r.err);
+    CHECK(r.status == 2);
+    CHECK_THAT(r.err, Catch::Contains(field));
+    CHECK(r.out.empty());
+  };
+  refused(R"({"claims": [{"claim": "c", "paper": "p", "rule": "guess"}]})", "claims[0].rule");
+  refused(R"({"claims": [{"claim": "c", "paper": "p", "rule": "outcome",
+             "db": "results/nothing.sqlite", "cells": [{"params": {}, "expect": "total"}]}]})",
+          "claims[0].db");
+  refused(R"({"claims": [{"claim": "c", "paper": "p", "rule": "outcome",
+             "db": "results/calibration-2d.sqlite",
+             "cells": [{"params": {"B": 18}, "expect": "total"}]}]})",
+          "claims[0].cells[0].params");
+  refused(R"({"claims": [{"claim": "c", "paper": "p", "rule": "outcome",
+             "db": "results/calibration-2d.sqlite",
+             "cells": [{"params": {"B": 18, "cohesion_range": 0.01875}, "expect": "flows"}]}]})",
+          "claims[0].cells[0].expect");
+  refused(R"({"claims": [{"claim": "c", "paper": "p", "rule": "protocol",
+             "db": "results/calibration-2d.sqlite"}]})",
+          "claims[0].db");
+}

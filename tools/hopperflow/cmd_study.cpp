@@ -2,9 +2,16 @@
 // (results/REPRODUCTION.md). `study collapse`: which vibration variable P(total) and the time to
 // discharge follow, over probability sweeps at several amplitudes (sweeps/collapse_study.hpp).
 // `study arch`: where the blocked arch stands when vibration starts (sweeps/arch_study.hpp).
+// `study summary`: the paper's claims beside the databases' answers (sweeps/summary.hpp).
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
 #include "command.hpp"
+#include "common/input_error.hpp"
 #include "sweeps/arch_study.hpp"
 #include "sweeps/collapse_study.hpp"
+#include "sweeps/summary.hpp"
 
 namespace hopperflow::cli {
 namespace {
@@ -33,6 +40,25 @@ int study_arch(const ArchOptions& o) {
   const std::vector<sweeps::ArchCell> cells =
       sweeps::run_arch_study(o.sweeps, o.threads, o.strong, o.f);
   print_or_write(o.out, sweeps::arch_markdown(cells, o.strong, o.f));
+  return 0;
+}
+
+struct SummaryOptions {
+  std::string claims, root = ".", into, out;
+};
+
+int study_summary(const SummaryOptions& o) {
+  const std::string table = sweeps::summary_markdown(sweeps::summarise(o.claims, o.root));
+  if (o.into.empty()) {
+    print_or_write(o.out, table);
+    return 0;
+  }
+  std::ifstream in(o.into);
+  if (!in) throw InputError("--into", "cannot read '" + o.into + "'");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const std::string spliced = sweeps::splice_summary(text.str(), table);
+  write_file(o.into, spliced);
   return 0;
 }
 
@@ -81,6 +107,21 @@ void add_study_command(CLI::App& app, Action& action) {
                    "that still held there: where the arch stands after vibration")
       ->check(CLI::Range(0.0, 1e6));
   arch->callback([&action] { action = [] { return study_arch(a); }; });
+  static SummaryOptions m;
+  CLI::App* sum = study->add_subcommand(
+      "summary",
+      "The paper's claims beside what the databases give, each with the verdict of a rule\n"
+      "stated beside it (claims file: results/summary.json; the rules: sweeps/summary.hpp):\n"
+      "a Markdown table on stdout, to --out, or spliced into --into between the lines\n"
+      "'<!-- summary:begin -->' and '<!-- summary:end -->'");
+  sum->add_option("CLAIMS", m.claims, "claims file, e.g. results/summary.json")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sum->add_option("--root", m.root, "Folder the claims' database paths are relative to (.)");
+  sum->add_option("--out", m.out, "Write the table to this file instead of stdout");
+  sum->add_option("--into", m.into, "Replace the summary of this Markdown file (REPRODUCTION.md)")
+      ->check(CLI::ExistingFile);
+  sum->callback([&action] { action = [] { return study_summary(m); }; });
 }
 
 }  // namespace hopperflow::cli
