@@ -159,3 +159,23 @@ TEST_CASE("a claim the databases cannot answer is refused, naming the claim and 
              "db": "results/calibration-2d.sqlite"}]})",
           "claims[0].db");
 }
+
+TEST_CASE("the ground truth's block coverage regenerates byte for byte from its two databases",
+          "[cli][golden][groundtruth]") {
+  const fs::path results = fs::path(HOPPERFLOW_SOURCE_DIR) / "results";
+  std::ifstream in(results / "bench" / "groundtruth.md");
+  std::stringstream committed;
+  committed << in.rdbuf();
+  const CommandResult bench =
+      run_hopperflow("bench groundtruth " + (results / "groundtruth-2d-b12h6.sqlite").string() +
+                     " " + (results / "groundtruth-2d-b10h3.sqlite").string());
+  INFO(bench.err);
+  REQUIRE(bench.status == 0);
+  CHECK(bench.out == committed.str());
+  // Only a dense probability sweep is a ground truth.
+  const CommandResult refused =
+      run_hopperflow("bench groundtruth " + (results / "table4-2d-bisection16.sqlite").string());
+  CHECK(refused.status == 2);
+  CHECK_THAT(refused.err, Catch::Contains("no probability sweep"));
+  CHECK(refused.out.empty());
+}
