@@ -15,8 +15,9 @@ namespace {
 
 // The stored runs by (f, seed), and the grid they make.
 struct Dense {
-  std::map<std::pair<double, std::uint64_t>, RunOutcome> runs;  // replicate = seed - first seed
-  std::vector<double> f;                                        // increasing, f[0] = 0
+  // By (f / step, seed); replicate = seed - first seed.
+  std::map<std::pair<long, std::uint64_t>, RunOutcome> runs;
+  std::vector<double> f;  // increasing, f[0] = 0
   std::uint64_t first_seed = 0;
   int seeds = 0;
 };
@@ -48,7 +49,7 @@ Dense dense_of(const std::string& db) {
   for (const StoredRun& r : stored) {
     const int replicate = static_cast<int>(r.seed - d.first_seed);
     std::optional<double> t90;  // the search's "c" flag only: not part of the check
-    d.runs[{r.f, r.seed}] = {
+    d.runs[{std::lround(r.f / step), r.seed}] = {
         {r.f, replicate}, r.flow == "total", r.status != dem::RunStatus::ok, t90};
   }
   if (d.runs.size() != d.f.size() * seeds.size())
@@ -65,8 +66,8 @@ DenseValues values_of(const Dense& d, double level) {
   std::map<double, std::pair<int, int>> kn;
   for (const auto& [key, r] : d.runs) {
     if (r.unstable) continue;
-    points.emplace_back(key.first, r.total);
-    auto& [k, n] = kn[key.first];
+    points.emplace_back(r.request.f, r.total);
+    auto& [k, n] = kn[r.request.f];
     k += r.total ? 1 : 0, ++n;
   }
   auto share = [&](double f) {
@@ -116,7 +117,8 @@ GroundTruthCoverage groundtruth_coverage(const std::string& db, const Statistica
          round = c.out_of_seeds ? std::vector<RunRequest>{} : search.next()) {
       for (const RunRequest& r : round) {
         const auto it =
-            d.runs.find({r.f, d.first_seed + static_cast<std::uint64_t>(b * block + r.replicate)});
+            d.runs.find({std::lround(r.f / step),
+                         d.first_seed + static_cast<std::uint64_t>(b * block + r.replicate)});
         if (r.replicate >= block || it == d.runs.end()) {
           c.out_of_seeds = true;
           continue;

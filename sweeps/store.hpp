@@ -37,6 +37,7 @@ struct StoredRun {
   // Its vibration (dem::vibration_measures; 0 unvibrated): Gamma, the peak surface speed (m/s)
   // and the cycles run from t_vib to its stop.
   double gamma = 0.0, peak_speed = 0.0, cycles = 0.0;
+  std::optional<double> ended;  // s: when it ended (t_end, a stop), its curve's last point
 };
 
 // A run's discharge curve: simulation time (s) and the fraction discharged by then.

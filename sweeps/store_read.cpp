@@ -211,11 +211,13 @@ StoredRun read_run(const Statement& st) {
   r.gamma = st.real(15);
   r.peak_speed = st.real(16);
   r.cycles = st.real(17);
+  r.ended = st.opt(18);
   return r;
 }
 constexpr const char* kRunColumns =
     "SELECT cell_id, f, discharged_fraction, t50, t90, status, flow, max_overlap, wall_seconds, "
-    "seed, run_id, t10, N, finished_at, stopped_early, gamma, peak_speed, cycles FROM runs";
+    "seed, run_id, t10, N, finished_at, stopped_early, gamma, peak_speed, cycles, "
+    "(SELECT MAX(c.t) FROM curves c WHERE c.run_id = runs.run_id) FROM runs";
 }  // namespace
 
 std::vector<StoredRun> Store::runs() const {

@@ -128,9 +128,12 @@ SummaryRow outcome_row(const nlohmann::json& claim, const std::string& root,
       throw InputError(at + ".params", "required, an object of parameter values");
     const Found f = find_cell(src, cells[i]["params"], at);
     const BinomialEstimate& p = f.m->p_total[f.r][f.c];
-    const auto& [sum, n] = src.fraction.at(f.cell);
-    const double mean = n > 0 ? sum / n : 0.0;
-    if (expect == "partial")
+    const auto counted = src.fraction.find(f.cell);
+    const int n = counted == src.fraction.end() ? 0 : counted->second.second;
+    const double mean = n > 0 ? counted->second.first / n : 0.0;
+    if (n == 0)
+      sides.push_back(0);  // no run counts: nothing to say
+    else if (expect == "partial")
       sides.push_back(mean >= 0.1 && mean <= 0.9 ? 1 : -1);
     else if (p.lo > 0.5 || p.hi < 0.5)
       sides.push_back((p.lo > 0.5) == (expect == "total") ? 1 : -1);
@@ -214,6 +217,10 @@ SummaryRow same_fcrit_row(const nlohmann::json& claim, const std::string& root,
     if (!sources.back().second.tables.statistical)
       throw InputError(at + ".db",
                        "'" + sources.back().second.path + "' holds no statistical f_crit sweep");
+    // Stored intervals are clipped to [0, f_max]: compared only on one f_max.
+    if (sources.back().second.tables.f_max != sources.front().second.tables.f_max)
+      throw InputError(at + ".db", "'" + sources.back().second.path +
+                                       "' searches to another f_max than the first database");
   }
   if (!claim.contains("resolution") || !claim["resolution"].is_number() ||
       !(claim["resolution"].get<double>() > 0.0))

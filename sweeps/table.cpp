@@ -359,6 +359,7 @@ std::optional<ProtocolMatrix> protocol_matrix(const SweepSpec& spec, const std::
 
 std::pair<double, bool> first_break(const StoredRun& r, const dem::Scene& s) {
   if (r.t10) return {std::max(0.0, *r.t10 - s.t_vib), true};
+  if (r.ended) return {std::max(0.0, *r.ended - s.t_vib), false};
   return {r.f > 0.0 ? r.cycles / r.f : s.t_end - s.t_vib, false};
 }
 

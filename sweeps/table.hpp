@@ -72,8 +72,10 @@ struct Tables {
 Tables build_tables(const Store& store);
 
 // Survival in time (SPEC section 4): a run's time from t_vib to its arch's first break (t10, 10 %
-// discharged; 0 if before t_vib), or, right-censored, to its end (t_end, an early stop, or the
-// 90 % stop of a run that broke before) when it never broke.
+// discharged; 0 if before t_vib), or, right-censored, to its end when it never broke: its curve's
+// last point (t_end or an early stop), else t_vib + cycles / f (t_end unvibrated). A stop is not
+// independent of the run (it ends runs that flow slowly), so curves of sweeps run with the early
+// stop are read from fewer runs in the window's last hundredths of a second.
 std::pair<double, bool> first_break(const StoredRun& r, const dem::Scene& s);
 // A cell's Kaplan-Meier curves of those times, one per frequency (runs that ended ok), so that
 // P(first break within T of vibration) = 1 - S(T) can be read for any T up to the runs' end.

@@ -236,7 +236,9 @@ def check_click(browser, section, index, db, cell_id):
         definition = json.loads(con.execute("SELECT definition FROM sweep").fetchone()[0])
         timed = definition.get("mode") == "probability" or (
             definition.get("mode") == "fcrit" and definition.get("fcrit", {}).get("method") == "statistical")
-        charts = 3 if timed else 2
+        counted = con.execute("SELECT COUNT(*) FROM runs WHERE cell_id = ? AND status = 'ok'",
+                              (cell_id,)).fetchone()[0]
+        charts = 3 if timed and counted > 0 else 2
         check(len(drawn) == charts and min(drawn) > 0,
               "%s: cell %d's %d charts drew %s points" % (db, cell_id, charts, drawn))
     return len(stored)

@@ -29,7 +29,11 @@ TEST_CASE("a run's first break is its t10 after t_vib, or censored where it ende
   check(run(50.0, 0.05, 0.0), 0.0, true);  // broke before t_vib
   // Stopped early after 10 cycles at 50 Hz: censored at 0.2 s, not at t_end.
   check(run(50.0, std::nullopt, 10.0), 0.2, false);
-  check(run(0.0, std::nullopt, 0.0), 0.3, false);  // unvibrated: t_end
+  check(run(0.0, std::nullopt, 0.0), 0.3, false);  // unvibrated, no curve: t_end
+  // An unvibrated run stopped early at 0.35 s: censored there (its curve's last point).
+  StoredRun stopped = run(0.0, std::nullopt, 0.0);
+  stopped.ended = 0.35;
+  check(stopped, 0.25, false);
 }
 
 TEST_CASE("first-break curves are Kaplan-Meier per frequency, censored runs at risk until they end",
