@@ -131,14 +131,11 @@ SummaryRow outcome_row(const nlohmann::json& claim, const std::string& root,
     const auto counted = src.fraction.find(f.cell);
     const int n = counted == src.fraction.end() ? 0 : counted->second.second;
     const double mean = n > 0 ? counted->second.first / n : 0.0;
-    if (n == 0)
-      sides.push_back(0);  // no run counts: nothing to say
-    else if (expect == "partial")
-      sides.push_back(mean >= 0.1 && mean <= 0.9 ? 1 : -1);
-    else if (p.lo > 0.5 || p.hi < 0.5)
-      sides.push_back((p.lo > 0.5) == (expect == "total") ? 1 : -1);
-    else
-      sides.push_back(0);
+    // 1 on the paper's side, -1 on the other, 0 undecided (or no run counts).
+    const bool decided = n > 0 && (expect == "partial" || p.lo > 0.5 || p.hi < 0.5);
+    const bool agrees =
+        expect == "partial" ? mean >= 0.1 && mean <= 0.9 : (p.lo > 0.5) == (expect == "total");
+    sides.push_back(!decided ? 0 : agrees ? 1 : -1);
     if (!ours.empty()) ours += "; ";
     ours += (cells[i].contains("label") ? text_of(cells[i], "label", at) + ": " : "") +
             f.m->dem[f.r][f.c];
