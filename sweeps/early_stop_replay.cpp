@@ -23,16 +23,15 @@ struct Verdict {
 };
 
 // The class a run stopped with `fraction` is given: total or not, and with e.none > 0 none or
-// partial.
-int stopped_class(const dem::EarlyStop& e, double fraction) {
-  if (fraction >= e.total) return 2;
-  return e.none > 0.0 && fraction >= e.none ? 1 : 0;
+// partial (with e.none = 0 every run that is not total is "partial").
+FlowClass stopped_class(const dem::EarlyStop& e, double fraction) {
+  return classify(fraction, Thresholds{e.none, e.total});
 }
 
 Verdict judge(const std::vector<CurvePoint>& curve, const dem::EarlyStop& e, double t_vib,
               double t_end, double final_fraction) {
   Verdict v;
-  const int final_class = stopped_class(e, final_fraction);
+  const FlowClass final_class = stopped_class(e, final_fraction);
   for (std::size_t i = 0; i < curve.size(); ++i) {
     if (curve[i].t < t_vib) continue;
     if (!v.stop && dem::class_decided(e, curve[i].fraction, curve[i].t, t_end)) v.stop = i;

@@ -113,8 +113,7 @@ GroundTruthCoverage groundtruth_coverage(const std::string& db, const Statistica
     c.first_seed = static_cast<int>(d.first_seed) + b * block;
     StatisticalSearch search(s, f_max, step);
     std::vector<RunOutcome> answered;
-    for (std::vector<RunRequest> round = search.next(); !round.empty() && !c.out_of_seeds;
-         round = c.out_of_seeds ? std::vector<RunRequest>{} : search.next()) {
+    for (std::vector<RunRequest> round = search.next(); !round.empty(); round = search.next()) {
       for (const RunRequest& r : round) {
         const auto it =
             d.runs.find({std::lround(r.f / step),
@@ -128,6 +127,7 @@ GroundTruthCoverage groundtruth_coverage(const std::string& db, const Statistica
         answered.push_back(o);
         if (!c.out_of_seeds) search.add(r, o.total, o.unstable);
       }
+      if (c.out_of_seeds) break;  // the search would ask for runs the block does not have
     }
     c.result = c.out_of_seeds ? evaluate_runs(answered, s, f_max, step) : search.result();
     c.p0 = holds(c.result.p0, out.dense.p0);
