@@ -7,6 +7,7 @@ add_library(hopperflow_sweeps STATIC
   arch_study.cpp
   onset.cpp
   protocol.cpp
+  binomial.cpp
   statistical.cpp
   synthetic.cpp
   groundtruth.cpp

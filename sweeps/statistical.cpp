@@ -14,44 +14,6 @@ namespace hopperflow::sweeps {
 
 namespace {
 
-// P(X <= k) for X ~ Binomial(n, p), 0 < p < 1, by summing the terms in log space.
-double binomial_cdf(int k, int n, double p) {
-  if (k < 0) return 0.0;
-  if (k >= n) return 1.0;
-  double sum = 0.0;
-  for (int j = 0; j <= k; ++j)
-    sum += std::exp(std::lgamma(n + 1.0) - std::lgamma(j + 1.0) - std::lgamma(n - j + 1.0) +
-                    j * std::log(p) + (n - j) * std::log1p(-p));
-  return std::min(1.0, sum);
-}
-
-// The p in (0, 1) where the decreasing function g(p) = target, by bisection.
-template <class G>
-double solve_decreasing(G&& g, double target) {
-  double lo = 0.0, hi = 1.0;
-  for (int it = 0; it < 200 && hi - lo > 1e-12; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (g(mid) > target ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
-
-}  // namespace
-
-BinomialEstimate clopper_pearson(int k, int n, double confidence) {
-  if (n <= 0) return {std::nan(""), std::nan(""), std::nan("")};
-  const double tail = 0.5 * (1.0 - confidence);
-  BinomialEstimate e;
-  e.p = static_cast<double>(k) / n;
-  // lo: P(X >= k | lo) = tail; hi: P(X <= k | hi) = tail. Both tails fall as p falls / rises.
-  e.lo = k == 0 ? 0.0
-                : solve_decreasing([&](double p) { return binomial_cdf(k - 1, n, p); }, 1.0 - tail);
-  e.hi = k == n ? 1.0 : solve_decreasing([&](double p) { return binomial_cdf(k, n, p); }, tail);
-  return e;
-}
-
-namespace {
-
 std::string number(double v, double f_max) {
   char buf[32];
   std::snprintf(buf, sizeof buf, f_max >= 20 ? "%.0f" : "%.1f", v);
@@ -355,10 +317,14 @@ StatisticalResult evaluate_runs(const std::vector<RunOutcome>& runs_in,
   const OnsetModel model(f_max, s.level, s.confidence, OnsetModel::Grid::for_step(f_max, step));
   const OnsetFit fit = model.fit(runs, 61);
   out.p0 = fit.p0, out.p_max = fit.p_max, out.f_on = fit.f_on, out.f_crit = fit.f_crit;
-  // P0 is observed directly: its estimate is the share of the unvibrated runs that emptied
-  // (unbiased, where a posterior median is pulled off 0 and 1 by the prior).
+  // P0 is observed directly, by the unvibrated runs, one a packing and the packings independent:
+  // the share that emptied and its Jeffreys interval. The joint fit's interval is not used: its
+  // P0 <= P_max constraint pushes it below the truth where vibration does nothing.
   for (const FrequencyCount& c : counts_of(runs))
-    if (c.f == 0.0 && c.n > 0) out.p0.median = static_cast<double>(c.k) / c.n;
+    if (c.f == 0.0 && c.n > 0) {
+      const BinomialEstimate e = jeffreys(c.k, c.n, s.confidence);
+      out.p0 = {e.p, e.lo, e.hi};
+    }
   out.p_zero = fit.p_zero, out.p_finite = fit.p_finite, out.p_infinite = fit.p_infinite;
   out.p_effect = fit.p_effect, out.rho = fit.rho;
   const double conf = out.confidence = s.confidence;

@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "sweeps/binomial.hpp"
 #include "sweeps/onset.hpp"
 
 namespace hopperflow::sweeps {
@@ -28,13 +29,6 @@ struct StatisticalSettings {
   double p_width = 0.3;    // target P_max stops once its interval is this narrow
   int max_runs = 64;       // budget of runs per cell, the first 2 x replicates at 0 and f_max
 };
-
-// P(total) of a cell from k total runs of n: k / n and its exact (Clopper-Pearson) central
-// interval of the given confidence; every bound NaN when n = 0.
-struct BinomialEstimate {
-  double p = 0.0, lo = 0.0, hi = 0.0;
-};
-BinomialEstimate clopper_pearson(int k, int n, double confidence);
 
 // Runs of a cell at one frequency: n that count (unstable ones excluded), k of them total.
 struct FrequencyCount {

@@ -425,8 +425,9 @@ void Store::write_statistical(int cell, const StatisticalResult& r, double f_max
   }
 }
 
-// Schema 5 -> 6: every settled statistical cell fitted again, by the onset model, to the runs it
-// holds (whichever search chose them), so that its table states what this method says of them.
+// Schema 5 -> 6 and 6 -> 7: every settled statistical cell fitted again, by the onset model, to
+// the runs it holds (whichever search chose them), so that its table states what this method
+// says of them.
 void Store::refit_statistical_cells() {
   const json def = definition();
   if (!def.is_object() || def.value("mode", std::string()) != "fcrit" ||

@@ -107,10 +107,10 @@ enum class Journal { wal, rollback };
 // The layout version of the database file (PRAGMA user_version). Files of an older schema (1: no
 // user_version, before seeds were recorded; 2: before escaped particles were counted; 3: before
 // runs could stop early; 4: before runs stored their Gamma, peak speed and cycles; 5: before the
-// onset model's quantities, whose upgrade fits them to every statistical cell's stored runs) are
-// upgraded in place by any command that writes, and refused by read-only ones with the command to
-// run.
-inline constexpr int kSchemaVersion = 6;
+// onset model's quantities, whose upgrade fits them to every statistical cell's stored runs; 6:
+// before P0's Jeffreys interval, whose upgrade fits the cells again) are upgraded in place by any
+// command that writes, and refused by read-only ones with the command to run.
+inline constexpr int kSchemaVersion = 7;
 
 // The lock file a running `hopperflow sweep` holds (flock, exclusive) beside its database: one
 // sweep per file, and how `report` tells that a sweep is writing it.

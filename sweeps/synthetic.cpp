@@ -145,23 +145,29 @@ namespace {
 struct Accumulator {
   QuantityCoverage* q;
   double sum = 0.0, sum2 = 0.0;
-  int errors = 0;
-  void add(const Estimate& e, double truth) {
-    ++q->cells;
-    q->covered += e.lo - 1e-9 <= truth && truth <= e.hi + 1e-9 ? 1 : 0;
-    if (std::isfinite(truth) && std::isfinite(e.median) && truth != kFcritZero &&
+  void add(const Estimate& e, double truth, bool at_bound, bool stated) {
+    const bool covered = e.lo - 1e-9 <= truth && truth <= e.hi + 1e-9;
+    if (at_bound)
+      ++q->at_bound, q->at_bound_covered += covered ? 1 : 0;
+    else
+      ++q->cells, q->covered += covered ? 1 : 0;
+    if (stated && std::isfinite(truth) && std::isfinite(e.median) && truth != kFcritZero &&
         e.median != kFcritZero) {
       const double err = e.median - truth;
-      sum += err, sum2 += err * err, ++errors;
+      sum += err, sum2 += err * err, ++q->stated;
     }
   }
   void finish() {
-    if (errors == 0) return;
-    q->bias = sum / errors;
-    const double sd = std::sqrt(std::max(0.0, sum2 / errors - q->bias * q->bias));
-    q->bias_se = sd / std::sqrt(static_cast<double>(errors));
+    if (q->stated == 0) return;
+    q->bias = sum / q->stated;
+    const double sd = std::sqrt(std::max(0.0, sum2 / q->stated - q->bias * q->bias));
+    q->bias_se = sd / std::sqrt(static_cast<double>(q->stated));
   }
 };
+
+bool near_bound(double p) {
+  return p < kBoundBand || p > 1.0 - kBoundBand;
+}
 
 int class_of(double f_crit) {
   return f_crit == kFcritZero ? 0 : std::isinf(f_crit) ? 2 : 1;
@@ -181,10 +187,12 @@ CoverageStudy coverage_study(Generator g, int cells, const StatisticalSettings& 
   for (int k = 0; k < cells; ++k) {
     SyntheticCell cell(g, rng, f_max, s.level);
     const StatisticalResult r = run_adaptive(cell, s, f_max, step, rng);
-    p0.add(r.p0, cell.p0());
-    p_max.add(r.p_max, cell.p_max());
-    if (cell.has_onset()) f_on.add(r.f_on, cell.f_on());
-    f_crit.add(r.f_crit, cell.f_crit());
+    p0.add(r.p0, cell.p0(), near_bound(cell.p0()), true);
+    p_max.add(r.p_max, cell.p_max(), near_bound(cell.p_max()), true);
+    const bool onset_stated = r.p_effect >= s.confidence && !r.onset_gap;
+    if (cell.has_onset()) f_on.add(r.f_on, cell.f_on(), false, onset_stated);
+    f_crit.add(r.f_crit, cell.f_crit(), class_of(cell.f_crit()) != 1,
+               r.kind == StatisticalResult::finite);
     const int stated = r.kind == StatisticalResult::zero       ? 0
                        : r.kind == StatisticalResult::finite   ? 1
                        : r.kind == StatisticalResult::infinite ? 2

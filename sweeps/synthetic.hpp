@@ -63,9 +63,17 @@ StatisticalResult run_adaptive(SyntheticCell& cell, const StatisticalSettings& s
                                double step, dem::Random& rng);
 
 // Coverage of one reported quantity over cells: how often the interval held the truth, and the
-// bias of the median with its standard error.
+// bias of the median with its standard error. The coverage counts the cells whose truth lies
+// inside the quantity's range; a truth at a bound (a probability within kBoundBand of 0 or 1, an
+// f_crit of 0 or infinity) is counted apart, since an interval that reaches the bound, as an
+// exact binomial one does, covers it by construction. The bias counts the cells whose value the
+// tool states as a number (f_on where the effect is decided and probed, f_crit where its class
+// is decided finite; P0 and P_max always).
+inline constexpr double kBoundBand = 0.05;
 struct QuantityCoverage {
-  int cells = 0, covered = 0;
+  int cells = 0, covered = 0;  // truth inside the range
+  int at_bound = 0, at_bound_covered = 0;
+  int stated = 0;  // cells in the bias
   double bias = 0.0, bias_se = 0.0;
   double coverage() const { return cells > 0 ? static_cast<double>(covered) / cells : 0.0; }
 };

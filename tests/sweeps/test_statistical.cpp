@@ -36,16 +36,20 @@ void check_generator(Generator g, std::uint64_t seed) {
   const StatisticalSettings s;
   const CoverageStudy c = coverage_study(g, 150, s, 150.0, 5.0, seed);
   auto show = [](const QuantityCoverage& q) {
-    return std::to_string(q.covered) + "/" + std::to_string(q.cells) + ", bias " +
+    return std::to_string(q.covered) + "/" + std::to_string(q.cells) + " (at a bound " +
+           std::to_string(q.at_bound_covered) + "/" + std::to_string(q.at_bound) + "), bias " +
            std::to_string(q.bias) + " +- " + std::to_string(q.bias_se);
   };
   INFO(to_string(g) << ": P0 " << show(c.p0) << "; P_max " << show(c.p_max) << "; f_on "
                     << show(c.f_on) << "; f_crit " << show(c.f_crit) << "; stated " << c.stated
                     << ", wrong " << c.wrong);
-  CHECK(c.p0.coverage() >= kCoverageFloor);
-  CHECK(c.p_max.coverage() >= kCoverageFloor);
-  if (c.f_on.cells > 0) CHECK(c.f_on.coverage() >= kCoverageFloor);
-  CHECK(c.f_crit.coverage() >= kCoverageFloor);
+  for (const QuantityCoverage* q : {&c.p0, &c.p_max, &c.f_on, &c.f_crit}) {
+    if (q->cells > 0) CHECK(q->coverage() >= kCoverageFloor);
+    // Truths at a bound are few in some generators: the floor less three standard errors.
+    if (q->at_bound > 0)
+      CHECK(q->at_bound_covered >=
+            kCoverageFloor * q->at_bound - 3.0 * std::sqrt(0.09 * q->at_bound));
+  }
   // A stated class is wrong at most as often as the confidence allows (plus three SEs).
   CHECK(c.wrong <= 0.1 * c.stated + 3.0 * std::sqrt(0.09 * std::max(1, c.stated)));
 }
@@ -316,4 +320,48 @@ TEST_CASE("the Clopper-Pearson interval of P(total) has its textbook values and 
   CHECK(wide.lo < three.lo);
   CHECK(wide.hi > three.hi);
   CHECK(std::isnan(clopper_pearson(0, 0, 0.9).p));
+}
+
+TEST_CASE("the incomplete beta function has its closed forms", "[sweeps][probability]") {
+  const double pi = std::acos(-1.0);
+  for (const double x : {0.001, 0.05, 0.3, 0.5, 0.77, 0.999}) {
+    INFO("x = " << x);
+    // Beta(1/2, 1/2) is the arcsine law; Beta(1/2, 1) has F = sqrt(x); Beta(1, b) F = 1 - (1-x)^b.
+    CHECK(incomplete_beta(0.5, 0.5, x) ==
+          Approx(2.0 / pi * std::asin(std::sqrt(x))).epsilon(1e-10));
+    CHECK(incomplete_beta(0.5, 1.0, x) == Approx(std::sqrt(x)).epsilon(1e-10));
+    CHECK(incomplete_beta(1.0, 7.5, x) == Approx(1.0 - std::pow(1.0 - x, 7.5)).epsilon(1e-10));
+    // Integer parameters: I_x(2, 3) = P(Binomial(4, x) >= 2).
+    const double q = 1.0 - x;
+    CHECK(incomplete_beta(2.0, 3.0, x) ==
+          Approx(1.0 - std::pow(q, 4) - 4.0 * x * std::pow(q, 3)).epsilon(1e-10));
+  }
+  CHECK(incomplete_beta(3.0, 4.0, 0.0) == 0.0);
+  CHECK(incomplete_beta(3.0, 4.0, 1.0) == 1.0);
+}
+
+TEST_CASE("the Jeffreys interval cuts the tails of Beta(k + 1/2, n - k + 1/2)",
+          "[sweeps][probability]") {
+  for (const auto& [k, n] : {std::pair{1, 8}, {3, 16}, {8, 8}, {0, 24}, {12, 24}}) {
+    INFO(k << " of " << n);
+    const BinomialEstimate e = jeffreys(k, n, 0.9);
+    CHECK(e.p == Approx(static_cast<double>(k) / n));
+    // Its ends at 0 when nothing emptied and at 1 when everything did, else the 5 % tails.
+    if (k == 0)
+      CHECK(e.lo == 0.0);
+    else
+      CHECK(incomplete_beta(k + 0.5, n - k + 0.5, e.lo) == Approx(0.05).margin(1e-9));
+    if (k == n)
+      CHECK(e.hi == 1.0);
+    else
+      CHECK(incomplete_beta(k + 0.5, n - k + 0.5, e.hi) == Approx(0.95).margin(1e-9));
+    // Mirror symmetry.
+    const BinomialEstimate m = jeffreys(n - k, n, 0.9);
+    CHECK(e.lo == Approx(1.0 - m.hi).margin(1e-9));
+  }
+  // Narrower than the exact interval it is compared with (Brown, Cai & DasGupta 2001).
+  const BinomialEstimate j = jeffreys(3, 16, 0.9), cp = clopper_pearson(3, 16, 0.9);
+  CHECK(j.lo > cp.lo);
+  CHECK(j.hi < cp.hi);
+  CHECK(std::isnan(jeffreys(0, 0, 0.9).p));
 }

@@ -27,9 +27,15 @@ struct FcritBenchOptions {
 };
 
 std::string coverage_cell(const sweeps::QuantityCoverage& q, int digits) {
-  if (q.cells == 0) return "\u2013";
-  return fixed(q.coverage(), 3) + " (" + std::to_string(q.cells) + "); bias " +
-         fixed(q.bias, digits) + " \u00b1 " + fixed(q.bias_se, digits);
+  if (q.cells + q.at_bound == 0) return "\u2013";
+  std::string out = q.cells > 0 ? fixed(q.coverage(), 3) + " (" + std::to_string(q.cells) + ")"
+                                : std::string("\u2013");
+  if (q.at_bound > 0)
+    out += "; at a bound " + std::to_string(q.at_bound_covered) + "/" + std::to_string(q.at_bound);
+  if (q.stated > 0)
+    out += "; bias " + fixed(q.bias, digits) + " \u00b1 " + fixed(q.bias_se, digits) + " (" +
+           std::to_string(q.stated) + ")";
+  return out;
 }
 
 int bench_fcrit(const FcritBenchOptions& o) {
@@ -42,9 +48,12 @@ int bench_fcrit(const FcritBenchOptions& o) {
         "runs). "
      << o.cells
      << " cells a generator. Each entry: the share of cells whose 90 % interval holds the true "
-        "value (cells counted), and the bias of the median with its standard error; f_on only "
-        "where vibration raises P by 0.1 or more, the bias of f_crit only where both are "
-        "finite.\n\n"
+        "value (cells counted), over the cells whose truth lies inside the range; apart, the "
+        "cells whose truth is at a bound (P0 or P_max within 0.05 of 0 or 1, f_crit 0 or "
+        "\u221e) and how many of their intervals reach it; the bias of the median with its "
+        "standard error over the cells where the tool states the value as a number (f_on where "
+        "the effect is decided and probed, f_crit where its class is decided finite; cells "
+        "counted). f_on only where vibration raises P by 0.1 or more.\n\n"
      << "| generator | P0 | P_max | f_on (Hz) | f_crit (Hz) | class stated, wrong | median runs "
         "| mean rho |\n"
      << "|---|---|---|---|---|---|---|---|\n";
