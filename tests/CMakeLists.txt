@@ -64,8 +64,12 @@ add_dependencies(hopperflow_tests hopperflow)
 # The sanitizer build ignores fontconfig's caches, which it keeps until exit by design.
 # -w NoTests: an entry whose name matches no test (e.g. a name with ';', which ctest splits)
 # fails instead of passing without running anything.
-catch_discover_tests(hopperflow_tests EXTRA_ARGS -w NoTests PROPERTIES ENVIRONMENT
-                     "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tools/lsan.supp")
+catch_discover_tests(hopperflow_tests TEST_SPEC "~[lanes]" EXTRA_ARGS -w NoTests PROPERTIES
+                     ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tools/lsan.supp")
+# The cases that need AVX-512 (tag [lanes]): on a processor without it they end with exit 77
+# (tests/skip.hpp) and ctest reports them skipped, not passed.
+catch_discover_tests(hopperflow_tests TEST_SPEC "[lanes]" EXTRA_ARGS -w NoTests PROPERTIES
+                     ENVIRONMENT "HOPPERFLOW_SKIP_EXIT=77" SKIP_RETURN_CODE 77)
 
 # tools/slurm/submit without a cluster, then against a real one-node Slurm on this machine
 # (installed from Debian if missing; skipped, exit 77, with the reason printed when it cannot be).

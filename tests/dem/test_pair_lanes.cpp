@@ -11,6 +11,7 @@
 
 #include "dem/hopper.hpp"
 #include "dem/pair_kernel.hpp"
+#include "skip.hpp"
 
 using namespace hopperflow::dem;
 
@@ -179,7 +180,7 @@ RunResult run_with(const Scene& s, PairKernel kernel) {
 TEST_CASE("the lanes give the scalar pair kernel's forces, torques, histories and mark to the bit",
           "[dem][lanes]") {
   if (!pair_lanes_supported()) {
-    WARN("this processor has no AVX-512F and VL: the lanes are not run here");
+    hopperflow::testing::skip_case("this processor has no AVX-512F and VL: the lanes are not run");
     return;
   }
   SECTION("3D, cohesive") {
@@ -199,7 +200,7 @@ TEST_CASE("the lanes give the scalar pair kernel's forces, torques, histories an
 TEST_CASE("a 2D or 3D run is the same to the bit with the lanes and the scalar pair kernel",
           "[dem][lanes]") {
   if (!pair_lanes_supported()) {
-    WARN("this processor has no AVX-512F and VL: the lanes are not run here");
+    hopperflow::testing::skip_case("this processor has no AVX-512F and VL: the lanes are not run");
     return;
   }
   for (const int dim : {3, 2})
@@ -231,7 +232,7 @@ TEST_CASE("a 2D or 3D run is the same to the bit with the lanes and the scalar p
 }
 
 TEST_CASE("the pair kernel is chosen by name, and the lanes only where the processor has them",
-          "[dem][lanes]") {
+          "[dem][kernel]") {
   CHECK(std::string(pair_kernel_name(PairKernel::scalar)) == "scalar");
   CHECK(std::string(pair_kernel_name(PairKernel::lanes)) == "lanes");
   const PairKernel before = pair_kernel();
