@@ -100,6 +100,9 @@ set_tests_properties(style.clang_format PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME style.clang_tidy COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/style/clang_tidy.sh
                                        ${CMAKE_BINARY_DIR})
 set_tests_properties(style.clang_tidy PROPERTIES SKIP_RETURN_CODE 77 COST 20000 LABELS lint)
+# No function over 80 lines unless it says why: .clang-tidy's size rule without a compiler, so
+# that it holds on every run (tests/style/function_size.sh).
+add_test(NAME style.function_size COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/style/function_size.sh)
 # No source over 500 lines (tests/style/file_size.sh).
 add_test(NAME style.file_size COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/style/file_size.sh)
 

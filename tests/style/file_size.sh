@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # No C++ source of the tree is over 500 lines, unless its first lines say why in a comment holding
-# "file-size:" (none does today); functions are held to 80 lines by clang-tidy.
+# "file-size:" (none does today); functions are held to 80 lines by tests/style/function_size.sh.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 if [ -d .git ] && command -v git >/dev/null 2>&1; then
