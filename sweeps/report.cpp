@@ -273,9 +273,9 @@ json report_data(const Store& store, const std::string& path,
   const std::vector<RunFolder> folders = scan_run_dirs(run_dirs);
   std::map<int, std::vector<StoredRun>> runs_of;  // for the first-break curves
   std::map<std::string, int> flows;
-  double run_seconds = 0.0;
   std::string first, last;
-  for (const StoredRun& r : store.runs()) {
+  const std::vector<StoredRun> all_runs = store.runs();
+  for (const StoredRun& r : all_runs) {
     json run = run_json(r);
     run["files"] = json::array();
     for (const RunFolder& folder : folders)
@@ -285,7 +285,6 @@ json report_data(const Store& store, const std::string& path,
                                   {"href", fs::proximate(file, out).generic_string()}});
     cells[std::to_string(r.cell)]["runs"].push_back(std::move(run));
     ++flows[r.status == dem::RunStatus::ok ? r.flow : "left out"];
-    run_seconds += r.wall_seconds;
     if (first.empty() || r.finished_at < first) first = r.finished_at;
     if (r.finished_at > last) last = r.finished_at;
     if (t.statistical || t.probability) runs_of[r.cell].push_back(r);
@@ -293,7 +292,7 @@ json report_data(const Store& store, const std::string& path,
   add_first_breaks(cells, runs_of, def, d["confidence"].get<double>());
   d["cells"] = std::move(cells);
   d["progress"] = {{"cells", stored.size()}, {"settled", settled},
-                   {"flows", flows},         {"run_seconds", rounded(run_seconds, 1)},
+                   {"flows", flows},         {"run_seconds", rounded(batch_seconds(all_runs), 1)},
                    {"first_run", first},     {"last_run", last}};
   json curves = json::object();
   for (const auto& [id, points] : store.curves(kReportCurvePoints)) {

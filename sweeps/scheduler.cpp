@@ -27,7 +27,7 @@ double seconds_since(Clock::time_point start) {
 struct Checkpoint {
   std::unique_ptr<dem::HopperRun<2>> two;
   std::unique_ptr<dem::HopperRun<3>> three;
-  double seconds = 0.0;  // wall time of the fill
+  double seconds = 0.0;  // wall time of the fill, as its runs' wall_seconds count it
   int uses = 0;
 };
 
@@ -182,14 +182,14 @@ class Scheduler {
       c = &t.work->checkpoints[t.replicate];  // map nodes stay put; this task alone uses it
     }
     auto& state = slot<Dim>(*c);
-    if (!state) {
+    const bool made = !state;
+    if (made) {
       dem::Scene s = scene;
       s.f = 0.0;
       s.seed = seed_of(*t.work, t.replicate);
-      const auto start = Clock::now();
       state = std::make_unique<dem::HopperRun<Dim>>(s);
       state->advance_to(std::min(s.t_vib, s.t_end));
-      c->seconds = seconds_since(start);
+      c->seconds = state->wall_seconds();
     }
     ++c->uses;
     dem::HopperRun<Dim> run = *state;  // the filled, settled state at t_vib
@@ -197,7 +197,10 @@ class Scheduler {
     if (options_.early_stop_margin > 0.0)
       run.set_early_stop(t.work->search.early_stop(options_.early_stop_margin));
     run.advance_to(scene.t_end);
-    return run.result();
+    dem::RunResult r = run.result();
+    r.shared_fill_seconds = c->seconds;
+    r.made_shared_fill = made;
+    return r;
   }
 
   void execute(Task& t) {

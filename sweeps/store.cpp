@@ -109,6 +109,8 @@ std::string runs_table(const std::string& name) {
   gamma         REAL NOT NULL DEFAULT 0,
   peak_speed    REAL NOT NULL DEFAULT 0,
   cycles        REAL NOT NULL DEFAULT 0,
+  fill_seconds  REAL,
+  fill_made     INTEGER NOT NULL DEFAULT 0,
   UNIQUE (cell_id, f, seed)
 );
 )sql";
@@ -191,6 +193,10 @@ void Store::upgrade(int from) {
     if (from < 5)
       for (const char* column : {"gamma", "peak_speed", "cycles"})  // 4 -> 5
         exec(std::string("ALTER TABLE runs ADD COLUMN ") + column + " REAL NOT NULL DEFAULT 0");
+    if (from < 8) {  // 7 -> 8: the fill's time apart; unknown (NULL) for the runs made before
+      exec("ALTER TABLE runs ADD COLUMN fill_seconds REAL");
+      exec("ALTER TABLE runs ADD COLUMN fill_made INTEGER NOT NULL DEFAULT 0");
+    }
   }
   if (!has_column("cells", "p0"))
     for (const char* column : kCellColumnsV6)  // 5 -> 6
@@ -332,7 +338,8 @@ void Store::add_run(int cell, double f, std::uint64_t seed, const json& params,
       "INSERT OR IGNORE INTO runs (cell_id, f, seed, params, status, diagnostic, flow, "
       "discharged_fraction, t10, t50, t90, max_overlap, N, fill_settled, steps, "
       "wall_seconds, code_version, finished_at, escaped, stopped_early, gamma, peak_speed, "
-      "cycles) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      "cycles, fill_seconds, fill_made) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+      "?, ?, ?, ?, ?, ?, ?, ?, ?)");
   s.bind(1, cell).bind(2, f).bind(3, static_cast<long>(seed)).bind(4, params.dump());
   s.bind(5, std::string(dem::to_string(r.status))).bind(6, r.diagnostic);
   s.bind(7, std::string(to_string(flow))).bind(8, r.discharged_fraction);
@@ -340,6 +347,7 @@ void Store::add_run(int cell, double f, std::uint64_t seed, const json& params,
   s.bind(13, r.N).bind(14, r.fill_settled ? 1 : 0).bind(15, r.steps).bind(16, r.wall_seconds);
   s.bind(17, code_version).bind(18, now_utc()).bind(19, r.escaped);
   s.bind(20, r.stopped_early ? 1 : 0).bind(21, r.gamma).bind(22, r.peak_speed).bind(23, r.cycles);
+  s.bind(24, r.shared_fill_seconds).bind(25, r.made_shared_fill ? 1 : 0);
   s.step();
   if (sqlite3_changes(db_) == 1) {
     const long run_id = static_cast<long>(sqlite3_last_insert_rowid(db_));

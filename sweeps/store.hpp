@@ -38,7 +38,16 @@ struct StoredRun {
   // and the cycles run from t_vib to its stop.
   double gamma = 0.0, peak_speed = 0.0, cycles = 0.0;
   std::optional<double> ended;  // s: when it ended (t_end, a stop), its curve's last point
+  // The part of wall_seconds spent in the fill it shared with the other frequencies of its
+  // replicate (0: none shared; unknown for runs of schema 7 or older), and whether this run made
+  // that fill (the one that pays for it in the batch's cost).
+  std::optional<double> fill_seconds;
+  bool fill_made = false;
 };
+
+// The wall time a set of runs cost: each run's own time, and each shared fill once. Runs of
+// schema 7 or older, whose fill time was not recorded, count whole (their fill with every run).
+double batch_seconds(const std::vector<StoredRun>& runs);
 
 // A run's discharge curve: simulation time (s) and the fraction discharged by then.
 struct CurvePoint {
@@ -108,9 +117,10 @@ enum class Journal { wal, rollback };
 // user_version, before seeds were recorded; 2: before escaped particles were counted; 3: before
 // runs could stop early; 4: before runs stored their Gamma, peak speed and cycles; 5: before the
 // onset model's quantities, whose upgrade fits them to every statistical cell's stored runs; 6:
-// before P0's Jeffreys interval, whose upgrade fits the cells again) are upgraded in place by any
+// before P0's Jeffreys interval, whose upgrade fits the cells again; 7: before runs stored
+// their fill's time apart) are upgraded in place by any
 // command that writes, and refused by read-only ones with the command to run.
-inline constexpr int kSchemaVersion = 7;
+inline constexpr int kSchemaVersion = 8;
 
 // The lock file a running `hopperflow sweep` holds (flock, exclusive) beside its database: one
 // sweep per file, and how `report` tells that a sweep is writing it.

@@ -211,14 +211,26 @@ StoredRun read_run(const Statement& st) {
   r.gamma = st.real(15);
   r.peak_speed = st.real(16);
   r.cycles = st.real(17);
-  r.ended = st.opt(18);
+  r.fill_seconds = st.opt(18);
+  r.fill_made = st.integer(19) != 0;
+  r.ended = st.opt(20);
   return r;
 }
 constexpr const char* kRunColumns =
     "SELECT cell_id, f, discharged_fraction, t50, t90, status, flow, max_overlap, wall_seconds, "
     "seed, run_id, t10, N, finished_at, stopped_early, gamma, peak_speed, cycles, "
-    "(SELECT MAX(c.t) FROM curves c WHERE c.run_id = runs.run_id) FROM runs";
+    "fill_seconds, fill_made, (SELECT MAX(c.t) FROM curves c WHERE c.run_id = runs.run_id) "
+    "FROM runs";
 }  // namespace
+
+double batch_seconds(const std::vector<StoredRun>& runs) {
+  double seconds = 0.0;
+  for (const StoredRun& r : runs) {
+    const double fill = r.fill_seconds.value_or(0.0);
+    seconds += r.wall_seconds - fill + (r.fill_made ? fill : 0.0);
+  }
+  return seconds;
+}
 
 std::vector<StoredRun> Store::runs() const {
   std::vector<StoredRun> out;

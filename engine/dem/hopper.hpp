@@ -95,6 +95,7 @@ class HopperRun {
   // Threads inside each step from now on (the same result at any count).
   void set_threads(int threads) { sys_.set_threads(threads); }
   RunResult result() const;
+  double wall_seconds() const { return wall_seconds_; }  // of every advance so far
 
  private:
   // A new particle's velocity: down at the fill's insertion speed.

@@ -48,6 +48,10 @@ struct RunResult {
   long steps = 0;
   double particle_steps = 0.0;
   double wall_seconds = 0.0;  // including any shared (checkpointed) part
+  // A run continued from a fill shared with other runs (a sweep's replicate at t_vib): the part
+  // of wall_seconds that fill took, and whether this run made it (the batch pays it once, there).
+  double shared_fill_seconds = 0.0;
+  bool made_shared_fill = false;
   double ns_per_particle_step = 0.0;
   double discharge_ns_per_particle_step = 0.0;  // from t_open on
   long rebuilds = 0;

@@ -127,7 +127,9 @@ TEST_CASE("every run stores its Gamma, peak speed and cycles, and an upgrade der
     REQUIRE(sqlite3_open(old.c_str(), &raw) == SQLITE_OK);
     CHECK(sqlite3_exec(raw,
                        "ALTER TABLE runs DROP COLUMN gamma; ALTER TABLE runs DROP COLUMN "
-                       "peak_speed; ALTER TABLE runs DROP COLUMN cycles; PRAGMA user_version = 4;",
+                       "peak_speed; ALTER TABLE runs DROP COLUMN cycles; ALTER TABLE runs DROP "
+                       "COLUMN fill_seconds; ALTER TABLE runs DROP COLUMN fill_made; PRAGMA "
+                       "user_version = 4;",
                        nullptr, nullptr, nullptr) == SQLITE_OK);
     sqlite3_close(raw);
   }
@@ -140,6 +142,9 @@ TEST_CASE("every run stores its Gamma, peak speed and cycles, and an upgrade der
   CHECK(db_scalar(old,
                   "SELECT group_concat(gamma || ',' || peak_speed || ',' || cycles, '|') FROM "
                   "(SELECT * FROM runs ORDER BY run_id)") == stored);
+  // Their fills' time was not recorded apart: unknown, and no run marked as having made one.
+  CHECK(db_scalar(old, "SELECT COUNT(*) FROM runs WHERE fill_seconds IS NOT NULL OR fill_made") ==
+        "0");
   CHECK(run_hopperflow("table --db " + old).out == md);
 }
 

@@ -76,6 +76,26 @@ TEST_CASE(
                   "SELECT COUNT(*) FROM cells WHERE method = 'statistical' AND status = 'done'") ==
         "6");
   CHECK(db_scalar(db, "SELECT COUNT(DISTINCT cell_id) FROM fit_curves") == "6");
+  // Each replicate's fill is shared by its frequencies: one run made it, every run of it holds
+  // its time, part of the run's own wall time; the batch's cost counts it once.
+  CHECK(db_scalar(db,
+                  "SELECT COUNT(*) FROM runs WHERE fill_seconds IS NULL OR fill_seconds <= 0 "
+                  "OR fill_seconds > wall_seconds") == "0");
+  CHECK(db_scalar(db,
+                  "SELECT COUNT(*) FROM (SELECT SUM(fill_made) AS made, MIN(fill_seconds) AS "
+                  "lo, MAX(fill_seconds) AS hi FROM runs GROUP BY cell_id, seed) WHERE made "
+                  "!= 1 OR lo != hi") == "0");
+  {
+    const auto stored = hopperflow::sweeps::Store(db, true).runs();
+    double whole = 0.0, fills = 0.0, shared = 0.0;
+    for (const auto& r : stored) {
+      whole += r.wall_seconds;
+      if (!r.fill_made) shared += *r.fill_seconds;
+      fills += r.fill_made ? 1 : 0;
+    }
+    CHECK(fills < static_cast<double>(stored.size()));  // some fill served several frequencies
+    CHECK(hopperflow::sweeps::batch_seconds(stored) == Approx(whole - shared).epsilon(1e-12));
+  }
   // Every cell's stored run count is what its runs table holds.
   CHECK(db_scalar(db,
                   "SELECT COUNT(*) FROM cells c WHERE n_runs + n_unstable != "
@@ -105,7 +125,8 @@ TEST_CASE(
     png += e.path().extension() == ".png" ? 1 : 0;
   CHECK(png == 2 * 6 + 1);  // P(total | f) and the first break of each cell, the heat map
   CHECK_THAT(run_hopperflow("status --db " + db).out,
-             Catch::Contains("6/6 settled") && Catch::Contains("complete"));
+             Catch::Contains("6/6 settled") && Catch::Contains("complete") &&
+                 Catch::Contains("of run time (each shared fill once)"));
 }
 
 TEST_CASE("a statistical sweep gives identical results on one and on two threads",

@@ -265,8 +265,8 @@ int status_one(const std::string& db) {
   std::map<std::string, int> flows;
   for (const auto& c : cells) done += c.done ? 1 : 0;
   for (const auto& r : runs) ++flows[r.flow];
-  double seconds = 0.0;
-  for (const auto& r : runs) seconds += r.wall_seconds;
+  int unsplit = 0;  // runs of schema 7 or older: their fill's time not recorded apart
+  for (const auto& r : runs) unsplit += r.fill_seconds ? 0 : 1;
   std::cout << "sweep " << def.value("name", std::string("?")) << " (hash " << store.hash()
             << ")\n";
   if (const sweeps::Shard sh = store.shard(); !sh.whole())
@@ -278,8 +278,12 @@ int status_one(const std::string& db) {
   }
   std::cout << "cells: " << done << "/" << cells.size() << " settled\n"
             << "runs: " << runs.size() << " stored (" << flows["total"] << " total, "
-            << flows["partial"] << " partial, " << flows["none"] << " none), " << duration(seconds)
-            << " of run time\n";
+            << flows["partial"] << " partial, " << flows["none"] << " none), "
+            << duration(sweeps::batch_seconds(runs)) << " of run time (each shared fill once"
+            << (unsplit > 0 ? "; " + std::to_string(unsplit) +
+                                  " older runs with their fill, not recorded apart"
+                            : std::string())
+            << ")\n";
   int shown = 0;
   for (const auto& c : cells)
     if (!c.done && shown++ < 20)
