@@ -7,13 +7,13 @@ target_link_libraries(hopperflow_catch_main PUBLIC Catch2::Catch2)
 # compiles them in a third less time (a clean build is most of CI's time): they drive the
 # libraries and the command line, whose code runs at the build type's level. tests/dem keeps it:
 # its sources instantiate the engine's templates, and the linker may take their copies for the
-# libraries' runs as well (at -O1 those runs took up to 80 % longer).
+# libraries' runs as well, which would then run at -O1.
 set(HOPPERFLOW_TEST_OPT $<$<CONFIG:Release>:-O1>)
 target_compile_options(hopperflow_catch_main PRIVATE ${HOPPERFLOW_TEST_OPT})
 
 # The statistical coverage studies, some of the longest cases, first: ctest starts the cases in
 # this order on a clean build, so they do not end the run alone. The thread tests stay last: their
-# runs on 2 and 3 threads beside two other tests took 265 s instead of 97.
+# runs on 2 and 3 threads slow down most when other tests share the cores.
 add_executable(hopperflow_tests
   sweeps/test_statistical.cpp
   sweeps/test_protocol.cpp

@@ -97,7 +97,7 @@ template <class V>
   delta_t -= along * n;
   // The rescale and the cap are factors, 1 where they do not apply (a factor of 1 changes no bit).
   // GCC still jumps around their square root and division: taking both arms with no branch costs
-  // more than the jumps a large bed mispredicts (docs/performance.md). Below a relative normal part
+  // more than the jumps a large bed mispredicts. Below a relative normal part
   // of 1e-5 the length changes by under 5e-11: no rescale. (Where a factor is not taken its
   // divisor is 1, so nothing divides by zero.)
   const S new2 = delta_t.squaredNorm();

@@ -156,8 +156,8 @@ void cell_list_pairs(const Particles<Dim>& p, double cohesion_range, double skin
   // The neighbour cells of a row along x are consecutive in cell order, so each of the 3 (2D) or
   // 9 (3D) rows around a cell is one range of candidates. Each candidate is kept or not with no
   // branch (which half of them come later by index no predictor can learn), by within(), into a
-  // buffer sized for all the rows at once (growing it row by row, which wrote every new element,
-  // cost 47 % more: docs/performance.md, "Kept: the search's buffer sized once").
+  // buffer sized for all the rows at once (growing it row by row writes every new element once
+  // more: docs/performance.md, "The search's buffer sized once").
   auto search = [&](std::size_t first, std::size_t last, std::vector<int>& near,
                     std::vector<Pair<Dim>>& found) {
     found.clear();
@@ -210,8 +210,8 @@ void cell_list_pairs(const Particles<Dim>& p, double cohesion_range, double skin
     // The search writes `found`'s header at every pair (and `near`'s when it grows), so it works
     // on vectors on this thread's stack, their buffers moved in and back out (capacity kept). Side
     // by side in scratch, the threads' headers share cache lines, which two cores writing them
-    // would pass back and forth: on a 10^5-particle bed the search then took longer on two threads
-    // than on one (docs/performance.md, "The rebuild on two threads").
+    // would pass back and forth, and a large bed's search would be slower on two threads than on
+    // one (docs/performance.md, "The rebuild on two threads").
     std::vector<int> near = std::move(scratch.near[u]);
     std::vector<Pair<Dim>> found = std::move(found_by(u));
     search(first[u], first[u + 1], near, found);
