@@ -29,12 +29,12 @@ bool same_run(const RunResult& a, const RunResult& b) {
   return a.max_overlap_ratio == b.max_overlap_ratio;
 }
 
-// ok without a diagnostic, or unstable or escaped with one; every number finite.
-void check_clear(const RunResult& r) {
+// The status the case must end with: ok without a diagnostic, or unstable or escaped with one;
+// every number finite.
+void check_ends(const RunResult& r, RunStatus expected) {
   INFO(r.status << ": " << r.diagnostic);
-  CHECK(((r.status == RunStatus::ok && r.diagnostic.empty()) ||
-         ((r.status == RunStatus::unstable || r.status == RunStatus::escaped) &&
-          !r.diagnostic.empty())));
+  CHECK(r.status == expected);
+  CHECK(r.diagnostic.empty() == (r.status == RunStatus::ok));
   CHECK((r.status == RunStatus::escaped) == (r.escaped > 0 && r.status != RunStatus::unstable));
   CHECK(std::isfinite(r.discharged_fraction));
   CHECK(std::isfinite(r.max_overlap_ratio));
@@ -108,26 +108,25 @@ TEST_CASE("a run stops once the stop fraction has discharged, with the same t10,
 }
 
 TEST_CASE(
-    "stress: stiff cohesion, fast vibration, fast drops and an over-filled hopper end clearly",
+    "stress: stiff cohesion, fast vibration, fast drops and an over-filled hopper end as stated",
     "[dem][stress]") {
-  SECTION("k_na ten times the paper's") {
+  SECTION("k_na ten times the paper's: ok") {
     Scene s = small_scene();
     s.k_na = 2.5;
-    check_clear(run_scene(s));
+    check_ends(run_scene(s), RunStatus::ok);
   }
-  SECTION("f = 500 Hz with A = 2 D") {
+  SECTION("f = 500 Hz with A = 2 D: unstable") {
     Scene s = small_scene();
     s.f = 500.0;
     s.A = 2e-4;
     s.R_vib = 2.5e-4;
-    check_clear(run_scene(s));
+    check_ends(run_scene(s), RunStatus::unstable);
   }
   SECTION("particles dropped at 10 m/s hit the walls too hard: unstable, with a diagnostic") {
     Scene s = small_scene();
     s.fill_speed = 10.0;
     const RunResult r = run_scene(s);
-    check_clear(r);
-    CHECK(r.status == RunStatus::unstable);
+    check_ends(r, RunStatus::unstable);
     CHECK_THAT(r.diagnostic, Catch::Contains("overlap"));
   }
   SECTION("an over-filled hopper: the fill cannot all enter, and says so") {
@@ -135,19 +134,17 @@ TEST_CASE(
     s.N = 1000;
     s.wall_height = 12e-4;
     const RunResult r = run_scene(s);
-    check_clear(r);
+    check_ends(r, RunStatus::ok);
     CHECK_FALSE(r.fill_complete);
     CHECK_FALSE(r.fill_settled);
     CHECK(r.N < r.N_requested);
   }
-  SECTION("dt at the stability limit runs; past it (forced) ends unstable") {
+  SECTION("dt at the stability limit runs ok; at twice it (forced) ends unstable") {
     Scene s = small_scene();
     s.dt = stable_time_step(s);
-    check_clear(run_scene(s));
+    check_ends(run_scene(s), RunStatus::ok);
     s.dt *= 2.0;
     s.force_dt = true;
-    const RunResult r = run_scene(s);
-    check_clear(r);
-    CHECK(r.status == RunStatus::unstable);
+    check_ends(run_scene(s), RunStatus::unstable);
   }
 }
