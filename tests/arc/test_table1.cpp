@@ -7,7 +7,10 @@
 
 using namespace hopperflow::arc;
 
-TEST_CASE("fit of rho g H / T reproduces the passive row of Table 1", "[arc][table1]") {
+// The passive row is the calibration: rho g H / T is fitted so that it lands on the paper's arch,
+// so this checks the fit, not the model. The model's results are the vibrated rows, below.
+TEST_CASE("the fit of rho g H / T puts the passive arch (the calibration) on the paper's",
+          "[arc][table1]") {
   const Table1Result r = reproduce_table1();
   const auto passive = std::find_if(r.rows.begin(), r.rows.end(), [](const Table1Row& row) {
     return row.paper.name == "passive";
@@ -38,10 +41,20 @@ TEST_CASE("Table 1 rows equal the independent eq 8 integration in tests/data", "
   CHECK(compared == 5);
 }
 
-TEST_CASE("Table 1 vib1, vib3 and vib4 are within 0.01 of the paper", "[arc][table1]") {
+TEST_CASE("Table 1's vibrated rows: vib1, vib3 and vib4 within 0.01 of the paper, vib2 above it",
+          "[arc][table1]") {
+  int vibrated = 0;
   for (const Table1Row& row : reproduce_table1().rows) {
-    if (row.paper.name == "vib2") continue;  // documented deviation, docs/continuum.md
+    if (row.paper.name.rfind("vib", 0) != 0) continue;  // active and the calibration row
+    ++vibrated;
     INFO(row.paper.name << " ours " << row.x << " paper " << row.paper.paper_x);
-    CHECK(std::abs(row.x - row.paper.paper_x) < 0.01);
+    if (row.paper.name == "vib2") {
+      // The documented deviation (docs/continuum.md): our arch 0.03 higher than the paper's.
+      CHECK(row.x - row.paper.paper_x > 0.02);
+      CHECK(row.x - row.paper.paper_x < 0.04);
+    } else {
+      CHECK(std::abs(row.x - row.paper.paper_x) < 0.01);
+    }
   }
+  CHECK(vibrated == 4);
 }

@@ -27,8 +27,11 @@ TEST_CASE("arc table1 --format json has the paper's rows", "[cli][table1]") {
     CHECK(row["outlet"].is_number());
     CHECK(row["paper_x"].is_number());
   }
+  // The passive row is the calibration (rho g H / T fitted to it), the others results.
   CHECK(j["rows"][1]["name"] == "passive");
   CHECK(j["rows"][1]["x"].get<double>() == Approx(0.193).margin(0.001));
+  CHECK(j["rows"][2]["name"] == "vib1");
+  CHECK(j["rows"][2]["x"].get<double>() == Approx(0.1556).margin(1e-4));
 }
 
 TEST_CASE("arc table1 prints markdown and csv", "[cli][table1]") {

@@ -33,6 +33,31 @@ TEST_CASE("every committed results table regenerates byte for byte from its data
   CHECK(compared >= 9);
 }
 
+TEST_CASE("the committed CSV and LaTeX tables regenerate byte for byte from their databases",
+          "[cli][golden]") {
+  // results/NAME.csv and NAME.tex beside NAME.sqlite (a statistical, a bisection and a
+  // probability sweep): the other formats' content, not only their exit status.
+  int compared = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(HOPPERFLOW_SOURCE_DIR) / "results")) {
+    if (entry.path().extension() != ".sqlite") continue;
+    for (const std::string format : {"csv", "tex"}) {
+      fs::path committed_file = entry.path();
+      committed_file.replace_extension("." + format);
+      if (!fs::exists(committed_file)) continue;
+      std::ifstream in(committed_file);
+      std::stringstream committed;
+      committed << in.rdbuf();
+      const CommandResult table =
+          run_hopperflow("table --db " + entry.path().string() + " --format " + format);
+      INFO(committed_file.string() << "\n" << table.err);
+      REQUIRE(table.status == 0);
+      CHECK(table.out == committed.str());
+      ++compared;
+    }
+  }
+  CHECK(compared >= 6);
+}
+
 TEST_CASE(
     "every committed results database holds its sweep file's sweep, at the physics version that "
     "made it",

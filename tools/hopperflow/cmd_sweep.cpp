@@ -416,8 +416,8 @@ void add_table_command(CLI::App& app, Action& action) {
   tb->add_option("--out", table_out, "Write the table to this file instead of stdout");
   tb->add_option(
       "--heatmap", table_heatmap,
-      "Also draw the matrix as a PNG heat map (statistical sweeps: coloured by the mean of\n"
-      "P(total | f) over 0..f_max)");
+      "Also draw the matrix as a PNG heat map (statistical sweeps: coloured by the plateau\n"
+      "P_max; probability sweeps: by P(total))");
   tb->add_option(
       "--curves", table_curves,
       "Statistical sweeps: draw every settled cell's P(total | f) with its band and its runs\n"
