@@ -3,19 +3,16 @@
 // 1 thread = 2 threads, bad settings refused before anything is written, and databases of the
 // previous schema upgraded or refused.
 #include <sqlite3.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <chrono>
-#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <thread>
 #include <vector>
 
+#include "background.hpp"
 #include "db_query.hpp"
 #include "run_command.hpp"
 #include "sweeps/store.hpp"
@@ -143,19 +140,10 @@ TEST_CASE("a statistical sweep killed with SIGKILL resumes to the same table",
           "[cli][statistical][resume]") {
   const std::string reference = fresh("reference"), killed = fresh("killed");
   REQUIRE(run_hopperflow("sweep " + tiny + " --db " + reference + " --quiet").status == 0);
-  const pid_t pid = fork();
-  REQUIRE(pid >= 0);
-  if (pid == 0) {
-    execl(HOPPERFLOW_BINARY, HOPPERFLOW_BINARY, "sweep", tiny.c_str(), "--db", killed.c_str(),
-          "--quiet", "--threads", "2", static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  for (int k = 0; k < 12000 && runs_so_far(killed) < 5; ++k)
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  kill(pid, SIGKILL);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  REQUIRE(WIFSIGNALED(status));
+  Background sweep({"sweep", tiny, "--db", killed, "--quiet", "--threads", "2"});
+  REQUIRE(sweep.started());
+  Background::wait_for([&] { return runs_so_far(killed) >= 5; }, std::chrono::milliseconds(2));
+  REQUIRE(sweep.kill_now());
   CHECK(runs_so_far(killed) < runs_so_far(reference));
   const CommandResult resumed = run_hopperflow("sweep " + tiny + " --db " + killed + " --quiet");
   REQUIRE(resumed.status == 0);

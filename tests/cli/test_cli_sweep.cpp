@@ -1,16 +1,13 @@
 // `hopperflow sweep`, `table` and `status` end to end on a tiny sweep: bad files, resume after
 // kill -9, thread-count independence.
 #include <sqlite3.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <filesystem>
-#include <thread>
 
+#include "background.hpp"
 #include "run_command.hpp"
 #include "sweeps/store.hpp"
 
@@ -135,22 +132,12 @@ TEST_CASE("a sweep killed with SIGKILL resumes to the same table, intact and wit
   REQUIRE(
       run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + reference + " --quiet").status ==
       0);
-  const pid_t pid = fork();
-  REQUIRE(pid >= 0);
-  if (pid == 0) {
-    const std::string file = sweeps_dir + "tiny.json";
-    execl(HOPPERFLOW_BINARY, HOPPERFLOW_BINARY, "sweep", file.c_str(), "--db", killed.c_str(),
-          "--quiet", "--threads", "1", static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  // Kill it as soon as a run is committed, well before it ends (the wait is long only on a
-  // loaded machine).
-  for (int k = 0; k < 12000 && runs_so_far(killed) < 1; ++k)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  kill(pid, SIGKILL);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  REQUIRE(WIFSIGNALED(status));
+  Background sweep(
+      {"sweep", sweeps_dir + "tiny.json", "--db", killed, "--quiet", "--threads", "1"});
+  REQUIRE(sweep.started());
+  // Kill it as soon as a run is committed, well before it ends.
+  Background::wait_for([&] { return runs_so_far(killed) >= 1; }, std::chrono::milliseconds(5));
+  REQUIRE(sweep.kill_now());
   const std::size_t partial = run_count(killed);
   CHECK(partial >= 1);
   CHECK(partial < run_count(reference));  // it really was cut short
@@ -208,22 +195,12 @@ TEST_CASE(
     "a second sweep on a database that a running sweep holds is refused, and runs once it is free",
     "[cli][sweep][lock]") {
   const std::string db = fresh_db("locked");
-  const pid_t pid = fork();
-  REQUIRE(pid >= 0);
-  if (pid == 0) {
-    const std::string file = sweeps_dir + "tiny.json";
-    execl(HOPPERFLOW_BINARY, HOPPERFLOW_BINARY, "sweep", file.c_str(), "--db", db.c_str(),
-          "--quiet", "--threads", "1", static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  for (int k = 0; k < 12000 && runs_so_far(db) < 1; ++k)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  Background first({"sweep", sweeps_dir + "tiny.json", "--db", db, "--quiet", "--threads", "1"});
+  REQUIRE(first.started());
+  Background::wait_for([&] { return runs_so_far(db) >= 1; }, std::chrono::milliseconds(5));
   const CommandResult second =
       run_hopperflow("sweep " + sweeps_dir + "tiny.json --db " + db + " --quiet");
-  kill(pid, SIGKILL);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  REQUIRE(WIFSIGNALED(status));  // the first was still running when the second was refused
+  REQUIRE(first.kill_now());  // the first was still running when the second was refused
   CHECK(second.status == 2);
   CHECK_THAT(second.err, Catch::Contains("another `hopperflow sweep` is running"));
   // The lock went with the killed process: the same command now finishes the sweep.
