@@ -8,6 +8,7 @@ add_library(hopperflow_sweeps STATIC
   onset.cpp
   protocol.cpp
   binomial.cpp
+  run_record.cpp
   statistical.cpp
   synthetic.cpp
   groundtruth.cpp

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "common/input_error.hpp"
+#include "sweeps/run_record.hpp"
 #include "sweeps/statement.hpp"
 
 namespace hopperflow::sweeps {
@@ -82,40 +83,6 @@ CREATE TABLE IF NOT EXISTS curves (
 );
 )sql";
 
-// The runs table under a given name (the upgrade builds it beside the old one).
-std::string runs_table(const std::string& name) {
-  return "CREATE TABLE IF NOT EXISTS " + name + R"sql( (
-  run_id        INTEGER PRIMARY KEY,
-  cell_id       INTEGER NOT NULL REFERENCES cells (cell_id),
-  f             REAL NOT NULL,
-  seed          INTEGER NOT NULL,
-  params        TEXT NOT NULL,
-  status        TEXT NOT NULL,
-  diagnostic    TEXT,
-  flow          TEXT NOT NULL,
-  discharged_fraction REAL NOT NULL,
-  t10           REAL,
-  t50           REAL,
-  t90           REAL,
-  max_overlap   REAL NOT NULL,
-  N             INTEGER NOT NULL,
-  fill_settled  INTEGER NOT NULL,
-  steps         INTEGER NOT NULL,
-  wall_seconds  REAL NOT NULL,
-  code_version  TEXT NOT NULL,
-  finished_at   TEXT NOT NULL,
-  escaped       INTEGER NOT NULL DEFAULT 0,
-  stopped_early INTEGER NOT NULL DEFAULT 0,
-  gamma         REAL NOT NULL DEFAULT 0,
-  peak_speed    REAL NOT NULL DEFAULT 0,
-  cycles        REAL NOT NULL DEFAULT 0,
-  fill_seconds  REAL,
-  fill_made     INTEGER NOT NULL DEFAULT 0,
-  UNIQUE (cell_id, f, seed)
-);
-)sql";
-}
-
 std::string now_utc() {
   const std::time_t t = std::time(nullptr);
   char buf[32];
@@ -157,7 +124,7 @@ Store::Store(const std::string& path, bool read_only, Journal journal) : path_(p
     }
     exec("PRAGMA foreign_keys=ON;");
     exec(kSchema);
-    exec(runs_table("runs"));
+    exec(runs_table_sql("runs"));
     if (!has_column("cells", "method"))
       for (const char* column : kCellColumnsV2)
         exec(std::string("ALTER TABLE cells ADD COLUMN ") + column);
@@ -188,15 +155,10 @@ void Store::upgrade(int from) {
   if (from < 2) {
     upgrade_to_2();  // builds the runs table of the current schema
   } else {
-    if (from < 3) exec("ALTER TABLE runs ADD COLUMN escaped INTEGER NOT NULL DEFAULT 0");
-    if (from < 4) exec("ALTER TABLE runs ADD COLUMN stopped_early INTEGER NOT NULL DEFAULT 0");
-    if (from < 5)
-      for (const char* column : {"gamma", "peak_speed", "cycles"})  // 4 -> 5
-        exec(std::string("ALTER TABLE runs ADD COLUMN ") + column + " REAL NOT NULL DEFAULT 0");
-    if (from < 8) {  // 7 -> 8: the fill's time apart; unknown (NULL) for the runs made before
-      exec("ALTER TABLE runs ADD COLUMN fill_seconds REAL");
-      exec("ALTER TABLE runs ADD COLUMN fill_made INTEGER NOT NULL DEFAULT 0");
-    }
+    // The columns of later schemas, at their defaults (a fill's time: unknown, NULL).
+    for (const RunColumn& c : run_columns())
+      if (!has_column("runs", c.name))
+        exec(std::string("ALTER TABLE runs ADD COLUMN ") + c.name + " " + c.sql);
   }
   if (!has_column("cells", "p0"))
     for (const char* column : kCellColumnsV6)  // 5 -> 6
@@ -223,7 +185,7 @@ void Store::upgrade_to_2() {
       "'infinite')");
   exec("UPDATE cells SET method = 'grid' WHERE status = 'done' AND kind = 'grid'");
   // Rebuild runs with the seed (SQLite cannot change a UNIQUE constraint in place).
-  exec(runs_table("runs_v2"));
+  exec(runs_table_sql("runs_v2"));
   const long base_seed =
       def.is_object() && def["scene"].is_object() ? def["scene"].value("seed", 1L) : 1L;
   Statement cells(db_, "SELECT cell_id, params FROM cells");
@@ -332,22 +294,18 @@ void Store::attach(const SweepSpec& spec, const std::vector<Cell>& cells,
 
 void Store::add_run(int cell, double f, std::uint64_t seed, const json& params,
                     const dem::RunResult& r, FlowClass flow, const std::string& code_version) {
+  StoredRun run;
+  run.cell = cell, run.f = f, run.seed = seed, run.params = params.dump();
+  run.status = r.status, run.diagnostic = r.diagnostic, run.flow = to_string(flow);
+  run.fraction = r.discharged_fraction, run.t10 = r.t10, run.t50 = r.t50, run.t90 = r.t90;
+  run.max_overlap = r.max_overlap_ratio, run.N = r.N, run.fill_settled = r.fill_settled;
+  run.steps = r.steps, run.wall_seconds = r.wall_seconds, run.code_version = code_version;
+  run.finished_at = now_utc(), run.escaped = r.escaped, run.stopped_early = r.stopped_early;
+  run.gamma = r.gamma, run.peak_speed = r.peak_speed, run.cycles = r.cycles;
+  run.fill_seconds = r.shared_fill_seconds, run.fill_made = r.made_shared_fill;
   Transaction tx(db_);
-  Statement s(
-      db_,
-      "INSERT OR IGNORE INTO runs (cell_id, f, seed, params, status, diagnostic, flow, "
-      "discharged_fraction, t10, t50, t90, max_overlap, N, fill_settled, steps, "
-      "wall_seconds, code_version, finished_at, escaped, stopped_early, gamma, peak_speed, "
-      "cycles, fill_seconds, fill_made) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
-      "?, ?, ?, ?, ?, ?, ?, ?, ?)");
-  s.bind(1, cell).bind(2, f).bind(3, static_cast<long>(seed)).bind(4, params.dump());
-  s.bind(5, std::string(dem::to_string(r.status))).bind(6, r.diagnostic);
-  s.bind(7, std::string(to_string(flow))).bind(8, r.discharged_fraction);
-  s.bind(9, r.t10).bind(10, r.t50).bind(11, r.t90).bind(12, r.max_overlap_ratio);
-  s.bind(13, r.N).bind(14, r.fill_settled ? 1 : 0).bind(15, r.steps).bind(16, r.wall_seconds);
-  s.bind(17, code_version).bind(18, now_utc()).bind(19, r.escaped);
-  s.bind(20, r.stopped_early ? 1 : 0).bind(21, r.gamma).bind(22, r.peak_speed).bind(23, r.cycles);
-  s.bind(24, r.shared_fill_seconds).bind(25, r.made_shared_fill ? 1 : 0);
+  Statement s(db_, run_insert_sql().c_str());
+  bind_run(s, run);
   s.step();
   if (sqlite3_changes(db_) == 1) {
     const long run_id = static_cast<long>(sqlite3_last_insert_rowid(db_));

@@ -20,20 +20,27 @@ struct sqlite3;
 
 namespace hopperflow::sweeps {
 
+// A row of the runs table, every column (sweeps/run_record.hpp lists them).
 struct StoredRun {
   long run_id = 0;
   int cell = 0;
   double f = 0.0;
   std::uint64_t seed = 1;
+  std::string params;  // the cell's parameters with this f, JSON
+  dem::RunStatus status = dem::RunStatus::ok;
+  std::string diagnostic;  // what went wrong, when status is not ok
+  std::string flow;        // none | partial | total
   double fraction = 0.0;
   std::optional<double> t10, t50, t90;  // s
-  dem::RunStatus status = dem::RunStatus::ok;
-  std::string flow;  // none | partial | total
   double max_overlap = 0.0;
+  int N = 0;  // particles filled
+  bool fill_settled = true;
+  long steps = 0;
   double wall_seconds = 0.0;
-  int N = 0;                   // particles filled
-  bool stopped_early = false;  // its total discharge was ruled out (dem/early_stop.hpp)
+  std::string code_version;
   std::string finished_at;     // UTC, ISO 8601
+  int escaped = 0;             // particles that left other than through the orifice
+  bool stopped_early = false;  // its total discharge was ruled out (dem/early_stop.hpp)
   // Its vibration (dem::vibration_measures; 0 unvibrated): Gamma, the peak surface speed (m/s)
   // and the cycles run from t_vib to its stop.
   double gamma = 0.0, peak_speed = 0.0, cycles = 0.0;

@@ -3,6 +3,7 @@
 #include <sqlite3.h>
 
 #include "common/input_error.hpp"
+#include "sweeps/run_record.hpp"
 #include "sweeps/statement.hpp"
 #include "sweeps/store.hpp"
 
@@ -190,39 +191,6 @@ std::vector<CurvePoint> Store::curve(long run_id) const {
   return points;
 }
 
-namespace {
-StoredRun read_run(const Statement& st) {
-  StoredRun r;
-  r.cell = st.integer(0);
-  r.f = st.real(1);
-  r.fraction = st.real(2);
-  r.t50 = st.opt(3);
-  r.t90 = st.opt(4);
-  r.status = dem::run_status_from(st.text(5));
-  r.flow = st.text(6);
-  r.max_overlap = st.real(7);
-  r.wall_seconds = st.real(8);
-  r.seed = static_cast<std::uint64_t>(sqlite3_column_int64(st.raw(), 9));
-  r.run_id = static_cast<long>(sqlite3_column_int64(st.raw(), 10));
-  r.t10 = st.opt(11);
-  r.N = st.integer(12);
-  r.finished_at = st.text(13);
-  r.stopped_early = st.integer(14) != 0;
-  r.gamma = st.real(15);
-  r.peak_speed = st.real(16);
-  r.cycles = st.real(17);
-  r.fill_seconds = st.opt(18);
-  r.fill_made = st.integer(19) != 0;
-  r.ended = st.opt(20);
-  return r;
-}
-constexpr const char* kRunColumns =
-    "SELECT cell_id, f, discharged_fraction, t50, t90, status, flow, max_overlap, wall_seconds, "
-    "seed, run_id, t10, N, finished_at, stopped_early, gamma, peak_speed, cycles, "
-    "fill_seconds, fill_made, (SELECT MAX(c.t) FROM curves c WHERE c.run_id = runs.run_id) "
-    "FROM runs";
-}  // namespace
-
 double batch_seconds(const std::vector<StoredRun>& runs) {
   double seconds = 0.0;
   for (const StoredRun& r : runs) {
@@ -234,14 +202,13 @@ double batch_seconds(const std::vector<StoredRun>& runs) {
 
 std::vector<StoredRun> Store::runs() const {
   std::vector<StoredRun> out;
-  Statement st(db_, (std::string(kRunColumns) + " ORDER BY cell_id, f, seed").c_str());
+  Statement st(db_, (run_select_sql() + " ORDER BY cell_id, f, seed").c_str());
   while (st.step()) out.push_back(read_run(st));
   return out;
 }
 
 std::optional<StoredRun> Store::find_run(int cell, double f, std::uint64_t seed) const {
-  Statement st(db_,
-               (std::string(kRunColumns) + " WHERE cell_id = ? AND f = ? AND seed = ?").c_str());
+  Statement st(db_, (run_select_sql() + " WHERE cell_id = ? AND f = ? AND seed = ?").c_str());
   st.bind(1, cell).bind(2, f).bind(3, static_cast<long>(seed));
   if (st.step()) return read_run(st);
   return std::nullopt;

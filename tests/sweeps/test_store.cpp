@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "scratch.hpp"
+#include "sweeps/run_record.hpp"
 #include "sweeps/store.hpp"
 
 using namespace hopperflow::sweeps;
@@ -57,4 +58,74 @@ TEST_CASE("store round-trip: definition, cells, runs, curves and f_crit", "[swee
   Store writable(path);
   CHECK_THROWS_WITH(writable.attach(spec2, expand(spec2), "test"),
                     Catch::Contains("another sweep"));
+}
+
+TEST_CASE("every column of a run is read back as written, and its curve", "[sweeps][store]") {
+  const std::string path = fresh_temp_db("store_columns");
+  const SweepSpec spec = sweep_from_json(json::parse(R"({
+      "scene": {"N": 50, "t_open": 0.02, "t_vib": 0.03, "t_end": 0.05, "wall_height": 12},
+      "axes": {"B": [10], "h": [3]}, "mode": "fcrit"})"),
+                                         "t:", ".");
+  hopperflow::dem::RunResult r;  // every field a column takes, none at its default
+  r.status = hopperflow::dem::RunStatus::escaped;
+  r.diagnostic = "2 particle(s) left the hopper";
+  r.discharged_fraction = 0.625;
+  r.t10 = 0.011, r.t50 = 0.021, r.t90 = 0.031;
+  r.max_overlap_ratio = 0.0275;
+  r.N = 48;
+  r.fill_settled = false;
+  r.steps = 12345;
+  r.wall_seconds = 3.25;
+  r.escaped = 2;
+  r.stopped_early = true;
+  r.gamma = 0.5, r.peak_speed = 0.0125, r.cycles = 4.5;
+  r.shared_fill_seconds = 1.5;
+  r.made_shared_fill = true;
+  r.curve = {{0.0, 0.0, 1e-12}, {0.001, 0.25, 2e-12}, {0.002, 0.625, 3e-12}};
+  const json params{{"B", 10}, {"f", 70}};
+  {
+    Store store(path);
+    store.attach(spec, expand(spec), "test");
+    store.add_run(0, 70.0, 7, params, r, FlowClass::partial, "v-test");
+  }
+  const Store store(path, true);
+  const auto run = store.find_run(0, 70.0, 7);
+  REQUIRE(run.has_value());
+  const StoredRun& s = *run;
+  // One check per column of sweeps/run_record.hpp: a column added there fails the count below
+  // until it is checked here.
+  CHECK(s.run_id == 1);
+  CHECK(s.cell == 0);
+  CHECK(s.f == 70.0);
+  CHECK(s.seed == 7);
+  CHECK(json::parse(s.params) == params);
+  CHECK(s.status == hopperflow::dem::RunStatus::escaped);
+  CHECK(s.diagnostic == r.diagnostic);
+  CHECK(s.flow == "partial");
+  CHECK(s.fraction == 0.625);
+  CHECK(s.t10 == r.t10);
+  CHECK(s.t50 == r.t50);
+  CHECK(s.t90 == r.t90);
+  CHECK(s.max_overlap == 0.0275);
+  CHECK(s.N == 48);
+  CHECK_FALSE(s.fill_settled);
+  CHECK(s.steps == 12345);
+  CHECK(s.wall_seconds == 3.25);
+  CHECK(s.code_version == "v-test");
+  CHECK(s.finished_at.size() == 20);  // 2026-12-25T06:00:00Z
+  CHECK(s.escaped == 2);
+  CHECK(s.stopped_early);
+  CHECK(s.gamma == 0.5);
+  CHECK(s.peak_speed == 0.0125);
+  CHECK(s.cycles == 4.5);
+  CHECK(s.fill_seconds == 1.5);
+  CHECK(s.fill_made);
+  CHECK(run_columns().size() == 26);
+  CHECK(s.ended == 0.002);  // not a column: the curve's last point
+  const auto curve = store.curve(s.run_id);
+  REQUIRE(curve.size() == r.curve.size());
+  for (std::size_t k = 0; k < curve.size(); ++k) {
+    CHECK(curve[k].t == r.curve[k].t);
+    CHECK(curve[k].fraction == r.curve[k].fraction);
+  }
 }
