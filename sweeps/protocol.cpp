@@ -1,10 +1,12 @@
 #include "sweeps/protocol.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <limits>
+#include <string_view>
 
 #include "common/median.hpp"
 
@@ -36,18 +38,56 @@ std::string hz(double v) {
 
 }  // namespace
 
-std::optional<BisectionDraw> read_paper_value(const std::string& text_in) {
-  const std::string text = text_in.substr(0, text_in.find(','));
-  if (text == "0") return BisectionDraw{BisectionDraw::zero, 0.0, 0.0};
-  const std::string inf = "\u221e(";
-  if (text.rfind(inf, 0) == 0) {
-    const double f = std::atof(text.c_str() + inf.size());
-    return BisectionDraw{BisectionDraw::infinite, f, f};
+namespace {
+
+// A reader of the paper's notation over one string: each method consumes what it reads and
+// fails without consuming.
+class NotationReader {
+ public:
+  explicit NotationReader(std::string_view text) : rest_(text) {}
+  bool done() const { return rest_.empty(); }
+  bool literal(std::string_view word) {
+    if (rest_.substr(0, word.size()) != word) return false;
+    rest_.remove_prefix(word.size());
+    return true;
   }
-  const std::size_t dash = text.find("\u2013");
-  if (dash == std::string::npos) return std::nullopt;
-  return BisectionDraw{BisectionDraw::bracket, std::atof(text.c_str()),
-                       std::atof(text.c_str() + dash + 3)};
+  // A non-negative number of Hz, as the paper writes them (digits, an optional fraction).
+  std::optional<double> number() {
+    if (rest_.empty() || !std::isdigit(static_cast<unsigned char>(rest_.front())))
+      return std::nullopt;
+    double v = 0.0;
+    const auto [end, ec] = std::from_chars(rest_.data(), rest_.data() + rest_.size(), v);
+    if (ec != std::errc()) return std::nullopt;
+    rest_.remove_prefix(static_cast<std::size_t>(end - rest_.data()));
+    return v;
+  }
+  bool dash() { return literal("\u2013") || literal("-"); }
+
+ private:
+  std::string_view rest_;
+};
+
+}  // namespace
+
+// value := "0" | F "–" F [", c" F] | "∞(" F ")", a dash an en dash or a hyphen; nothing else.
+std::optional<BisectionDraw> read_paper_value(const std::string& text) {
+  if (text == "0") return BisectionDraw{BisectionDraw::zero, 0.0, 0.0};
+  NotationReader in(text);
+  if (in.literal("\u221e(")) {
+    const auto f = in.number();
+    if (!f || !in.literal(")") || !in.done()) return std::nullopt;
+    return BisectionDraw{BisectionDraw::infinite, *f, *f};
+  }
+  const auto lo = in.number();
+  if (!lo || !in.dash()) return std::nullopt;
+  const auto hi = in.number();
+  if (!hi || *hi < *lo) return std::nullopt;
+  if (in.literal(", c")) {  // Table 4's "circa": slower, at this f
+    const auto c = in.number();
+    if (!c) return std::nullopt;
+  }
+  if (!in.done()) return std::nullopt;
+  return BisectionDraw{BisectionDraw::bracket, *lo, *hi};
 }
 
 PaperComparison compare_with_paper(const std::vector<BisectionDraw>& ours,

@@ -18,7 +18,8 @@ struct BisectionDraw {
   double lo = 0.0, hi = 0.0;  // Hz, kind bracket
 };
 
-// A Table 4 value read: "0", "lo–hi" with any flags after a comma, "∞(F)"; none if unreadable.
+// A Table 4 value in the paper's notation: "0", "lo–hi" (lo <= hi, Hz) with an optional ", cF",
+// "∞(F)"; none for anything else.
 std::optional<BisectionDraw> read_paper_value(const std::string& text);
 
 struct PaperComparison {

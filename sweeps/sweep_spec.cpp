@@ -9,6 +9,7 @@
 #include "common/input_error.hpp"
 #include "io/scene_json.hpp"
 #include "io/schemas.hpp"
+#include "sweeps/protocol.hpp"
 
 namespace hopperflow::sweeps {
 
@@ -252,7 +253,14 @@ SweepSpec sweep_from_json(const json& doc, const std::string& source, const std:
   if (arc.contains("phi_w_deg")) s.arc.phi_w_deg = arc["phi_w_deg"].get<double>();
   const json paper = doc.value("paper", json::object());
   for (const auto& [row, cols] : paper.items())
-    for (const auto& [col, text] : cols.items()) s.paper[row][col] = text.get<std::string>();
+    for (const auto& [col, text] : cols.items()) {
+      s.paper[row][col] = text.get<std::string>();
+      if (!read_paper_value(s.paper[row][col]))
+        throw InputError(source + "/paper/" + row + "/" + col,
+                         "'" + s.paper[row][col] +
+                             "' is not in the paper's notation: 0, lo\u2013hi (Hz, lo <= hi) "
+                             "with an optional \", cF\", or \u221e(F)");
+    }
   s.definition = stored_definition(doc, scene, s);
   s.hash = runs_hash(s, dem::kPhysicsVersion, kSearchVersion);  // validates every cell
   return s;

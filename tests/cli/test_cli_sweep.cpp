@@ -53,6 +53,7 @@ TEST_CASE("sweep refuses bad sweep files with exit 2, a clear message and no dat
       {"bad-not-json.json", "not valid JSON"},
       {"bad-mode.json", "/mode"},
       {"bad-probability-fcrit.json", "/fcrit"},
+      {"bad-paper-value.json", "/paper/9/1"},
       {"no-such-file.json", "cannot open"},
   };
   for (const Case& c : cases) {

@@ -27,6 +27,17 @@ TEST_CASE("the paper's notation is read as a draw", "[sweeps][protocol]") {
   CHECK(inf->kind == BisectionDraw::infinite);
   CHECK(inf->lo == 90.0);
   CHECK_FALSE(read_paper_value("flows").has_value());
+  // The whole string is the notation, or nothing is read.
+  const auto fraction = read_paper_value("10.5-12");  // a hyphen for the dash, a fraction of Hz
+  REQUIRE(fraction);
+  CHECK(fraction->lo == 10.5);
+  CHECK(fraction->hi == 12.0);
+  for (const char* bad :
+       {"", "60\u2013", "\u201370", "60\u201370x", "70\u201360", "60 \u2013 70", "60\u201370, c",
+        "60\u201370, d65", "\u221e(90", "\u221e(x)", "\u221e(90) ", "-60\u201370", "c65", "00"}) {
+    INFO("'" << bad << "'");
+    CHECK_FALSE(read_paper_value(bad).has_value());
+  }
 }
 
 TEST_CASE("a bracket agrees when its midpoint lies between our 5th and 95th percentiles",
