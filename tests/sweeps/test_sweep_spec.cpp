@@ -1,8 +1,10 @@
 // Sweep files: expansion of the axes into cells, overrides, ranges.
 #include <catch2/catch.hpp>
+#include <map>
 #include <numbers>
 
 #include "common/input_error.hpp"
+#include "io/schemas.hpp"
 #include "sweeps/sweep_spec.hpp"
 
 using namespace hopperflow::sweeps;
@@ -135,4 +137,44 @@ TEST_CASE("a frequency axis is refused where f is not the sweep's to set", "[swe
   doc["axes"]["Gamma"] = json::array({1});
   CHECK_THROWS_WITH(expand(sweep_from_json(doc, "t:", ".")),
                     Catch::Contains("/A") && Catch::Contains("an axis Gamma"));
+}
+
+TEST_CASE("the sweep schema's defaults are the ones a sweep file without them gets",
+          "[sweeps][spec][defaults]") {
+  const json schema = json::parse(hopperflow::io::embedded_schemas().at("sweep.schema.json"));
+  const SweepSpec s = sweep_from_json(base(), "t:", ".");
+  const std::map<std::string, json> resolved{
+      {"fcrit.method", to_string(s.method)},
+      {"fcrit.f_max", s.fcrit.f_max},
+      {"fcrit.tolerance", s.fcrit.tolerance},
+      {"fcrit.check_above", s.fcrit.check_above},
+      {"fcrit.slow_factor", s.fcrit.slow_factor},
+      {"fcrit.replicates", s.statistical.replicates},
+      {"fcrit.level", s.statistical.level},
+      {"fcrit.confidence", s.statistical.confidence},
+      {"fcrit.target", to_string(s.statistical.target)},
+      {"fcrit.ci_width", s.statistical.ci_width},
+      {"fcrit.p_width", s.statistical.p_width},
+      {"fcrit.max_runs", s.statistical.max_runs},
+      {"probability.replicates", s.probability.replicates},
+      {"probability.confidence", s.probability.confidence},
+      {"thresholds.none", s.thresholds.none},
+      {"thresholds.total", s.thresholds.total},
+  };
+  std::size_t checked = 0;
+  for (const char* group : {"fcrit", "probability", "thresholds"})
+    for (const auto& [name, property] : schema["properties"][group]["properties"].items()) {
+      if (name == "search") continue;  // written by hopperflow into a database, not a setting
+      const std::string key = std::string(group) + "." + name;
+      INFO(key);
+      REQUIRE(property.contains("default"));  // every setting states its default
+      REQUIRE(resolved.count(key) == 1);      // and this test knows where it lands
+      const json& want = resolved.at(key);
+      if (want.is_number())
+        CHECK(property["default"].get<double>() == Approx(want.get<double>()).epsilon(1e-12));
+      else
+        CHECK(property["default"] == want);
+      ++checked;
+    }
+  CHECK(checked == resolved.size());
 }
