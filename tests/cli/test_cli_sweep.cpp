@@ -1,6 +1,5 @@
 // `hopperflow sweep`, `table` and `status` end to end on a tiny sweep: bad files, resume after
 // kill -9, thread-count independence.
-#include <sqlite3.h>
 
 #include <catch2/catch.hpp>
 #include <chrono>
@@ -8,6 +7,7 @@
 #include <filesystem>
 
 #include "background.hpp"
+#include "db_query.hpp"
 #include "run_command.hpp"
 #include "sweeps/store.hpp"
 
@@ -152,17 +152,9 @@ TEST_CASE("a sweep killed with SIGKILL resumes to the same table, intact and wit
   const CommandResult check = run_hopperflow("status --db " + killed);
   CHECK_THAT(check.out, Catch::Contains("complete"));
   // Integrity and uniqueness, straight from SQLite.
-  const hopperflow::sweeps::Store store(killed, true);
-  auto scalar = [&](const char* sql) {
-    sqlite3_stmt* st = nullptr;
-    REQUIRE(sqlite3_prepare_v2(store.handle(), sql, -1, &st, nullptr) == SQLITE_OK);
-    REQUIRE(sqlite3_step(st) == SQLITE_ROW);
-    std::string v = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
-    sqlite3_finalize(st);
-    return v;
-  };
-  CHECK(scalar("PRAGMA integrity_check") == "ok");
-  CHECK(scalar("SELECT COUNT(*) - COUNT(DISTINCT cell_id || ':' || f) FROM runs") == "0");
+  CHECK(db_scalar(killed, "PRAGMA integrity_check") == "ok");
+  CHECK(db_scalar(killed, "SELECT COUNT(*) - COUNT(DISTINCT cell_id || ':' || f) FROM runs") ==
+        "0");
 }
 
 TEST_CASE(
@@ -177,18 +169,10 @@ TEST_CASE(
   REQUIRE_FALSE(runs.empty());
   for (const auto& run : runs) {
     CHECK(run.status == hopperflow::dem::RunStatus::unstable);
+    CHECK_FALSE(run.diagnostic.empty());
     CHECK(std::isfinite(run.fraction));
     CHECK(std::isfinite(run.max_overlap));
   }
-  sqlite3_stmt* st = nullptr;
-  REQUIRE(
-      sqlite3_prepare_v2(store.handle(),
-                         "SELECT COUNT(*) FROM runs WHERE diagnostic IS NULL OR diagnostic = '' OR "
-                         "discharged_fraction IS NULL OR max_overlap IS NULL",
-                         -1, &st, nullptr) == SQLITE_OK);
-  REQUIRE(sqlite3_step(st) == SQLITE_ROW);
-  CHECK(sqlite3_column_int(st, 0) == 0);
-  sqlite3_finalize(st);
   CHECK_THAT(run_hopperflow("table --db " + db).out, Catch::Contains("unstable"));
 }
 
