@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 namespace hopperflow::sweeps {
 
@@ -16,6 +17,12 @@ const char* to_string(FlowClass c) {
       return "total";
   }
   return "?";
+}
+
+FlowClass flow_class_from(const std::string& text) {
+  for (const FlowClass c : {FlowClass::none, FlowClass::partial, FlowClass::total})
+    if (text == to_string(c)) return c;
+  throw std::invalid_argument("unknown flow class '" + text + "'");
 }
 
 FlowClass classify(double fraction, const Thresholds& t) {

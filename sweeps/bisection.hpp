@@ -16,6 +16,7 @@ namespace hopperflow::sweeps {
 
 enum class FlowClass { none, partial, total };
 const char* to_string(FlowClass c);
+FlowClass flow_class_from(const std::string& text);  // throws std::invalid_argument
 
 struct Thresholds {
   double none = 0.10;   // below: no significant discharge

@@ -57,7 +57,7 @@ CollapseStudy read_collapse_study(const std::vector<std::string>& dbs) {
         ++cell.left_out;
         continue;
       }
-      const bool total = r.flow == "total";
+      const bool total = r.flow == FlowClass::total;
       if (!(r.f > 0.0)) {
         auto& [k, n] = cell.p0[s.A];
         k += total ? 1 : 0;

@@ -99,9 +99,10 @@ EarlyStopRerun rerun_stopped(const std::string& db, int sample) {
                              std::to_string(r.seed) + ")";
     const FlowClass at_end = classify(full.discharged_fraction, spec.thresholds);
     const bool three_classes = spec.method == FcritMethod::bisection;
-    if (at_end == FlowClass::total || (three_classes && r.flow != to_string(at_end)))
+    if (at_end == FlowClass::total || (three_classes && r.flow != at_end))
       out.flipped.push_back(what + ": " + std::string(to_string(at_end)) + " at t_end (" +
-                            format_number(full.discharged_fraction) + "), stored " + r.flow);
+                            format_number(full.discharged_fraction) + "), stored " +
+                            to_string(r.flow));
     const std::vector<CurvePoint> curve = store.curve(r.run_id);
     bool same = curve.size() <= full.curve.size();
     for (std::size_t i = 0; same && i + 1 < curve.size(); ++i)  // the last point is the stop's

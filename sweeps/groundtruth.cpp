@@ -50,7 +50,7 @@ Dense dense_of(const std::string& db) {
     const int replicate = static_cast<int>(r.seed - d.first_seed);
     std::optional<double> t90;  // the search's "c" flag only: not part of the check
     d.runs[{std::lround(r.f / step), r.seed}] = {
-        {r.f, replicate}, r.flow == "total", r.status != dem::RunStatus::ok, t90};
+        {r.f, replicate}, r.flow == FlowClass::total, r.status != dem::RunStatus::ok, t90};
   }
   if (d.runs.size() != d.f.size() * seeds.size())
     throw InputError("DB", "'" + db + "': every seed must be run at every frequency (" +

@@ -87,7 +87,7 @@ json run_json(const StoredRun& r) {
   return {{"id", r.run_id},
           {"f", rounded(r.f, 3)},
           {"seed", r.seed},
-          {"flow", r.flow},
+          {"flow", to_string(r.flow)},
           {"status", dem::to_string(r.status)},
           {"gamma", rounded(r.gamma, 4)},
           {"speed", rounded(r.peak_speed * 1e3, 3)},
@@ -284,7 +284,7 @@ json report_data(const Store& store, const std::string& path,
           run["files"].push_back({{"name", file.filename().string()},
                                   {"href", fs::proximate(file, out).generic_string()}});
     cells[std::to_string(r.cell)]["runs"].push_back(std::move(run));
-    ++flows[r.status == dem::RunStatus::ok ? r.flow : "left out"];
+    ++flows[r.status == dem::RunStatus::ok ? to_string(r.flow) : "left out"];
     if (first.empty() || r.finished_at < first) first = r.finished_at;
     if (r.finished_at > last) last = r.finished_at;
     if (t.statistical || t.probability) runs_of[r.cell].push_back(r);

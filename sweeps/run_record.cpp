@@ -66,8 +66,8 @@ void bind_run(Statement& st, const StoredRun& r) {
             st.bind(i, v ? 1 : 0);
           else if constexpr (std::is_same_v<T, std::uint64_t>)
             st.bind(i, static_cast<long>(v));
-          else if constexpr (std::is_same_v<T, dem::RunStatus>)
-            st.bind(i, std::string(dem::to_string(v)));
+          else if constexpr (std::is_same_v<T, dem::RunStatus> || std::is_same_v<T, FlowClass>)
+            st.bind(i, std::string(to_string(v)));
           else
             st.bind(i, v);
         },
@@ -101,6 +101,8 @@ StoredRun read_run(const Statement& st) {
             v = st.opt(i);
           else if constexpr (std::is_same_v<T, dem::RunStatus>)
             v = dem::run_status_from(st.text(i));
+          else if constexpr (std::is_same_v<T, FlowClass>)
+            v = flow_class_from(st.text(i));
           else
             v = st.text(i);
         },

@@ -18,7 +18,7 @@ struct RunColumn {
   using Member =
       std::variant<long StoredRun::*, int StoredRun::*, std::uint64_t StoredRun::*,
                    double StoredRun::*, std::optional<double> StoredRun::*, bool StoredRun::*,
-                   std::string StoredRun::*, dem::RunStatus StoredRun::*>;
+                   std::string StoredRun::*, dem::RunStatus StoredRun::*, FlowClass StoredRun::*>;
   const char* name;
   const char* sql;  // type and constraints, as CREATE TABLE and ALTER TABLE ADD COLUMN take them
   Member member;

@@ -296,7 +296,7 @@ void Store::add_run(int cell, double f, std::uint64_t seed, const json& params,
                     const dem::RunResult& r, FlowClass flow, const std::string& code_version) {
   StoredRun run;
   run.cell = cell, run.f = f, run.seed = seed, run.params = params.dump();
-  run.status = r.status, run.diagnostic = r.diagnostic, run.flow = to_string(flow);
+  run.status = r.status, run.diagnostic = r.diagnostic, run.flow = flow;
   run.fraction = r.discharged_fraction, run.t10 = r.t10, run.t50 = r.t50, run.t90 = r.t90;
   run.max_overlap = r.max_overlap_ratio, run.N = r.N, run.fill_settled = r.fill_settled;
   run.steps = r.steps, run.wall_seconds = r.wall_seconds, run.code_version = code_version;

@@ -29,7 +29,7 @@ struct StoredRun {
   std::string params;  // the cell's parameters with this f, JSON
   dem::RunStatus status = dem::RunStatus::ok;
   std::string diagnostic;  // what went wrong, when status is not ok
-  std::string flow;        // none | partial | total
+  FlowClass flow = FlowClass::none;
   double fraction = 0.0;
   std::optional<double> t10, t50, t90;  // s
   double max_overlap = 0.0;

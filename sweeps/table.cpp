@@ -86,7 +86,7 @@ std::map<int, RunTally> tally_runs(const Store& store, const std::map<int, const
       ++t.left_out;
       continue;
     }
-    ++t.counted, t.total += r.flow == "total" ? 1 : 0;
+    ++t.counted, t.total += r.flow == FlowClass::total ? 1 : 0;
     t.fraction_sum += r.fraction;
     if (const auto it = cells.find(r.cell); it != cells.end()) {
       t.breaks.push_back(first_break(r, it->second->scene));

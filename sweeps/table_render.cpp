@@ -441,7 +441,7 @@ int write_curves(const Store& store, const Tables& t, const std::string& dir) {
     std::map<double, std::pair<int, int>> counts;  // f -> (total, counted)
     for (const StoredRun& r : runs[c.cell]) {
       if (r.status != dem::RunStatus::ok) continue;
-      const bool total = r.flow == "total";
+      const bool total = r.flow == FlowClass::total;
       // Replicates apart, so that coinciding runs show.
       const int reps = std::max(1, t.settings.replicates);
       const auto replicate =

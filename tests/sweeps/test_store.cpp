@@ -43,7 +43,7 @@ TEST_CASE("store round-trip: definition, cells, runs, curves and f_crit", "[swee
   CHECK(run->fraction == 0.75);
   CHECK(run->t50 == Approx(0.12));
   CHECK_FALSE(run->t90.has_value());
-  CHECK(run->flow == "partial");
+  CHECK(run->flow == FlowClass::partial);
   CHECK(store.runs().size() == 1);
   CHECK_FALSE(store.find_run(0, 70.0, 1).has_value());
   const auto stored = store.cells();
@@ -101,7 +101,7 @@ TEST_CASE("every column of a run is read back as written, and its curve", "[swee
   CHECK(json::parse(s.params) == params);
   CHECK(s.status == hopperflow::dem::RunStatus::escaped);
   CHECK(s.diagnostic == r.diagnostic);
-  CHECK(s.flow == "partial");
+  CHECK(s.flow == FlowClass::partial);
   CHECK(s.fraction == 0.625);
   CHECK(s.t10 == r.t10);
   CHECK(s.t50 == r.t50);

@@ -264,7 +264,7 @@ int status_one(const std::string& db) {
   int done = 0;
   std::map<std::string, int> flows;
   for (const auto& c : cells) done += c.done ? 1 : 0;
-  for (const auto& r : runs) ++flows[r.flow];
+  for (const auto& r : runs) ++flows[sweeps::to_string(r.flow)];
   int unsplit = 0;  // runs of schema 7 or older: their fill's time not recorded apart
   for (const auto& r : runs) unsplit += r.fill_seconds ? 0 : 1;
   std::cout << "sweep " << def.value("name", std::string("?")) << " (hash " << store.hash()
