@@ -7,17 +7,6 @@ namespace hopperflow::sweeps {
 
 namespace {
 
-// P(X <= k) for X ~ Binomial(n, p), 0 < p < 1, by summing the terms in log space.
-double binomial_cdf(int k, int n, double p) {
-  if (k < 0) return 0.0;
-  if (k >= n) return 1.0;
-  double sum = 0.0;
-  for (int j = 0; j <= k; ++j)
-    sum += std::exp(std::lgamma(n + 1.0) - std::lgamma(j + 1.0) - std::lgamma(n - j + 1.0) +
-                    j * std::log(p) + (n - j) * std::log1p(-p));
-  return std::min(1.0, sum);
-}
-
 // The p in (0, 1) where the decreasing function g(p) = target, by bisection.
 template <class G>
 double solve_decreasing(G&& g, double target) {
@@ -59,28 +48,36 @@ double incomplete_beta(double a, double b, double x) {
   return 1.0 - front * beta_fraction(b, a, 1.0 - x) / b;
 }
 
-BinomialEstimate clopper_pearson(int k, int n, double confidence) {
+namespace {
+
+// The q-quantile of Beta(a, b).
+double beta_quantile(double a, double b, double q) {
+  return solve_decreasing([&](double p) { return 1.0 - incomplete_beta(a, b, p); }, 1.0 - q);
+}
+
+// k / n and the central interval whose ends are the tail quantiles of Beta(lo_a, lo_b) and
+// Beta(hi_a, hi_b), at 0 when k = 0 and at 1 when k = n.
+BinomialEstimate central(int k, int n, double confidence, double lo_a, double lo_b, double hi_a,
+                         double hi_b) {
   if (n <= 0) return {std::nan(""), std::nan(""), std::nan("")};
   const double tail = 0.5 * (1.0 - confidence);
   BinomialEstimate e;
   e.p = static_cast<double>(k) / n;
-  // lo: P(X >= k | lo) = tail; hi: P(X <= k | hi) = tail. Both tails fall as p falls / rises.
-  e.lo = k == 0 ? 0.0
-                : solve_decreasing([&](double p) { return binomial_cdf(k - 1, n, p); }, 1.0 - tail);
-  e.hi = k == n ? 1.0 : solve_decreasing([&](double p) { return binomial_cdf(k, n, p); }, tail);
+  e.lo = k == 0 ? 0.0 : beta_quantile(lo_a, lo_b, tail);
+  e.hi = k == n ? 1.0 : beta_quantile(hi_a, hi_b, 1.0 - tail);
   return e;
 }
 
+}  // namespace
+
+// The exact interval's ends are Beta quantiles: P(X >= k | lo) = tail is I_lo(k, n - k + 1) = tail,
+// P(X <= k | hi) = tail is I_hi(k + 1, n - k) = 1 - tail.
+BinomialEstimate clopper_pearson(int k, int n, double confidence) {
+  return central(k, n, confidence, k, n - k + 1.0, k + 1.0, n - k);
+}
+
 BinomialEstimate jeffreys(int k, int n, double confidence) {
-  if (n <= 0) return {std::nan(""), std::nan(""), std::nan("")};
-  const double tail = 0.5 * (1.0 - confidence), a = k + 0.5, b = n - k + 0.5;
-  // The posterior's upper tail 1 - I_p(a, b) falls as p rises.
-  auto upper_tail = [&](double p) { return 1.0 - incomplete_beta(a, b, p); };
-  BinomialEstimate e;
-  e.p = static_cast<double>(k) / n;
-  e.lo = k == 0 ? 0.0 : solve_decreasing(upper_tail, 1.0 - tail);
-  e.hi = k == n ? 1.0 : solve_decreasing(upper_tail, tail);
-  return e;
+  return central(k, n, confidence, k + 0.5, n - k + 0.5, k + 0.5, n - k + 0.5);
 }
 
 }  // namespace hopperflow::sweeps

@@ -1,6 +1,7 @@
 // The runs table described once: each column's name, SQL type and StoredRun member, from which
 // the table's CREATE, the upgrade of an older file (the columns it lacks, added), the INSERT
-// and the SELECT are made. A new column is one line here and its member in StoredRun.
+// and the SELECT are made. A new column is one line in run_columns() (run_record.cpp) and its
+// member in StoredRun.
 #pragma once
 
 #include <cstdint>

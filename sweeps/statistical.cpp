@@ -320,7 +320,8 @@ StatisticalResult evaluate_runs(const std::vector<RunOutcome>& runs_in,
   // P0 is observed directly, by the unvibrated runs, one a packing and the packings independent:
   // the share that emptied and its Jeffreys interval. The joint fit's interval is not used: its
   // P0 <= P_max constraint pushes it below the truth where vibration does nothing.
-  for (const FrequencyCount& c : counts_of(runs))
+  const std::vector<FrequencyCount> data = counts_of(runs);
+  for (const FrequencyCount& c : data)
     if (c.f == 0.0 && c.n > 0) {
       const BinomialEstimate e = jeffreys(c.k, c.n, s.confidence);
       out.p0 = {e.p, e.lo, e.hi};
@@ -332,7 +333,6 @@ StatisticalResult evaluate_runs(const std::vector<RunOutcome>& runs_in,
              : fit.p_finite >= conf   ? StatisticalResult::finite
              : fit.p_infinite >= conf ? StatisticalResult::infinite
                                       : StatisticalResult::undetermined;
-  const std::vector<FrequencyCount> data = counts_of(runs);
   const std::vector<double> probed = probed_of(runs, true);
   if (fit.p_effect >= conf)
     if (const auto gap = widest_gap(probed, fit.f_on.median, fit.f_on.median, step))

@@ -20,7 +20,7 @@ struct sqlite3;
 
 namespace hopperflow::sweeps {
 
-// A row of the runs table, every column (sweeps/run_record.hpp lists them).
+// A row of the runs table, every column (run_columns() in sweeps/run_record.cpp lists them).
 struct StoredRun {
   long run_id = 0;
   int cell = 0;

@@ -50,7 +50,7 @@ def strip(text):
             while j < n and text[j] != c and text[j] != "\n":
                 j += 2 if text[j] == "\\" else 1
             j = min(n, j + 1)
-        elif c == "#" and text[:i].rstrip(" \t").endswith("\n") or (c == "#" and i == 0):
+        elif c == "#" and not text[text.rfind("\n", 0, i) + 1:i].strip(" \t"):
             j = i
             while True:
                 k = text.find("\n", j)
